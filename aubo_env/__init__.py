@@ -1,0 +1,34 @@
+"""aubo_env: collision-free, time-optimal cubic trajectories for the AUBO-i5, as a Gymnasium env.
+
+Data flows one way: robot model -> trajectory -> collision/limits -> episode -> env.
+``import aubo_env`` registers ``AuboTrajectory-v0`` (the paper scenario) and
+``AuboTrajectoryRandom-v0`` (a new random scenario at each reset).
+"""
+
+from gymnasium.envs.registration import register
+
+from .collision import ClearanceCheck, Sphere
+from .episode import Episode, EpisodeConfig
+from .robot import JointLimits, flange_pose, forward_kinematics
+from .scenario import Scenario, paper_scenario, random_scenario
+from .trajectory import CubicTrajectory, bang_bang_time, direct_cubic
+
+__version__ = "0.1.0"
+
+register(
+    id="AuboTrajectory-v0",
+    entry_point="aubo_env.envs:AuboTrajectoryEnv",
+    vector_entry_point="aubo_env.envs:AuboTrajectoryVectorEnv",
+)
+register(
+    id="AuboTrajectoryRandom-v0",
+    entry_point="aubo_env.envs:AuboTrajectoryEnv",
+    vector_entry_point="aubo_env.envs:AuboTrajectoryVectorEnv",
+    kwargs={"random_scenarios": True},
+)
+
+__all__ = [
+    "ClearanceCheck", "CubicTrajectory", "Episode", "EpisodeConfig", "JointLimits", "Scenario",
+    "Sphere", "bang_bang_time", "direct_cubic", "flange_pose", "forward_kinematics",
+    "paper_scenario", "random_scenario",
+]

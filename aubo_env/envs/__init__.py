@@ -1,0 +1,4 @@
+from .trajectory_env import AuboTrajectoryEnv
+from .vector_env import AuboTrajectoryVectorEnv
+
+__all__ = ["AuboTrajectoryEnv", "AuboTrajectoryVectorEnv"]

@@ -1,0 +1,195 @@
+"""AuboTrajectory-v0: plan one whole cubic joint trajectory of the AUBO-i5 per episode.
+
+## Description
+The arm must go from ``scenario.start`` to ``scenario.goal`` (rad) without any link
+(a capsule of ``link_radius``) touching a spherical obstacle, the floor or itself, within
+the joint limits, in the least time.  One episode is one step: the action is the whole
+trajectory, a clamped cubic spline through K via points.
+
+## Action space
+``Box(-1, 1, (7K + 1,), float32)``: K x 6 via-point values, then K + 1 segment-timing
+values; the decoding is in :mod:`aubo_env.episode`.  Values outside [-1, 1], NaN or a
+wrong shape raise ``ValueError``.
+
+## Observation space
+``Box(-1, 1, (12 + 5 * max_obstacles,), float32)``, the task: start / pi, goal / pi,
+then per obstacle slot (centre / 2 m, radius / 0.5 m, 1 if present); empty slots are
+zeros.  Coordinates beyond +-2 m (out of the arm's reach) are clipped to the bound.
+
+## Rewards
+``-duration`` (s) for a feasible trajectory; infeasible ones score below every feasible
+one, graded by penetration depth and excess over the limits (:mod:`aubo_env.episode`).
+
+## Episode end
+Terminated after the one step; never truncated.
+
+## Info
+``duration`` (s), ``collision`` (bool), ``min_clearance`` (m, obstacles; also
+``floor_clearance``, ``self_clearance``), ``limit_ratio`` (largest |qd|/vmax or
+|qdd|/amax), ``position_ratio``, ``feasible``, ``trajectory`` (:class:`CubicTrajectory`).
+
+## Arguments
+``scenario`` (a :class:`Scenario`, a JSON/YAML path or a mapping; default the paper's),
+``random_scenarios`` (draw a new :func:`random_scenario` at each reset; that is
+``AuboTrajectoryRandom-v0``), ``max_obstacles`` (3), ``num_via_points`` (2), ``timing``
+(``"min_feasible"``: the env scales the path to the least time within the limits, the
+default; ``"optimize"``: durations come from the action, limit violations are
+penalised), ``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
+``clearance_margin`` (m), ``collision_penalty``, ``penetration_weight``,
+``limit_penalty``, ``limit_weight``, ``via_range`` (rad), ``segment_time_range`` (s),
+``max_duration`` (s), ``render_mode`` (``"rgb_array"`` or ``"human"``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..collision import ClearanceCheck
+from ..episode import Episode, EpisodeConfig
+from ..scenario import Scenario, as_scenario, random_scenario
+from ..sim import BulletScene
+from ..trajectory import CubicTrajectory
+
+CENTER_SCALE = 2.0
+RADIUS_SCALE = 0.5
+
+
+def episode_config(num_via_points: int = 2, timing: str = "min_feasible",
+                   collision_model: str = "capsules", clearance_margin: float = 0.0,
+                   **weights: Any) -> EpisodeConfig:
+    """The :class:`EpisodeConfig` for the env's keyword arguments."""
+    return EpisodeConfig(num_via_points=num_via_points, timing=timing,
+                         collision_model=collision_model,
+                         check=ClearanceCheck(margin=clearance_margin), **weights)
+
+
+def observe(scenario: Scenario, max_obstacles: int) -> np.ndarray:
+    """The observation vector of a task (see the module docstring)."""
+    if len(scenario.obstacles) > max_obstacles:
+        raise ValueError(f"scenario has {len(scenario.obstacles)} obstacles, more than "
+                         f"max_obstacles={max_obstacles}")
+    slots = np.zeros((max_obstacles, 5))
+    for i, sphere in enumerate(scenario.obstacles):
+        slots[i] = [*(np.asarray(sphere.center) / CENTER_SCALE), sphere.radius / RADIUS_SCALE, 1.0]
+    obs = np.concatenate([scenario.start / np.pi, scenario.goal / np.pi, slots.ravel()])
+    return np.clip(obs, -1.0, 1.0).astype(np.float32)
+
+
+class AuboTrajectoryEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
+
+    def __init__(self, scenario: Scenario | str | dict | None = None, *, random_scenarios: bool = False,
+                 max_obstacles: int = 3, render_mode: str | None = None, **config: Any) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        if int(max_obstacles) != max_obstacles or max_obstacles < 1:
+            raise ValueError(f"max_obstacles must be a whole number >= 1, got {max_obstacles}")
+        self.config = episode_config(**config)
+        self.random_scenarios = bool(random_scenarios)
+        self.max_obstacles = int(max_obstacles)
+        self.render_mode = render_mode
+        self.scenario = as_scenario(scenario)
+        self.episode = Episode(self.scenario, self.config)
+        observe(self.scenario, self.max_obstacles)
+        self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_size,), np.float32)
+        self.observation_space = spaces.Box(-1.0, 1.0, (12 + 5 * self.max_obstacles,), np.float32)
+        self._scene: BulletScene | None = None
+        self._pose = self.scenario.start
+
+    def _set_scenario(self, scenario: Scenario) -> None:
+        observe(scenario, self.max_obstacles)
+        self.scenario = scenario
+        self.episode = Episode(scenario, self.config)
+        if self._scene is not None and self._scene.link_radius == scenario.link_radius:
+            self._scene.set_obstacles(scenario.obstacles)
+        elif self._scene is not None:
+            self._scene.close()
+            self._scene = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"scenario"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; the only option is 'scenario'")
+        if "scenario" in options:
+            self._set_scenario(as_scenario(options["scenario"]))
+        elif self.random_scenarios:
+            self._set_scenario(random_scenario(self.np_random, self.max_obstacles))
+        self._pose = self.scenario.start
+        if self.render_mode == "human":
+            self.render()
+        return observe(self.scenario, self.max_obstacles), {}
+
+    def step(self, action):
+        result = self.episode.evaluate(np.asarray(action)[None] if np.ndim(action) == 1 else action)
+        if result["reward"].shape != (1,):
+            raise ValueError(f"step takes one action of shape {self.action_space.shape}, "
+                             f"got {np.shape(action)}")
+        info = info_of(result, 0)
+        info["trajectory"] = self.episode.trajectory(result, 0)
+        self._pose = self.scenario.goal
+        if self.render_mode == "human":
+            self.render()
+        obs = observe(self.scenario, self.max_obstacles)
+        return obs, float(result["reward"][0]), True, False, info
+
+    # -- PyBullet: exact checks and rendering --------------------------------------------
+    @property
+    def scene(self) -> BulletScene:
+        """The env's own PyBullet client, created on first use."""
+        if self._scene is None:
+            self._scene = BulletScene(self.scenario.link_radius, gui=self.render_mode == "human")
+            self._scene.set_obstacles(self.scenario.obstacles)
+        return self._scene
+
+    def exact_clearances(self, trajectory: CubicTrajectory, dt: float = 0.002) -> np.ndarray:
+        """Obstacle, floor and self clearance minima (m) from PyBullet's geometry every ``dt`` s."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+        times = np.append(np.arange(0.0, trajectory.duration, dt), trajectory.duration)
+        q, _, _ = trajectory.sample(times)
+        lowest = np.full(3, np.inf)
+        for pose in q:
+            self.scene.set_joint_angles(pose)
+            lowest = np.minimum(lowest, self.scene.clearances())
+        return lowest
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        self.scene.set_joint_angles(self._pose)
+        if self.render_mode == "rgb_array":
+            return self.scene.render()
+        return None
+
+    def close(self) -> None:
+        if self._scene is not None:
+            self._scene.close()
+            self._scene = None
+        super().close()
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_scene"] = None  # a live PyBullet client never travels; the copy makes its own
+        return state
+
+
+def info_of(result: dict[str, np.ndarray], i: int) -> dict[str, Any]:
+    """The info dict of item ``i`` of a batched :meth:`Episode.evaluate` result."""
+    return {
+        "duration": float(result["duration"][i]),
+        "collision": bool(result["collision"][i]),
+        "min_clearance": float(result["min_clearance"][i]),
+        "floor_clearance": float(result["floor_clearance"][i]),
+        "self_clearance": float(result["self_clearance"][i]),
+        "limit_ratio": float(result["limit_ratio"][i]),
+        "position_ratio": float(result["position_ratio"][i]),
+        "feasible": bool(result["feasible"][i]),
+    }

@@ -1,0 +1,77 @@
+"""The batched vector env: N one-step episodes scored in one numpy pass.
+
+``gym.make_vec("AuboTrajectory-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+Every step ends every sub-episode, so the env resets them in the same step
+(``AutoresetMode.SAME_STEP``): the returned observation is the next task's, the finished
+one is in ``info["final_obs"]``.  Rewards equal those of N single-env steps.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..episode import Episode
+from ..scenario import as_scenario, random_scenario
+from .trajectory_env import episode_config, observe
+
+
+class AuboTrajectoryVectorEnv(VectorEnv):
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, scenario=None, *, random_scenarios: bool = False,
+                 max_obstacles: int = 3, render_mode: str | None = None, **config: Any) -> None:
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs}")
+        if render_mode is not None:
+            raise ValueError("the vector env does not render; use AuboTrajectoryEnv")
+        self.num_envs = int(num_envs)
+        self.config = episode_config(**config)
+        self.random_scenarios = bool(random_scenarios)
+        self.max_obstacles = int(max_obstacles)
+        base = as_scenario(scenario)
+        self.scenarios = [base] * self.num_envs
+        self.episodes = [Episode(base, self.config)] * self.num_envs
+        self.single_action_space = spaces.Box(-1.0, 1.0, (self.config.action_size,), np.float32)
+        self.single_observation_space = spaces.Box(-1.0, 1.0, (12 + 5 * self.max_obstacles,), np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.render_mode = None
+
+    def _observations(self) -> np.ndarray:
+        return np.stack([observe(s, self.max_obstacles) for s in self.scenarios])
+
+    def _new_tasks(self) -> None:
+        if self.random_scenarios:
+            self.scenarios = [random_scenario(self.np_random, self.max_obstacles)
+                              for _ in range(self.num_envs)]
+            self.episodes = [Episode(s, self.config) for s in self.scenarios]
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}")
+        self._new_tasks()
+        return self._observations(), {}
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
+        if self.episodes[0] is self.episodes[-1] and len(set(map(id, self.episodes))) == 1:
+            result = self.episodes[0].evaluate(actions)
+        else:
+            parts = [e.evaluate(a[None]) for e, a in zip(self.episodes, actions, strict=True)]
+            result = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        final_obs = self._observations()
+        self._new_tasks()
+        info = {k: result[k] for k in ("duration", "collision", "min_clearance", "floor_clearance",
+                                       "self_clearance", "limit_ratio", "position_ratio", "feasible")}
+        info["final_obs"] = final_obs
+        done = np.ones(self.num_envs, dtype=bool)
+        return (self._observations(), result["reward"].astype(np.float64), done,
+                np.zeros(self.num_envs, dtype=bool), info)

@@ -1,0 +1,179 @@
+"""One episode = one whole trajectory: decode an action, build the spline, check, score.
+
+This is the pure, batched core shared by the Gymnasium env, its vector env and the
+optimisers' objective.  Actions are cast to float32 first, so the verdict always belongs
+to the very float32 action an env receives (a float64 copy can sit 1e-9 m on the other
+side of the collision boundary).
+
+Action decoding (each entry in [-1, 1]), for K via points:
+
+* ``action[6k:6k+6]``, k < K: via point k = the straight-line point
+  ``start + (k+1)/(K+1) (goal - start)`` plus ``via_range * action`` (rad), then clipped
+  to the position limits.
+* ``action[6K:]`` (K+1 values): segment durations, log-uniform in
+  ``segment_time_range`` (s): ``h = h_min (h_max/h_min) ** ((a + 1) / 2)``.
+  With ``timing="min_feasible"`` only their ratios matter: the whole motion is scaled to
+  the least time within the velocity and acceleration limits.
+
+Reward, with ``T_max = max_duration``: ``-duration`` for a feasible trajectory, else
+``-T_max - [collision] (collision_penalty + penetration_weight * depth)
+- [limits broken] (limit_penalty + limit_weight * excess)``.  That is ``-duration`` minus
+penalties that include ``T_max - duration``, so every feasible trajectory (reward >= -T_max)
+beats every infeasible one, and among infeasible ones only how badly they fail counts: a
+near miss beats a deep collision whatever their times.  ``depth`` = margin - smallest
+clearance (m); ``excess`` = the sum of the amounts by which the velocity/acceleration
+ratio, the position ratio and duration / T_max exceed 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .collision import MODELS, ClearanceCheck, trajectory_clearances
+from .scenario import Scenario
+from .trajectory import (
+    CubicTrajectory,
+    min_feasible_scale,
+    peak_positions,
+    peak_rates,
+    spline_coefficients,
+)
+
+TIMING_MODES = ("min_feasible", "optimize")
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """How actions become trajectories and how they are scored (see module docstring)."""
+
+    num_via_points: int = 2
+    timing: str = "min_feasible"
+    collision_model: str = "capsules"
+    via_range: float = np.pi / 2
+    segment_time_range: tuple[float, float] = (0.05, 5.0)
+    max_duration: float | None = None
+    collision_penalty: float = 1.0
+    penetration_weight: float = 10.0
+    limit_penalty: float = 1.0
+    limit_weight: float = 10.0
+    check: ClearanceCheck = ClearanceCheck()
+
+    def __post_init__(self) -> None:
+        if int(self.num_via_points) != self.num_via_points or self.num_via_points < 0:
+            raise ValueError(f"num_via_points must be a whole number >= 0, got {self.num_via_points}")
+        if self.timing not in TIMING_MODES:
+            raise ValueError(f"timing must be one of {TIMING_MODES}, got {self.timing!r}")
+        if self.collision_model not in MODELS:
+            raise ValueError(f"collision_model must be one of {MODELS}, got {self.collision_model!r}")
+        lo, hi = self.segment_time_range
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+            raise ValueError(f"segment_time_range must be 0 < min < max, got {self.segment_time_range}")
+        for name in ("via_range", "collision_penalty", "penetration_weight", "limit_penalty",
+                     "limit_weight"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0:
+                raise ValueError(f"{name} must be a finite non-negative number, got {value}")
+        if self.max_duration is not None and not (np.isfinite(self.max_duration) and self.max_duration > 0):
+            raise ValueError(f"max_duration must be a positive number of seconds, got {self.max_duration}")
+
+    @property
+    def action_size(self) -> int:
+        return 6 * self.num_via_points + self.num_via_points + 1
+
+    @property
+    def time_limit(self) -> float:
+        """T_max (s): the longest motion that still counts as feasible."""
+        if self.max_duration is not None:
+            return float(self.max_duration)
+        return (self.num_via_points + 1) * self.segment_time_range[1]
+
+
+class Episode:
+    """Scores batches of actions on one scenario: ``evaluate(actions)`` -> dict of arrays."""
+
+    def __init__(self, scenario: Scenario, config: EpisodeConfig = EpisodeConfig()) -> None:
+        self.scenario = scenario
+        self.config = config
+
+    def validate(self, actions: np.ndarray) -> np.ndarray:
+        """float32 actions (N, D) -> float64 (N, D); raises ValueError naming a bad value."""
+        actions = np.asarray(actions)
+        size = self.config.action_size
+        if actions.ndim == 1:
+            actions = actions[None]
+        if actions.ndim != 2 or actions.shape[1] != size:
+            raise ValueError(f"actions must have shape ({size},) or (N, {size}), got {actions.shape}")
+        if not np.issubdtype(actions.dtype, np.number) or np.iscomplexobj(actions):
+            raise ValueError(f"actions must be real numbers, got dtype {actions.dtype}")
+        actions = actions.astype(np.float32).astype(np.float64)
+        bad = ~np.isfinite(actions) | (np.abs(actions) > 1.0)
+        if bad.any():
+            row, col = (int(v) for v in np.argwhere(bad)[0])
+            raise ValueError(f"action[{row}, {col}] = {actions[row, col]} is not a finite number in [-1, 1]")
+        return actions
+
+    def decode(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Knots (N, K+2, 6) in rad and segment durations (N, K+1) in s, before any scaling."""
+        cfg, sc = self.config, self.scenario
+        actions = self.validate(actions)
+        n, k = actions.shape[0], cfg.num_via_points
+        fractions = np.arange(1, k + 1) / (k + 1)
+        line = sc.start + fractions[:, None] * (sc.goal - sc.start)  # (K, 6)
+        via = line + cfg.via_range * actions[:, : 6 * k].reshape(n, k, 6)
+        via = np.clip(via, -sc.limits.position, sc.limits.position)
+        knots = np.concatenate([np.broadcast_to(sc.start, (n, 1, 6)), via,
+                                np.broadcast_to(sc.goal, (n, 1, 6))], axis=1)
+        lo, hi = cfg.segment_time_range
+        durations = lo * (hi / lo) ** ((actions[:, 6 * k :] + 1.0) / 2.0)
+        return knots, durations
+
+    def evaluate(self, actions: np.ndarray) -> dict[str, np.ndarray]:
+        """Score a batch.  Keys: reward, duration, collision, min_clearance (obstacles),
+        floor_clearance, self_clearance, limit_ratio, position_ratio, feasible, knots, durations."""
+        cfg, sc = self.config, self.scenario
+        knots, durations = self.decode(actions)
+        coeffs = spline_coefficients(knots, durations)
+        if cfg.timing == "min_feasible":
+            scale = min_feasible_scale(coeffs, durations, sc.limits.velocity, sc.limits.acceleration)
+            # An action whose path does not move (start == goal) needs no time at all.
+            scale = np.where(scale > 0, scale, 1.0)
+            durations = durations * scale[:, None]
+            coeffs = spline_coefficients(knots, durations)
+        peak_vel, peak_acc = peak_rates(coeffs, durations)
+        limit_ratio = np.maximum((peak_vel / sc.limits.velocity).max(axis=(1, 2)),
+                                 (peak_acc / sc.limits.acceleration).max(axis=(1, 2)))
+        position_ratio = (peak_positions(coeffs, durations) / sc.limits.position).max(axis=(1, 2))
+        clearances = trajectory_clearances(coeffs, durations, peak_vel, sc.obstacles,
+                                           sc.link_radius, cfg.collision_model, cfg.check)
+        duration = durations.sum(axis=1)
+        t_max = cfg.time_limit
+        # Scaling to the limits lands on ratio 1 up to rounding; that is not a violation.
+        tol = 1e-9
+        excess = (np.maximum(limit_ratio - 1.0 - tol, 0.0) + np.maximum(position_ratio - 1.0 - tol, 0.0)
+                  + np.maximum(duration / t_max - 1.0, 0.0))
+        depth = np.maximum(cfg.check.margin - clearances.min(axis=1), 0.0)
+        collision = clearances.min(axis=1) < cfg.check.margin
+        broken = excess > 0.0
+        feasible = ~collision & ~broken
+        penalty = (collision * (cfg.collision_penalty + cfg.penetration_weight * depth)
+                   + broken * (cfg.limit_penalty + cfg.limit_weight * excess))
+        reward = np.where(feasible, -duration, -t_max - penalty)
+        return {
+            "reward": reward,
+            "duration": duration,
+            "collision": collision,
+            "min_clearance": clearances[:, 0],
+            "floor_clearance": clearances[:, 1],
+            "self_clearance": clearances[:, 2],
+            "limit_ratio": limit_ratio,
+            "position_ratio": position_ratio,
+            "feasible": feasible,
+            "knots": knots,
+            "durations": durations,
+        }
+
+    def trajectory(self, result: dict[str, np.ndarray], index: int = 0) -> CubicTrajectory:
+        """The spline of one evaluated action (after any time scaling)."""
+        return CubicTrajectory(result["knots"][index], result["durations"][index])

@@ -1,0 +1,170 @@
+"""AUBO-i5 kinematic model: modified (Craig) DH parameters, joint limits, forward kinematics.
+
+The seed paper's Table 1 is *modified* DH: the transform from frame i-1 to frame i is
+``RotX(alpha[i-1]) @ TransX(a[i-1]) @ RotZ(q[i] + offset[i]) @ TransZ(d[i])``.
+Read as standard DH (the paper's eq. 1) the same numbers put the arm up to 1.4 m off.
+The world frame is the paper's base frame 0, z up; ``q = 0`` is the upright arm.
+
+Lengths are metres, angles radians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+NUM_JOINTS = 6
+
+#: alpha_{i-1}, a_{i-1}, d_i and the joint offsets of Table 1 (modified DH).
+DH_ALPHA = np.deg2rad([0.0, -90.0, 180.0, 180.0, -90.0, 90.0])
+DH_A = np.array([0.0, 0.0, 0.408, 0.376, 0.0, 0.0])
+DH_D = np.array([0.0985, 0.1215, 0.0, 0.0, 0.1025, 0.094])
+JOINT_OFFSETS = np.deg2rad([180.0, -90.0, 0.0, -90.0, 0.0, 0.0])
+
+# Exact signs of cos/sin(alpha) keep the upright pose free of 1e-17 rounding noise.
+_COS_ALPHA = np.round(np.cos(DH_ALPHA), 12)
+_SIN_ALPHA = np.round(np.sin(DH_ALPHA), 12)
+
+
+def _link_offsets() -> np.ndarray:
+    """Origin of frame i expressed in frame i-1: it does not depend on q_i (modified DH)."""
+    return np.stack([DH_A, -_SIN_ALPHA * DH_D, _COS_ALPHA * DH_D], axis=1)
+
+
+#: Length of each of the six segments between consecutive frame origins (m).
+SEGMENT_LENGTHS = np.linalg.norm(_link_offsets(), axis=1)
+
+#: Upper bound on the distance from joint j's axis to any point of the arm it moves:
+#: the chain length from frame j onward (joint 6 turns its segment about its own axis).
+LEVER_ARMS = np.array([SEGMENT_LENGTHS[j + 1 :].sum() for j in range(NUM_JOINTS)])
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-joint limits: position (rad, symmetric +-), velocity (rad/s), acceleration (rad/s^2).
+
+    Defaults: +-175 deg on every joint; velocity from AUBO's own URDF; acceleration
+    from AUBO's ROS driver.
+    """
+
+    position: np.ndarray = field(default_factory=lambda: np.full(6, np.deg2rad(175.0)))
+    velocity: np.ndarray = field(
+        default_factory=lambda: np.array([2.5964, 2.5964, 2.5964, 3.1105, 3.1105, 3.1105])
+    )
+    acceleration: np.ndarray = field(
+        default_factory=lambda: np.array([8.65, 8.65, 8.65, 10.37, 10.37, 10.37])
+    )
+
+    def __post_init__(self) -> None:
+        for name in ("position", "velocity", "acceleration"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape == ():
+                value = np.full(NUM_JOINTS, float(value))
+            if value.shape != (NUM_JOINTS,):
+                raise ValueError(f"limits.{name} must have shape (6,), got {value.shape}")
+            if not np.all(np.isfinite(value)) or np.any(value <= 0):
+                raise ValueError(f"limits.{name} must be finite and positive, got {value.tolist()}")
+            if name == "position" and np.any(value > np.pi):
+                raise ValueError(f"limits.position must be at most pi rad, got {value.tolist()}")
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    def to_dict(self) -> dict[str, list[float]]:
+        return {k: getattr(self, k).tolist() for k in ("position", "velocity", "acceleration")}
+
+
+def _signed_sum(ca: float, u: np.ndarray, sa: float, v: np.ndarray) -> np.ndarray:
+    """``ca * u + sa * v`` for ca, sa in {-1, 0, 1} (RotX(alpha) permutes axes), without products."""
+    terms = [t if w > 0 else -t for w, t in ((ca, u), (sa, v)) if w != 0]
+    return terms[0] + terms[1] if len(terms) == 2 else terms[0]
+
+
+def turret_origins_columns(q: np.ndarray) -> np.ndarray:
+    """Frame origins (7, 3, M) in the *turret* frame for ``q`` of shape (6, M).
+
+    The turret frame has the world's origin and z axis and turns with joint 1: world
+    points are ``RotZ(q1 + offset1) @ turret points``.  Clearance to the floor and between
+    links does not depend on joint 1, and joint 6 moves no frame origin, so the hot path
+    works here and turns the obstacles instead of the arm.  Column-major: every operation
+    runs over the long sample axis; RotX(alpha) is a signed permutation, so each joint
+    costs a handful of vector operations.
+    """
+    m = q.shape[1]
+    origins = np.zeros((NUM_JOINTS + 1, 3, m))
+    origins[1, 2] = DH_D[0]
+    offsets = _link_offsets()
+    theta = q[1:5] + JOINT_OFFSETS[1:5, None]
+    cos, sin = np.cos(theta), np.sin(theta)
+    x, y, z = np.eye(3)[:, :, None]  # frame 1's axes in the turret frame, (3, 1) each
+    for i in range(1, NUM_JOINTS):
+        ca, sa = _COS_ALPHA[i], _SIN_ALPHA[i]
+        # Axes after RotX(alpha): y' = ca*y + sa*z, z' = -sa*y + ca*z; then RotZ(theta).
+        y_alpha = _signed_sum(ca, y, sa, z)
+        z = _signed_sum(-sa, y, ca, z)
+        origins[i + 1] = origins[i]
+        if offsets[i, 0]:
+            origins[i + 1] += offsets[i, 0] * x
+        if DH_D[i]:
+            origins[i + 1] += DH_D[i] * z
+        if i < NUM_JOINTS - 1:
+            c, s = cos[i - 1], sin[i - 1]
+            x, y = c * x + s * y_alpha, c * y_alpha - s * x
+    return origins
+
+
+def frame_origins_columns(q: np.ndarray) -> np.ndarray:
+    """World frame origins (7, 3, M) for ``q`` of shape (6, M)."""
+    origins = turret_origins_columns(q)
+    theta = q[0] + JOINT_OFFSETS[0]
+    c, s = np.cos(theta), np.sin(theta)
+    x, y = origins[:, 0].copy(), origins[:, 1]
+    origins[:, 0] = c * x - s * y
+    origins[:, 1] = s * x + c * y
+    return origins
+
+
+def forward_kinematics(q: np.ndarray) -> np.ndarray:
+    """Frame origins (m) for joint angles ``q`` (rad) of shape (..., 6): shape (..., 7, 3).
+
+    Index 0 is the base frame (world origin), index 6 the flange frame.
+    """
+    q = _as_joint_array(q)
+    lead = q.shape[:-1]
+    cols = frame_origins_columns(q.reshape(-1, NUM_JOINTS).T)
+    return np.moveaxis(cols, 2, 0).reshape(*lead, NUM_JOINTS + 1, 3)
+
+
+def frame_transforms(q: np.ndarray) -> np.ndarray:
+    """Homogeneous transforms of frames 0..6 in the world, shape (..., 7, 4, 4)."""
+    q = _as_joint_array(q)
+    theta = q + JOINT_OFFSETS
+    c, s = np.cos(theta), np.sin(theta)
+    ca, sa = _COS_ALPHA, _SIN_ALPHA
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    local = np.stack(
+        [
+            np.stack([c, -s, zero, DH_A * one], -1),
+            np.stack([s * ca, c * ca, -sa * one, -sa * DH_D * one], -1),
+            np.stack([s * sa, c * sa, ca * one, ca * DH_D * one], -1),
+            np.stack([zero, zero, zero, one], -1),
+        ],
+        -2,
+    )  # (..., 6, 4, 4)
+    out = np.empty(q.shape[:-1] + (NUM_JOINTS + 1, 4, 4))
+    out[..., 0, :, :] = np.eye(4)
+    for i in range(NUM_JOINTS):
+        out[..., i + 1, :, :] = out[..., i, :, :] @ local[..., i, :, :]
+    return out
+
+
+def flange_pose(q: np.ndarray) -> np.ndarray:
+    """Pose of the flange (frame 6) in the world as a 4x4 homogeneous matrix, shape (..., 4, 4)."""
+    return frame_transforms(q)[..., NUM_JOINTS, :, :]
+
+
+def _as_joint_array(q: np.ndarray) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 0 or q.shape[-1] != NUM_JOINTS:
+        raise ValueError(f"joint angles must have shape (..., 6), got {q.shape}")
+    return q

@@ -1,0 +1,107 @@
+"""The PyBullet scene: one client per instance (DIRECT, or GUI for human rendering).
+
+Every raw PyBullet call of the project lives here, and bodies are addressed by name,
+as in panda-gym.  The scene is the exact reference (Bullet's own closest-point queries
+on the URDF's capsules) and the renderer; the planner's hot path is the numpy code in
+:mod:`aubo_env.collision`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from .collision import SELF_PAIRS
+from .robot import NUM_JOINTS
+from .urdf import urdf_path
+
+ROBOT = "robot"
+FLOOR = "floor"
+
+
+class BulletScene:
+    """A PyBullet world holding the AUBO-i5, a floor plane and named spherical obstacles."""
+
+    def __init__(self, link_radius: float = 0.05, gui: bool = False) -> None:
+        self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.bodies: dict[str, int] = {}
+        self.link_radius = float(link_radius)
+        self.bodies[ROBOT] = self.client.loadURDF(
+            str(urdf_path(self.link_radius)), useFixedBase=True,
+            flags=pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
+        plane = self.client.createCollisionShape(pybullet.GEOM_PLANE)
+        self.bodies[FLOOR] = self.client.createMultiBody(0.0, plane)
+        self.obstacles: list[str] = []
+
+    # -- scene content -------------------------------------------------------------------
+    def add_sphere(self, name: str, center, radius: float, rgba=(0.85, 0.2, 0.2, 0.7)) -> None:
+        """A static sphere obstacle (metres)."""
+        if name in self.bodies:
+            raise ValueError(f"a body named {name!r} already exists")
+        shape = self.client.createCollisionShape(pybullet.GEOM_SPHERE, radius=float(radius))
+        visual = self.client.createVisualShape(pybullet.GEOM_SPHERE, radius=float(radius), rgbaColor=rgba)
+        self.bodies[name] = self.client.createMultiBody(0.0, shape, visual, basePosition=list(center))
+        self.obstacles.append(name)
+
+    def set_obstacles(self, spheres) -> None:
+        """Replace every obstacle by the given :class:`~aubo_env.collision.Sphere` sequence."""
+        for name in self.obstacles:
+            self.client.removeBody(self.bodies.pop(name))
+        self.obstacles = []
+        for i, sphere in enumerate(spheres):
+            self.add_sphere(f"obstacle{i}", sphere.center, sphere.radius)
+
+    def set_joint_angles(self, q) -> None:
+        """Put the arm at joint angles ``q`` (rad, shape (6,))."""
+        robot = self.bodies[ROBOT]
+        for j in range(NUM_JOINTS):
+            self.client.resetJointState(robot, j, float(q[j]))
+
+    # -- queries -------------------------------------------------------------------------
+    def link_origins(self) -> np.ndarray:
+        """World positions of frames 0..6 (m), shape (7, 3), from PyBullet's own kinematics."""
+        robot = self.bodies[ROBOT]
+        base, _ = self.client.getBasePositionAndOrientation(robot)
+        states = self.client.getLinkStates(robot, list(range(NUM_JOINTS)), computeForwardKinematics=True)
+        return np.array([base] + [s[4] for s in states])
+
+    def closest_distance(self, body_a: str, body_b: str, link_a: int | None = None,
+                         link_b: int | None = None, max_distance: float = 10.0) -> float:
+        """Signed distance (m, negative = penetration) between two bodies or links (-1 = base)."""
+        kwargs = {}
+        if link_a is not None:
+            kwargs["linkIndexA"] = link_a
+        if link_b is not None:
+            kwargs["linkIndexB"] = link_b
+        points = self.client.getClosestPoints(self.bodies[body_a], self.bodies[body_b],
+                                              max_distance, **kwargs)
+        return min((p[8] for p in points), default=np.inf)
+
+    def clearances(self) -> np.ndarray:
+        """Obstacle, floor and self clearance (m) of the current pose, as in :mod:`aubo_env.collision`."""
+        # PyBullet numbers links from -1 (base): segment k of the model is link k - 1.
+        obstacle = min((self.closest_distance(ROBOT, name, link_a=k - 1)
+                        for name in self.obstacles for k in range(6)), default=1.0e6)
+        floor = min(self.closest_distance(ROBOT, FLOOR, link_a=k - 1) for k in range(2, 6))
+        own = min(self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1) for i, j in SELF_PAIRS)
+        return np.array([obstacle, floor, own])
+
+    # -- rendering -----------------------------------------------------------------------
+    def render(self, width: int = 480, height: int = 360, target=(0.2, 0.3, 0.35),
+               distance: float = 1.9, yaw: float = 35.0, pitch: float = -25.0) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 from the headless TinyRenderer."""
+        view = self.client.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2)
+        projection = self.client.computeProjectionMatrixFOV(50.0, width / height, 0.05, 10.0)
+        _, _, rgba, _, _ = self.client.getCameraImage(width, height, view, projection,
+                                                     renderer=pybullet.ER_TINY_RENDERER)
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+
+    def close(self) -> None:
+        """Disconnect the client; safe to call twice."""
+        client, self.client = getattr(self, "client", None), None
+        if client is not None:
+            try:
+                client.disconnect()
+            except pybullet.error:
+                pass

@@ -1,0 +1,111 @@
+"""Write the AUBO-i5 URDF from the DH model: capsule collision links, real-size visuals.
+
+Link k (``base_link`` = link 0) carries segment k, from its frame origin to the next
+frame's origin, as a capsule of the scenario's link radius.  Visuals are cylinders sized
+like the real arm: joint housings about 12 cm across, upper arm tube 8.7 cm, forearm 7.5 cm.
+The default file (link radius 5 cm) ships as ``aubo_env/assets/aubo_i5.urdf``;
+:func:`urdf_path` writes another radius to a cache folder on demand (nothing downloads).
+"""
+
+from __future__ import annotations
+
+import tempfile
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .robot import DH_A, DH_ALPHA, DH_D, JOINT_OFFSETS, JointLimits, _link_offsets
+
+LINK_NAMES = ("base_link", "shoulder_link", "upper_arm_link", "forearm_link",
+              "wrist1_link", "wrist2_link", "wrist3_link")
+JOINT_NAMES = tuple(f"joint{i}" for i in range(1, 7))
+HOUSING_DIAMETER = 0.12
+TUBE_DIAMETERS = (0.12, 0.12, 0.087, 0.075, 0.09, 0.09)
+DEFAULT_LINK_RADIUS = 0.05
+SHIPPED = Path(__file__).parent / "assets" / "aubo_i5.urdf"
+
+
+def _origin(matrix: np.ndarray) -> str:
+    xyz = " ".join(f"{v:.9g}" for v in matrix[:3, 3])
+    with warnings.catch_warnings():  # a 90 deg pitch is a gimbal lock, and harmless here
+        warnings.simplefilter("ignore", UserWarning)
+        angles = Rotation.from_matrix(matrix[:3, :3]).as_euler("xyz")
+    rpy = " ".join(f"{v + 0.0:.12g}" for v in angles)
+    return f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+
+
+def _along(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Pose whose z axis runs from ``start`` to ``end``, centred between them."""
+    direction = (end - start) / np.linalg.norm(end - start)
+    rotation, _ = Rotation.align_vectors([direction], [[0.0, 0.0, 1.0]])
+    pose = np.eye(4)
+    pose[:3, :3] = rotation.as_matrix()
+    pose[:3, 3] = 0.5 * (start + end)
+    return pose
+
+
+def _joint_origin(i: int) -> np.ndarray:
+    """RotX(alpha) TransX(a) RotZ(offset) TransZ(d): frame i at q_i = 0 in frame i-1."""
+    ca, sa = np.cos(DH_ALPHA[i]), np.sin(DH_ALPHA[i])
+    co, so = np.cos(JOINT_OFFSETS[i]), np.sin(JOINT_OFFSETS[i])
+    rot_x = np.array([[1, 0, 0, 0], [0, ca, -sa, 0], [0, sa, ca, 0], [0, 0, 0, 1.0]])
+    trans_x = np.eye(4)
+    trans_x[0, 3] = DH_A[i]
+    rot_z = np.array([[co, -so, 0, 0], [so, co, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    trans_z = np.eye(4)
+    trans_z[2, 3] = DH_D[i]
+    return rot_x @ trans_x @ rot_z @ trans_z
+
+
+def build_urdf(link_radius: float = DEFAULT_LINK_RADIUS, limits: JointLimits | None = None) -> str:
+    """The URDF text for capsules of ``link_radius`` (m) and the given joint limits."""
+    limits = limits or JointLimits()
+    offsets = _link_offsets()
+    parts = ['<?xml version="1.0"?>', '<robot name="aubo_i5">',
+             '  <material name="grey"><color rgba="0.75 0.75 0.78 1"/></material>',
+             '  <material name="blue"><color rgba="0.15 0.35 0.75 1"/></material>']
+    for k, name in enumerate(LINK_NAMES):
+        parts.append(f'  <link name="{name}">')
+        parts.append('    <inertial><mass value="1.0"/><origin xyz="0 0 0"/>'
+                     '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>')
+        housing = np.eye(4)
+        parts.append(f'    <visual>{_origin(housing)}<geometry><cylinder radius="{HOUSING_DIAMETER / 2}" '
+                     f'length="{HOUSING_DIAMETER}"/></geometry><material name="blue"/></visual>')
+        if k < len(offsets):
+            pose = _along(np.zeros(3), offsets[k])
+            length = float(np.linalg.norm(offsets[k]))
+            parts.append(f'    <visual>{_origin(pose)}<geometry><cylinder radius="{TUBE_DIAMETERS[k] / 2}" '
+                         f'length="{length:.9g}"/></geometry><material name="grey"/></visual>')
+            parts.append(f'    <collision>{_origin(pose)}<geometry><capsule radius="{link_radius:.9g}" '
+                         f'length="{length:.9g}"/></geometry></collision>')
+        parts.append("  </link>")
+    for i, joint in enumerate(JOINT_NAMES):
+        parts.append(f'  <joint name="{joint}" type="revolute">')
+        parts.append(f'    <parent link="{LINK_NAMES[i]}"/><child link="{LINK_NAMES[i + 1]}"/>')
+        parts.append(f"    {_origin(_joint_origin(i))}")
+        parts.append('    <axis xyz="0 0 1"/>')
+        parts.append(f'    <limit lower="{-limits.position[i]:.9g}" upper="{limits.position[i]:.9g}" '
+                     f'velocity="{limits.velocity[i]:.9g}" effort="100"/>')
+        parts.append("  </joint>")
+    parts.append("</robot>")
+    return "\n".join(parts) + "\n"
+
+
+def urdf_path(link_radius: float = DEFAULT_LINK_RADIUS) -> Path:
+    """A URDF file for ``link_radius``: the shipped one, or one written to a temp cache."""
+    if link_radius == DEFAULT_LINK_RADIUS:
+        return SHIPPED
+    folder = Path(tempfile.gettempdir()) / "aubo_kite_urdf"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"aubo_i5_r{link_radius:.6f}.urdf"
+    if not path.exists():
+        tmp = path.with_suffix(f".{np.random.default_rng().integers(1 << 30)}.tmp")
+        tmp.write_text(build_urdf(link_radius))
+        tmp.replace(path)
+    return path
+
+
+if __name__ == "__main__":  # python -m aubo_env.urdf  regenerates the shipped file
+    SHIPPED.write_text(build_urdf())

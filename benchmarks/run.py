@@ -1,0 +1,42 @@
+"""Run the benchmarks and write their tables under benchmarks/results/.
+
+    python benchmarks/run.py            # full size
+    python benchmarks/run.py --quick    # tiny sizes, a smoke run
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per core
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import throughput  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def write(name: str, text: str) -> None:
+    RESULTS.mkdir(exist_ok=True)
+    tmp = RESULTS / f"{name}.md.tmp"
+    tmp.write_text(text + "\n")
+    tmp.replace(RESULTS / f"{name}.md")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test)")
+    args = parser.parse_args(argv)
+    rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
+    text = "## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
+    print(text)
+    if not args.quick:
+        write("throughput", text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,99 @@
+"""Scenarios: the paper task, validation that names the bad value, files, random tasks."""
+
+import json
+
+import numpy as np
+import pytest
+
+from aubo_env.collision import Sphere, configuration_clearances
+from aubo_env.robot import JointLimits
+from aubo_env.scenario import Scenario, paper_scenario, random_scenario
+from aubo_env.sim import BulletScene
+from aubo_env.trajectory import bang_bang_time, direct_cubic
+
+
+def test_paper_scenario_obstacle_and_endpoints_are_clear():
+    sc = paper_scenario()
+    assert sc.obstacles[0].center == (0.30, 0.70, 0.20) and sc.obstacles[0].radius == 0.10
+    assert sc.link_radius == 0.05
+    ends = configuration_clearances(np.stack([sc.start, sc.goal]), sc.obstacles, sc.link_radius)
+    assert ends.min() > 0
+    assert np.all(np.abs(sc.start) < sc.limits.position) and np.all(np.abs(sc.goal) < sc.limits.position)
+
+
+def test_paper_direct_cubic_hits_the_obstacle_per_pybullet():
+    sc = paper_scenario()
+    direct = direct_cubic(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
+    scene = BulletScene(sc.link_radius)
+    scene.set_obstacles(sc.obstacles)
+    lowest = np.inf
+    for pose in direct.sample(np.linspace(0, direct.duration, 400))[0]:
+        scene.set_joint_angles(pose)
+        lowest = min(lowest, scene.clearances()[0])
+    scene.close()
+    assert lowest < -0.05  # not a graze: the forearm goes through the sphere
+
+
+def test_paper_motion_is_set_by_the_base_joint_that_the_obstacle_blocks():
+    sc = paper_scenario()
+    distance = np.abs(sc.goal - sc.start)
+    assert np.argmax(distance) == 0  # the base sweep sets the obstacle-free time
+    assert bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration) == pytest.approx(
+        np.deg2rad(45) / 2.5964 + 2.5964 / 8.65)  # 45 deg just exceeds v^2/a: it reaches vmax
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"start": [0, 0, np.nan, 0, 0, 0]}, "start must be finite"),
+    ({"goal": [0, 0, 0]}, r"goal must have shape \(6,\)"),
+    ({"goal": [0, 0, 3.1, 0, 0, 0]}, r"goal\[2\] = 3.1000 rad is outside the joint limit"),
+    ({"link_radius": -0.01}, "link_radius must be a positive"),
+    ({"obstacles": ({"center": (0.3, 0.7, 0.2), "radius": -1},)}, "radius"),
+    ({"obstacles": (Sphere((0.0, -0.2, 0.9), 0.1),)}, r"start .* is in collision \(obstacle"),
+    ({"start": [0, 2.0, 0, 0, 0, 0]}, r"in collision \(floor"),
+])
+def test_bad_values_are_named(change, message):
+    args = {"start": np.zeros(6), "goal": np.full(6, 0.1), "obstacles": ()}
+    args.update(change)
+    with pytest.raises(ValueError, match=message):
+        Scenario(**args)
+
+
+def test_json_and_yaml_round_trip_and_degrees(tmp_path):
+    sc = paper_scenario()
+    for name in ("task.json", "task.yaml"):
+        sc.save(tmp_path / name)
+        back = Scenario.load(tmp_path / name)
+        np.testing.assert_array_equal(back.start, sc.start)
+        np.testing.assert_array_equal(back.goal, sc.goal)
+        assert back.obstacles == sc.obstacles and back.link_radius == sc.link_radius
+        np.testing.assert_array_equal(back.limits.velocity, sc.limits.velocity)
+    (tmp_path / "deg.json").write_text(json.dumps({
+        "start_deg": [45, -90, -15, 50, 60, 15], "goal_deg": [90, -90, 0, 60, 70, 20],
+        "obstacles": [{"center": [0.3, 0.7, 0.2], "radius": 0.1}],
+        "limits": {"velocity": [1, 1, 1, 2, 2, 2]}}))
+    deg = Scenario.load(tmp_path / "deg.json")
+    np.testing.assert_allclose(deg.start, sc.start)
+    np.testing.assert_array_equal(deg.limits.velocity, [1, 1, 1, 2, 2, 2])
+    np.testing.assert_array_equal(deg.limits.acceleration, JointLimits().acceleration)
+
+
+def test_bad_files_are_rejected(tmp_path):
+    (tmp_path / "a.json").write_text(json.dumps({"goal": [0] * 6}))
+    with pytest.raises(ValueError, match="needs 'start'"):
+        Scenario.load(tmp_path / "a.json")
+    (tmp_path / "b.json").write_text(json.dumps({"start": [0] * 6, "goal": [0] * 6, "speed": 3}))
+    with pytest.raises(ValueError, match="unknown scenario keys"):
+        Scenario.load(tmp_path / "b.json")
+
+
+def test_random_scenarios_are_valid_varied_and_reproducible():
+    a = [random_scenario(np.random.default_rng(s)) for s in range(30)]
+    b = [random_scenario(np.random.default_rng(s)) for s in range(30)]
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x.start, y.start)
+        assert x.obstacles == y.obstacles
+    counts = {len(s.obstacles) for s in a}
+    assert counts == {1, 2, 3}
+    for s in a:
+        ends = configuration_clearances(np.stack([s.start, s.goal]), s.obstacles, s.link_radius)
+        assert ends.min() >= 0

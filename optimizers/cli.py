@@ -1,0 +1,57 @@
+"""``aubo-kite``: the command line.  ``aubo-kite optimize`` is the main job."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .driver import OPTIMIZERS
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    from .planning import PlanningError, plan, summary, write_outputs
+
+    try:
+        result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
+                      args.timing, args.margin, progress=not args.quiet)
+    except PlanningError as error:
+        print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
+        return 2
+    print(summary(result))
+    paths = write_outputs(result, args.out, plots=not args.no_plots)
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="aubo-kite", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    opt = sub.add_parser("optimize", help="plan a trajectory with BKA (or a peer) and write the results")
+    opt.add_argument("--scenario", type=Path, default=None,
+                     help="scenario file (JSON or YAML); the paper scenario when absent")
+    opt.add_argument("--optimizer", default="bka", choices=sorted(OPTIMIZERS))
+    opt.add_argument("--budget", type=int, default=30_030,
+                     help="episode evaluations (default: the seed's pop 30 x (1 + 2 x 500 iterations))")
+    opt.add_argument("--seed", type=int, default=0)
+    opt.add_argument("--via-points", type=int, default=2)
+    opt.add_argument("--timing", default="min_feasible", choices=("min_feasible", "optimize"))
+    opt.add_argument("--margin", type=float, default=0.0, help="clearance margin (m)")
+    opt.add_argument("--out", type=Path, default=Path("results"))
+    opt.add_argument("--no-plots", action="store_true")
+    opt.add_argument("--quiet", action="store_true", help="no progress bar")
+    opt.set_defaults(run=_optimize)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"aubo-kite: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,86 @@
+"""``minimize``: drive any ask/tell optimiser over a batch objective, optionally on workers."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import AskTell
+from .bka import BlackWingedKite
+from .peers import CMAES, DifferentialEvolution, ParticleSwarm, RandomSearch
+
+OPTIMIZERS = {
+    "bka": lambda: BlackWingedKite(variant="reference"),
+    "bka-corrected": lambda: BlackWingedKite(variant="corrected"),
+    "cmaes": CMAES,
+    "de": DifferentialEvolution,
+    "pso": ParticleSwarm,
+    "random": RandomSearch,
+}
+
+
+def make_optimizer(optimizer: str | AskTell) -> AskTell:
+    """An optimiser instance from a name in :data:`OPTIMIZERS`, or the instance itself."""
+    if isinstance(optimizer, AskTell):
+        return optimizer
+    if optimizer not in OPTIMIZERS:
+        raise ValueError(f"unknown optimizer {optimizer!r}; choose from {sorted(OPTIMIZERS)}")
+    return OPTIMIZERS[optimizer]()
+
+
+@dataclass
+class OptimizeResult:
+    """The best point ``x`` and cost ``f``, evaluations used, and ``history``
+    (evaluations so far, best cost so far) after each batch."""
+
+    x: np.ndarray
+    f: float
+    evaluations: int
+    history: list[tuple[int, float]] = field(default_factory=list)
+    optimizer: str = ""
+    seed: int = 0
+
+
+def _evaluate(fn, x: np.ndarray, executor: Executor | None, workers: int) -> np.ndarray:
+    if executor is None:
+        return np.asarray(fn(x), dtype=float)
+    chunks = np.array_split(x, min(workers, len(x)))
+    # Results come back in submission order, so the run equals the sequential one.
+    futures = [executor.submit(fn, chunk) for chunk in chunks]
+    return np.concatenate([np.asarray(f.result(), dtype=float) for f in futures])
+
+
+def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030, seed: int = 0,
+             executor: Executor | None = None, progress: bool = True) -> OptimizeResult:
+    """Minimise ``fn`` over the box ``bounds`` with at most ``budget`` evaluations.
+
+    ``fn`` takes a batch (n, d) and returns costs (n,).  With ``executor`` (any
+    ``concurrent.futures.Executor``) each batch is split over its workers; ``fn`` must
+    then pickle (an :class:`~optimizers.objective.EpisodeObjective` does, building its
+    environment once per worker).  Only whole batches run: a budget that leaves part of a
+    population over leaves it unused.  Same seed, same result, with or without an executor.
+    """
+    opt = make_optimizer(optimizer).start(bounds, seed, budget)
+    workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=opt.budget, desc=opt.name, unit="eval", leave=False)
+    try:
+        while opt.evaluations + opt.batch_size <= opt.budget:
+            x = opt.ask()
+            f = _evaluate(fn, x, executor, workers)
+            if f.shape != (len(x),):
+                raise ValueError(f"objective returned shape {f.shape} for a batch of {len(x)}")
+            opt.tell(x, f)
+            if bar is not None:
+                bar.update(len(x))
+                bar.set_postfix(best=f"{opt.best_f:.4f}")
+    finally:
+        if bar is not None:
+            bar.close()
+    return OptimizeResult(opt.best_x, opt.best_f, opt.evaluations, list(opt.history), opt.name, seed)

@@ -1,0 +1,86 @@
+"""The main job end to end on a tiny budget: files, a controller-ready CSV that PyBullet
+finds collision-free and within the limits, and clean failures."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aubo_env.scenario import paper_scenario
+from aubo_env.sim import BulletScene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(*args):
+    return subprocess.run([sys.executable, str(ROOT / "examples" / "bka_optimize.py"), *args],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def outputs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    done = run("--budget", "3030", "--seed", "1", "--out", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    return out, done.stdout
+
+
+def test_writes_every_file(outputs):
+    out, stdout = outputs
+    for name in ("result.json", "trajectory.csv", "path3d.png", "joints.png", "convergence.png"):
+        assert (out / name).stat().st_size > 0, name
+    assert not list(out.glob("*.tmp*"))
+    result = json.loads((out / "result.json").read_text())
+    for key in ("optimizer", "seed", "budget", "evaluations", "duration_s", "feasible", "min_clearance_m",
+                "via_points_rad", "segment_durations_s", "history"):
+        assert key in result, key
+    assert result["feasible"] and result["optimizer"] == "bka" and result["evaluations"] <= 3030
+    assert result["duration_s"] >= result["bang_bang_bound_s"]
+    assert "collision-free" in stdout and "lower bound" in stdout and "collides" in stdout
+
+
+def test_csv_is_a_feasible_trajectory_from_start_to_goal(outputs):
+    out, _ = outputs
+    with open(out / "trajectory.csv") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        rows = np.array([[float(v) for v in row] for row in reader])
+    assert header == ["t"] + [f"{k}{j}" for k in ("q", "qd", "qdd") for j in range(1, 7)]
+    sc = paper_scenario()
+    t, q, qd, qdd = rows[:, 0], rows[:, 1:7], rows[:, 7:13], rows[:, 13:19]
+    np.testing.assert_allclose(np.diff(t)[:-1], 1 / 250, atol=1e-9)
+    assert t[0] == 0.0
+    np.testing.assert_allclose(q[0], sc.start, atol=1e-8)
+    np.testing.assert_allclose(q[-1], sc.goal, atol=1e-8)
+    np.testing.assert_allclose(qd[[0, -1]], 0.0, atol=1e-8)
+    assert np.all(np.abs(qd) <= sc.limits.velocity * (1 + 1e-7))
+    assert np.all(np.abs(qdd) <= sc.limits.acceleration * (1 + 1e-7))
+    assert np.all(np.abs(q) <= sc.limits.position)
+    # Velocity integrates to position: the file is self-consistent for a controller.
+    np.testing.assert_allclose(np.diff(q, axis=0)[:-1], (0.5 * (qd[1:] + qd[:-1]) * (1 / 250))[:-1], atol=2e-5)
+    scene = BulletScene(sc.link_radius)
+    scene.set_obstacles(sc.obstacles)
+    for pose in q:
+        scene.set_joint_angles(pose)
+        assert scene.clearances().min() >= 0
+    scene.close()
+
+
+def test_unplannable_scenario_fails_cleanly(tmp_path):
+    # With no via point the only trajectory is the direct cubic, which hits the obstacle.
+    done = run("--budget", "60", "--via-points", "0", "--out", str(tmp_path / "x"), "--quiet")
+    assert done.returncode == 2
+    assert "no feasible trajectory" in done.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_invalid_scenario_file_fails_cleanly(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"start": [0] * 6, "goal": [0, 0, 0, 0, 0, 9], "obstacles": []}))
+    done = run("--scenario", str(bad), "--budget", "60", "--out", str(tmp_path / "y"), "--quiet")
+    assert done.returncode == 2
+    assert "goal[5] = 9.0000 rad is outside the joint limit" in done.stderr

@@ -1,0 +1,139 @@
+"""Optimisers: known optima of shifted functions, the ask/tell contract, determinism,
+executors, and the reference BKA's pull toward the origin."""
+
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from optimizers import BlackWingedKite, EpisodeObjective, make_optimizer, minimize
+
+D = 5
+BOUNDS = np.tile([-100.0, 100.0], (D, 1))
+SHIFT = np.array([37.0, -61.0, 12.5, 80.0, -23.0])
+
+
+def sphere(shift):
+    return lambda x: ((x - shift) ** 2).sum(axis=1)
+
+
+def rastrigin(shift):
+    def f(x):
+        z = x - shift
+        return 10 * z.shape[1] + (z**2 - 10 * np.cos(2 * np.pi * z)).sum(axis=1)
+    return f
+
+
+# Tolerances on f - f* = f (the optima are 0), for a shifted 5-D sphere, 6000 evaluations.
+SPHERE_TOLERANCE = {"bka": 1.0, "bka-corrected": 5.0, "cmaes": 1e-8, "de": 1e-2, "pso": 50.0,
+                    "random": 2e3}
+
+
+@pytest.mark.parametrize("name", sorted(SPHERE_TOLERANCE))
+def test_reaches_the_shifted_sphere_optimum(name):
+    result = minimize(sphere(SHIFT), BOUNDS, name, 6000, seed=1, progress=False)
+    assert result.f < SPHERE_TOLERANCE[name]
+    assert result.f == pytest.approx(sphere(SHIFT)(result.x[None])[0])
+    assert result.evaluations <= 6000
+    if name != "random":  # every method but the floor must beat 6000 random draws
+        floor = minimize(sphere(SHIFT), BOUNDS, "random", 6000, seed=1, progress=False).f
+        assert result.f < floor
+
+
+def test_cmaes_and_de_find_the_shifted_rastrigin_basin():
+    for name in ("cmaes", "de"):
+        result = minimize(rastrigin(SHIFT), BOUNDS, name, 20000, seed=0, progress=False)
+        assert result.f < 15.0  # random search gets ~1e4 here
+        assert np.abs(result.x - SHIFT).max() < 3.0
+
+
+def test_reference_bka_is_drawn_to_the_origin_and_the_corrected_form_is_not():
+    """Same function, optimum at 0 or shifted: the reference solves the first exactly."""
+    def error(name, shift):
+        return np.median([minimize(sphere(shift), BOUNDS, name, 6000, seed=s, progress=False).f
+                          for s in range(5)])
+
+    ref_origin, ref_shifted = error("bka", np.zeros(D)), error("bka", SHIFT)
+    cor_origin, cor_shifted = error("bka-corrected", np.zeros(D)), error("bka-corrected", SHIFT)
+    assert ref_origin < 1e-12 < 1e-4 < ref_shifted  # exact at the origin, not elsewhere
+    assert 0.1 < cor_shifted / cor_origin < 10  # translation-invariant up to noise
+
+
+def test_ask_tell_contract():
+    opt = BlackWingedKite(pop=10).start(BOUNDS, seed=0, budget=1000)
+    x = opt.ask()
+    assert x.shape == (10, D)
+    assert np.all(x >= BOUNDS[:, 0]) and np.all(x <= BOUNDS[:, 1])
+    with pytest.raises(RuntimeError, match="twice"):
+        opt.ask()
+    with pytest.raises(ValueError, match="expects"):
+        opt.tell(x, np.zeros(9))
+    with pytest.raises(ValueError, match="NaN"):
+        opt.tell(x, np.full(10, np.nan))
+    f = sphere(SHIFT)(x)
+    opt.tell(x, f)
+    assert opt.evaluations == 10 and opt.best_f == f.min()
+    np.testing.assert_array_equal(opt.best_x, x[np.argmin(f)])
+    assert opt.history == [(10, f.min())]
+    with pytest.raises(RuntimeError, match="without a pending"):
+        opt.tell(x, f)
+    # Each BKA iteration is two batches of pop: attack, then migration.
+    for _ in range(4):
+        opt.tell(xx := opt.ask(), sphere(SHIFT)(xx))
+    assert opt.evaluations == 50 and opt.t == 2
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"bounds": [[0, 1], [2, 2]]}, r"bounds\[1\]: lower 2.0 must be below upper 2.0"),
+    ({"budget": 10}, "below one population"),
+    ({"optimizer": "simplex"}, "unknown optimizer 'simplex'"),
+    ({"bounds": [[0, np.inf]]}, "finite"),
+])
+def test_bad_arguments_are_named(kwargs, message):
+    args = {"fn": sphere(0.0), "bounds": BOUNDS, "optimizer": "bka", "budget": 600, "progress": False}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message):
+        minimize(**args)
+
+
+@pytest.mark.parametrize("name", ["bka", "bka-corrected", "cmaes", "de", "pso", "random"])
+def test_same_seed_same_result_bit_for_bit(name):
+    a = minimize(rastrigin(SHIFT), BOUNDS, name, 1200, seed=7, progress=False)
+    b = minimize(rastrigin(SHIFT), BOUNDS, name, 1200, seed=7, progress=False)
+    c = minimize(rastrigin(SHIFT), BOUNDS, name, 1200, seed=8, progress=False)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.history == b.history
+    assert not np.array_equal(a.x, c.x)
+
+
+def test_executor_equals_sequential_on_the_episode_objective():
+    objective = EpisodeObjective()
+    plain = minimize(objective, objective.bounds, "bka", 300, seed=3, progress=False)
+    with ProcessPoolExecutor(2) as pool:
+        pooled = minimize(objective, objective.bounds, "bka", 300, seed=3, executor=pool, progress=False)
+    with ThreadPoolExecutor(3) as pool:
+        threaded = minimize(objective, objective.bounds, "cmaes", 240, seed=3, executor=pool, progress=False)
+    np.testing.assert_array_equal(plain.x, pooled.x)
+    assert plain.history == pooled.history
+    assert threaded.history == minimize(objective, objective.bounds, "cmaes", 240, seed=3,
+                                        progress=False).history
+
+
+def test_episode_objective_is_minus_the_env_reward():
+    import gymnasium as gym
+
+    objective = EpisodeObjective(num_via_points=1)
+    actions = np.random.default_rng(0).uniform(-1, 1, (5, objective.dim)).astype(np.float32)
+    env = gym.make("AuboTrajectory-v0", num_via_points=1)
+    env.reset(seed=0)
+    expected = [-env.step(a)[1] for a in actions]
+    np.testing.assert_array_equal(objective(actions), expected)
+    with pytest.raises(Exception, match="AuboNope"):
+        EpisodeObjective("AuboNope-v0")
+
+
+def test_instances_pass_through_make_optimizer():
+    opt = BlackWingedKite(pop=12, variant="corrected")
+    assert make_optimizer(opt) is opt
+    with pytest.raises(ValueError, match="variant"):
+        BlackWingedKite(variant="fast")

@@ -28,7 +28,7 @@ class EpisodeObjective:
         self.scenario = None if scenario is None else as_scenario(scenario)
         self.env_kwargs = env_kwargs
         self._episode: Episode | None = None
-        self.episode  # build now: bad ids and arguments fail here, not in a worker
+        _ = self.episode  # build now: bad ids and arguments fail here, not in a worker
 
     @property
     def episode(self) -> Episode:

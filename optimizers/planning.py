@@ -101,8 +101,8 @@ def summary(p: Plan) -> str:
         "verdict             feasible: collision-free and within the joint limits",
         f"min clearance       {p.info['min_clearance']:.4f} m to obstacles (certified), "
         f"floor {p.info['floor_clearance']:.4f} m, self {p.info['self_clearance']:.4f} m",
-        f"PyBullet re-check   every {EXACT_DT * 1e3:.0f} ms: obstacle {exact[0]:.4f} m, floor {exact[1]:.4f} m, "
-        f"self {exact[2]:.4f} m -> collision-free",
+        f"PyBullet re-check   every {EXACT_DT * 1e3:.0f} ms: obstacle {exact[0]:.4f} m, "
+        f"floor {exact[1]:.4f} m, self {exact[2]:.4f} m -> collision-free",
         f"peak velocity       {vel.max():.3f} of the limit (joint {int(vel.argmax()) + 1})",
         f"peak acceleration   {acc.max():.3f} of the limit (joint {int(acc.argmax()) + 1})",
         f"lower bound         {p.bound_s:.4f} s (each joint alone, bang-bang at its limits); "

@@ -84,7 +84,8 @@ def plot_convergence(plan, path: Path) -> Path:
     ax.set_xlabel("evaluations")
     ax.set_ylabel("best motion time (s)")
     ax.set_yscale("log")
-    ax.set_title(f"{plan.settings['optimizer']}: {plan.result.f:.4f} s after {plan.result.evaluations} evaluations")
+    ax.set_title(f"{plan.settings['optimizer']}: {plan.result.f:.4f} s after "
+                 f"{plan.result.evaluations} evaluations")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     return _save(fig, path)

@@ -61,7 +61,8 @@ def test_csv_is_a_feasible_trajectory_from_start_to_goal(outputs):
     assert np.all(np.abs(qdd) <= sc.limits.acceleration * (1 + 1e-7))
     assert np.all(np.abs(q) <= sc.limits.position)
     # Velocity integrates to position: the file is self-consistent for a controller.
-    np.testing.assert_allclose(np.diff(q, axis=0)[:-1], (0.5 * (qd[1:] + qd[:-1]) * (1 / 250))[:-1], atol=2e-5)
+    trapezoid = 0.5 * (qd[1:] + qd[:-1]) * (1 / 250)
+    np.testing.assert_allclose(np.diff(q, axis=0)[:-1], trapezoid[:-1], atol=2e-5)
     scene = BulletScene(sc.link_radius)
     scene.set_obstacles(sc.obstacles)
     for pose in q:

@@ -14,9 +14,9 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per core
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import bka_quality  # noqa: E402
 import throughput  # noqa: E402
-
-RESULTS = Path(__file__).resolve().parent / "results"
+from common import RESULTS  # noqa: E402
 
 
 def write(name: str, text: str) -> None:
@@ -29,13 +29,25 @@ def write(name: str, text: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test)")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
+    parser.add_argument("--only", choices=("throughput", "quality"), help="run one benchmark")
     args = parser.parse_args(argv)
-    rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
-    text = "## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
-    print(text)
-    if not args.quick:
-        write("throughput", text)
+    if args.quick:  # a smoke run must not mix tiny results into the resumable logs
+        import tempfile
+
+        import common
+        common.RESULTS = bka_quality.RESULTS = Path(tempfile.mkdtemp())
+    if args.only in (None, "throughput"):
+        rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
+        text = "## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
+        print(text, flush=True)
+        if not args.quick:
+            write("throughput", text)
+    if args.only in (None, "quality"):
+        text = bka_quality.run(quick=args.quick)
+        print(text, flush=True)
+        if not args.quick:
+            write("quality", text)
     return 0
 
 

@@ -69,7 +69,7 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=opt.budget, desc=opt.name, unit="eval", leave=False)
+        bar = tqdm(total=opt.budget, desc=opt.name, unit="eval", leave=False, disable=None)
     try:
         while opt.evaluations + opt.batch_size <= opt.budget:
             x = opt.ask()

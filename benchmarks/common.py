@@ -1,0 +1,44 @@
+"""Shared benchmark plumbing: a resumable result log and markdown tables."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+class ResultLog:
+    """Append-only JSON-lines log keyed by a run's description: a killed benchmark resumes
+    where it stopped, and a half-written last line (a crash mid-write) is ignored."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.done: dict[str, dict] = {}
+        if path.exists():
+            for line in path.read_text().splitlines():
+                try:
+                    row = json.loads(line)
+                except json.JSONDecodeError:
+                    continue
+                self.done[row["key"]] = row
+
+    def get(self, key: str) -> dict | None:
+        return self.done.get(key)
+
+    def add(self, key: str, row: dict) -> dict:
+        row = {"key": key, **row}
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with open(self.path, "a") as fh:
+            fh.write(json.dumps(row) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        self.done[key] = row
+        return row
+
+
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)

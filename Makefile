@@ -1,6 +1,7 @@
 # Two commands a new machine needs, each doing its own setup:
 #   make optimize   BKA on the paper scenario (the main job), results in results/paper
 #   make test       ruff and the test suite
+#   make bench      the benchmarks, tables under benchmarks/results/
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip --disable-pip-version-check -q
@@ -26,7 +27,11 @@ test: $(VENV)/.full
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
-bench: $(VENV)/.core
+$(VENV)/.bench: $(VENV)/.core
+	$(PIP) install -e ".[bench]"
+	touch $@
+
+bench: $(VENV)/.bench
 	$(PY) benchmarks/run.py
 
 clean:

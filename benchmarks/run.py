@@ -15,6 +15,9 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per c
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bka_quality  # noqa: E402
+import gap  # noqa: E402
+import league  # noqa: E402
+import main_job  # noqa: E402
 import throughput  # noqa: E402
 from common import RESULTS  # noqa: E402
 
@@ -30,19 +33,40 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
-    parser.add_argument("--only", choices=("throughput", "quality"), help="run one benchmark")
+    parser.add_argument("--only", choices=("throughput", "quality", "main", "gap", "league"),
+                        help="run one benchmark")
+    parser.add_argument("--full", action="store_true",
+                        help="the league at the standard CEC budgets and 30 runs (many hours)")
     args = parser.parse_args(argv)
     if args.quick:  # a smoke run must not mix tiny results into the resumable logs
         import tempfile
 
         import common
-        common.RESULTS = bka_quality.RESULTS = Path(tempfile.mkdtemp())
+        common.RESULTS = bka_quality.RESULTS = gap.RESULTS = league.RESULTS = Path(tempfile.mkdtemp())
     if args.only in (None, "throughput"):
         rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
-        text = "## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
+        text = ("## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
+                + "\n\n### Scaling\n\n" + throughput.scaling(60 if args.quick else 1000,
+                                                           0.05 if args.quick else 2.0))
         print(text, flush=True)
         if not args.quick:
             write("throughput", text)
+    if args.only in (None, "main"):
+        text = "## The main job: wall time and memory (BKA, paper scenario)\n\n" + main_job.run(args.quick)
+        print(text, flush=True)
+        if not args.quick:
+            write("main_job", text)
+    if args.only in (None, "gap"):
+        text = "## The gap to the limit\n\n" + gap.run(args.quick)
+        print(text, flush=True)
+        if not args.quick:
+            write("gap", text)
+    if args.only in (None, "league"):
+        mode = "quick" if args.quick else "full" if args.full else "reduced"
+        text = "## The optimiser league: CEC-2022\n\n" + league.run(mode)
+        print(text, flush=True)
+        if not args.quick:
+            write(f"league_{mode}", text)
     if args.only in (None, "quality"):
         text = bka_quality.run(quick=args.quick)
         print(text, flush=True)

@@ -87,3 +87,54 @@ def table(rows: list[dict]) -> str:
         lines.append(f"| {r['workload']} | {r['pybullet']:,.0f} /s | {r['single']:,.0f} /s "
                      f"| {r['batched']:,.0f} /s | {r['batched'] / r['pybullet']:.1f}x |")
     return "\n".join(lines)
+
+
+def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
+    """Batched evaluations/s as via points, obstacles and sampling density grow, and on a
+    process pool of 2 workers; ratios to the default configuration and to PyBullet."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from aubo_env.collision import Sphere
+    from aubo_env.episode import EpisodeConfig
+    from aubo_env.scenario import Scenario
+    from optimizers import EpisodeObjective
+    from optimizers.driver import _evaluate
+
+    base = paper_scenario()
+    extra = (Sphere((-0.35, 0.45, 0.55), 0.12), Sphere((0.5, -0.3, 0.3), 0.1))
+    variants = [
+        ("default: 2 via points, 1 obstacle, 5 cm spacing", base, EpisodeConfig()),
+        ("1 via point", base, EpisodeConfig(num_via_points=1)),
+        ("4 via points", base, EpisodeConfig(num_via_points=4)),
+        ("3 obstacles", Scenario(base.start, base.goal, base.obstacles + extra), EpisodeConfig()),
+        ("denser samples: 2.5 cm spacing", base,
+         EpisodeConfig(check=ClearanceCheck(spacing=0.025, max_pieces=32))),
+        ("sparser samples: 10 cm spacing", base,
+         EpisodeConfig(check=ClearanceCheck(spacing=0.1, max_pieces=8))),
+    ]
+    rng = np.random.default_rng(0)
+    results = []
+    for name, scenario, config in variants:
+        episode = Episode(scenario, config)
+        actions = rng.uniform(-0.3, 0.3, (batch, config.action_size)).astype(np.float32)
+        results.append((name, rate(lambda e=episode, a=actions: e.evaluate(a), batch, min_time)))
+    scene = BulletScene(base.link_radius)
+    scene.set_obstacles(base.obstacles)
+    episode = Episode(base)
+    actions = rng.uniform(-0.3, 0.3, (batch, episode.config.action_size)).astype(np.float32)
+    bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in actions[:20]], 20, min_time)
+    scene.close()
+    objective = EpisodeObjective()
+    with ProcessPoolExecutor(2) as pool:
+        _evaluate(objective, actions[:10], pool, 2)  # warm the workers: each builds its env once
+        doubled = np.tile(actions, (2, 1))
+        pooled = rate(lambda: _evaluate(objective, doubled, pool, 2), 2 * batch, min_time)
+    results.append(("process pool, 2 workers (batch split in two)", pooled))
+    default = results[0][1]
+    rows = [[name, f"{r:,.0f} /s", f"{r / default:.2f}", f"{r / bullet:.0f}x"] for name, r in results]
+    rows.append(["PyBullet, one configuration at a time", f"{bullet:,.0f} /s", f"{bullet / default:.3f}",
+                 "1x"])
+    from common import markdown_table
+
+    return markdown_table(["configuration (spread population)", "evaluations", "/ default", "/ PyBullet"],
+                          rows)

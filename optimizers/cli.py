@@ -14,7 +14,7 @@ def _optimize(args: argparse.Namespace) -> int:
 
     try:
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
-                      args.timing, args.margin, progress=not args.quiet)
+                      args.timing, args.margin, progress=not args.quiet, retime=args.retime)
     except PlanningError as error:
         print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
         return 2
@@ -37,6 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--via-points", type=int, default=2)
     opt.add_argument("--timing", default="min_feasible", choices=("min_feasible", "optimize"))
     opt.add_argument("--margin", type=float, default=0.0, help="clearance margin (m)")
+    opt.add_argument("--retime", choices=("toppra",), default=None,
+                     help="re-time the best path time-optimally with TOPP-RA (no longer cubic)")
     opt.add_argument("--out", type=Path, default=Path("results"))
     opt.add_argument("--no-plots", action="store_true")
     opt.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -42,6 +42,13 @@ class Plan:
     direct_s: float  # the direct rest-to-rest cubic's least time
     direct_clearance: float
     settings: dict
+    retimed: object | None = None  # a TOPP-RA re-timing of the same path (no longer cubic)
+    retimed_exact_clearances: np.ndarray | None = None
+
+    @property
+    def output(self):
+        """The trajectory the files describe: the re-timed one when asked for, else the cubic."""
+        return self.retimed if self.retimed is not None else self.trajectory
 
     @property
     def peak_ratios(self) -> tuple[np.ndarray, np.ndarray]:
@@ -52,8 +59,14 @@ class Plan:
 
 def plan(scenario: Scenario | str | dict | None = None, optimizer: str = "bka", budget: int = 30_030,
          seed: int = 0, num_via_points: int = 2, timing: str = "min_feasible",
-         clearance_margin: float = 0.0, executor: Executor | None = None, progress: bool = True) -> Plan:
-    """Optimise, replay, re-check.  Raises :class:`PlanningError` when nothing feasible is found."""
+         clearance_margin: float = 0.0, executor: Executor | None = None, progress: bool = True,
+         retime: str | None = None) -> Plan:
+    """Optimise, replay, re-check.  Raises :class:`PlanningError` when nothing feasible is found.
+
+    ``retime="toppra"`` also re-times the best path time-optimally with TOPP-RA (the
+    files then describe that trajectory, which is no longer cubic)."""
+    if retime not in (None, "toppra"):
+        raise ValueError(f"retime must be None or 'toppra', got {retime!r}")
     scenario = as_scenario(scenario)
     settings = {"optimizer": make_optimizer(optimizer).name, "budget": int(budget), "seed": int(seed),
                 "num_via_points": int(num_via_points), "timing": timing,
@@ -75,6 +88,15 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str = "bka", 
                 f"limit ratio {info['limit_ratio']:.3f}. Try a larger --budget or more via points.")
         trajectory = info.pop("trajectory")
         exact = env.exact_clearances(trajectory, dt=EXACT_DT)
+        retimed = retimed_exact = None
+        if retime == "toppra":
+            from aubo_env.retime import retime_toppra
+
+            retimed = retime_toppra(trajectory, scenario.limits)
+            retimed_exact = env.exact_clearances(retimed, dt=EXACT_DT)
+            if retimed_exact.min() < clearance_margin - 1e-6:
+                raise PlanningError(f"the TOPP-RA re-timing leaves the path: clearance "
+                                    f"{retimed_exact.min():.5f} m; not written")
     finally:
         env.close()
     if exact.min() < clearance_margin - 1e-6:
@@ -86,7 +108,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str = "bka", 
         np.zeros(1, np.float32))
     return Plan(scenario, result, action, info, trajectory, exact,
                 bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
-                direct.duration, float(direct_info["min_clearance"][0]), settings)
+                direct.duration, float(direct_info["min_clearance"][0]), settings, retimed, retimed_exact)
 
 
 def summary(p: Plan) -> str:
@@ -110,6 +132,11 @@ def summary(p: Plan) -> str:
         f"direct cubic        {p.direct_s:.4f} s, collides (clearance {p.direct_clearance:.4f} m)"
         if p.direct_clearance < 0 else f"direct cubic        {p.direct_s:.4f} s, collision-free",
     ]
+    if p.retimed is not None:
+        lines.append(f"TOPP-RA re-timing   {p.retimed.duration:.4f} s on the same path "
+                     f"(cubic / TOPP-RA = {p.trajectory.duration / p.retimed.duration:.3f}); "
+                     f"PyBullet: {p.retimed_exact_clearances.min():.4f} m; the files hold this one, "
+                     "no longer cubic")
     return "\n".join(lines)
 
 
@@ -128,7 +155,10 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         **p.settings,
         "scenario": p.scenario.to_dict(),
         "evaluations": p.result.evaluations,
-        "duration_s": p.trajectory.duration,
+        "duration_s": p.output.duration,
+        "cubic": p.retimed is None,
+        "cubic_duration_s": p.trajectory.duration,
+        "retimed": None if p.retimed is None else "toppra",
         "feasible": bool(p.info["feasible"]),
         "min_clearance_m": p.info["min_clearance"],
         "floor_clearance_m": p.info["floor_clearance"],
@@ -146,9 +176,10 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
     }
     paths = [out / "result.json", out / "trajectory.csv"]
     _atomic_write(paths[0], json.dumps(record, indent=2) + "\n")
-    t = np.arange(0.0, p.trajectory.duration, 1.0 / CSV_RATE_HZ)
-    t = np.append(t, p.trajectory.duration) if p.trajectory.duration - t[-1] > 1e-9 else t
-    q, qd, qdd = p.trajectory.sample(t)
+    traj = p.output
+    t = np.arange(0.0, traj.duration, 1.0 / CSV_RATE_HZ)
+    t = np.append(t, traj.duration) if traj.duration - t[-1] > 1e-9 else t
+    q, qd, qdd = traj.sample(t)
     header = "t," + ",".join(f"{k}{j}" for k in ("q", "qd", "qdd") for j in range(1, 7))
     rows = np.column_stack([t, q, qd, qdd])
     body = "\n".join(",".join(f"{v:.9g}" for v in row) for row in rows)

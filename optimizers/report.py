@@ -48,7 +48,7 @@ def plot_path(plan, path: Path) -> Path:
 
 
 def plot_joints(plan, path: Path) -> Path:
-    traj, limits = plan.trajectory, plan.scenario.limits
+    traj, limits = plan.output, plan.scenario.limits
     t = np.linspace(0.0, traj.duration, 600)
     curves = traj.sample(t)
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
@@ -63,10 +63,12 @@ def plot_joints(plan, path: Path) -> Path:
                 ax.axhline(-bound[j], color=color, ls=":", lw=0.8)
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
-    for tb in traj.breakpoints[1:-1]:
+    for tb in getattr(traj, "breakpoints", [0.0, 0.0])[1:-1]:
         for ax in axes:
             ax.axvline(tb, color="grey", lw=0.6, ls="--")
     axes[0].legend(ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 1.25))
+    kind = "cubic spline" if getattr(traj, "cubic", True) else "TOPP-RA re-timing, not cubic"
+    axes[0].set_title(f"{kind}, {traj.duration:.3f} s", pad=28)
     axes[-1].set_xlabel("time (s); dashed: via points; dotted: velocity and acceleration limits "
                        "(the +-175 deg position limits lie off the plot)")
     return _save(fig, path)

@@ -142,3 +142,18 @@ def test_batch_equals_one_at_a_time():
 def test_bad_spheres_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Sphere(**kwargs)
+
+
+def test_shipped_urdf_is_the_generated_one_and_other_radii_agree_with_pybullet():
+    from aubo_env.urdf import SHIPPED, build_urdf
+
+    assert SHIPPED.read_text() == build_urdf()
+    spheres = [Sphere((0.3, 0.7, 0.2), 0.1)]
+    scene = BulletScene(0.035)
+    scene.set_obstacles(spheres)
+    q = np.random.default_rng(9).uniform(-np.pi, np.pi, (200, 6))
+    ours = configuration_clearances(q, spheres, 0.035)
+    for i in range(len(q)):
+        scene.set_joint_angles(q[i])
+        np.testing.assert_allclose(scene.clearances(), ours[i], atol=1e-4)
+    scene.close()

@@ -44,7 +44,21 @@ def test_writes_every_file(outputs):
 
 
 def test_csv_is_a_feasible_trajectory_from_start_to_goal(outputs):
-    out, _ = outputs
+    check_csv(outputs[0])
+
+
+def test_toppra_retiming_is_faster_on_the_same_path_and_still_feasible(tmp_path):
+    done = run("--budget", "3030", "--seed", "1", "--out", str(tmp_path), "--quiet", "--retime", "toppra",
+               "--no-plots")
+    assert done.returncode == 0, done.stderr
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["cubic"] is False and result["retimed"] == "toppra"
+    assert result["bang_bang_bound_s"] <= result["duration_s"] < result["cubic_duration_s"]
+    assert "no longer cubic" in done.stdout
+    check_csv(tmp_path)
+
+
+def check_csv(out):
     with open(out / "trajectory.csv") as fh:
         reader = csv.reader(fh)
         header = next(reader)

@@ -103,8 +103,9 @@ class Episode:
         size = self.config.action_size
         if actions.ndim == 1:
             actions = actions[None]
-        if actions.ndim != 2 or actions.shape[1] != size:
-            raise ValueError(f"actions must have shape ({size},) or (N, {size}), got {actions.shape}")
+        if actions.ndim != 2 or actions.shape[1] != size or actions.shape[0] == 0:
+            raise ValueError(f"actions must have shape ({size},) or (N, {size}) with N >= 1, "
+                             f"got {actions.shape}")
         if not np.issubdtype(actions.dtype, np.number) or np.iscomplexobj(actions):
             raise ValueError(f"actions must be real numbers, got dtype {actions.dtype}")
         actions = actions.astype(np.float32).astype(np.float64)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, Sphere, configuration_clearances
+from .io import atomic_write_text
 from .robot import JointLimits, forward_kinematics
 from .trajectory import direct_cubic
 
@@ -128,9 +129,7 @@ class Scenario:
             text = yaml.safe_dump(self.to_dict(), sort_keys=False)
         else:
             text = json.dumps(self.to_dict(), indent=2)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
+        atomic_write_text(path, text)
 
 
 def as_scenario(scenario: Scenario | str | Path | dict | None) -> Scenario:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .io import atomic_write_text
 from .robot import DH_A, DH_ALPHA, DH_D, JOINT_OFFSETS, JointLimits, _link_offsets
 
 LINK_NAMES = ("base_link", "shoulder_link", "upper_arm_link", "forearm_link",
@@ -101,9 +102,7 @@ def urdf_path(link_radius: float = DEFAULT_LINK_RADIUS) -> Path:
     folder.mkdir(exist_ok=True)
     path = folder / f"aubo_i5_r{link_radius:.6f}.urdf"
     if not path.exists():
-        tmp = path.with_suffix(f".{np.random.default_rng().integers(1 << 30)}.tmp")
-        tmp.write_text(build_urdf(link_radius))
-        tmp.replace(path)
+        atomic_write_text(path, build_urdf(link_radius))
     return path
 
 

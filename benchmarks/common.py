@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
+
+from aubo_env.io import append_line
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -30,10 +31,7 @@ class ResultLog:
     def add(self, key: str, row: dict) -> dict:
         row = {"key": key, **row}
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        with open(self.path, "a") as fh:
-            fh.write(json.dumps(row) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
+        append_line(self.path, json.dumps(row))
         self.done[key] = row
         return row
 

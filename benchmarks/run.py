@@ -21,12 +21,12 @@ import main_job  # noqa: E402
 import throughput  # noqa: E402
 from common import RESULTS  # noqa: E402
 
+from aubo_env.io import atomic_write_text  # noqa: E402
+
 
 def write(name: str, text: str) -> None:
     RESULTS.mkdir(exist_ok=True)
-    tmp = RESULTS / f"{name}.md.tmp"
-    tmp.write_text(text + "\n")
-    tmp.replace(RESULTS / f"{name}.md")
+    atomic_write_text(RESULTS / f"{name}.md", text + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:

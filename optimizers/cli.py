@@ -13,14 +13,27 @@ def _optimize(args: argparse.Namespace) -> int:
     from .planning import PlanningError, plan, summary, write_outputs
 
     try:
+        args.out.mkdir(parents=True, exist_ok=True)
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
-                      args.timing, args.margin, progress=not args.quiet, retime=args.retime)
+                      args.timing, args.margin, progress=not args.quiet, retime=args.retime,
+                      checkpoint=args.out / "checkpoint.pkl", resume=args.resume)
     except PlanningError as error:
         print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
         return 2
     print(summary(result))
     paths = write_outputs(result, args.out, plots=not args.no_plots)
     print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_grid, run_sweep
+
+    grid = load_grid(args.grid)
+    rows = run_sweep(grid, args.results, address=args.address, workers=args.workers,
+                     sequential=args.sequential, progress=not args.quiet)
+    feasible = sum(r["feasible"] for r in rows)
+    print(f"{len(rows)} jobs, {feasible} feasible; results in {args.results}")
     return 0
 
 
@@ -40,9 +53,20 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--retime", choices=("toppra",), default=None,
                      help="re-time the best path time-optimally with TOPP-RA (no longer cubic)")
     opt.add_argument("--out", type=Path, default=Path("results"))
+    opt.add_argument("--resume", action="store_true",
+                     help="continue from OUT/checkpoint.pkl (written every 20 batches) after a crash")
     opt.add_argument("--no-plots", action="store_true")
     opt.add_argument("--quiet", action="store_true", help="no progress bar")
     opt.set_defaults(run=_optimize)
+    sweep = sub.add_parser("sweep", help="run a grid of scenarios x optimisers x seeds on Dask")
+    sweep.add_argument("grid", type=Path, help="the sweep's YAML file")
+    sweep.add_argument("--results", type=Path, default=Path("results/sweep.jsonl"),
+                       help="JSON-lines results; a sweep over an existing file runs only what is missing")
+    sweep.add_argument("--address", default=None, help="a Dask scheduler address (default: a LocalCluster)")
+    sweep.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
+    sweep.add_argument("--sequential", action="store_true", help="no Dask: run in this process")
+    sweep.add_argument("--quiet", action="store_true")
+    sweep.set_defaults(run=_sweep)
     return parser
 
 

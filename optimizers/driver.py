@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import os
+import pickle
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+
+from aubo_env.io import atomic_write_bytes
 
 from .base import AskTell
 from .bka import BlackWingedKite
@@ -53,8 +57,27 @@ def _evaluate(fn, x: np.ndarray, executor: Executor | None, workers: int) -> np.
     return np.concatenate([np.asarray(f.result(), dtype=float) for f in futures])
 
 
+def _save_checkpoint(path: Path, opt: AskTell) -> None:
+    # pycma draws from numpy's global generator: its state is part of the run's state.
+    state = {"optimizer": opt, "numpy_global": np.random.get_state()}  # noqa: NPY002
+    atomic_write_bytes(path, pickle.dumps(state))
+
+
+def _load_checkpoint(path: Path, fresh: AskTell) -> AskTell:
+    with open(path, "rb") as fh:
+        state = pickle.load(fh)
+    opt = state["optimizer"]
+    same = (opt.name, opt.seed, opt.budget, opt.dim) == (fresh.name, fresh.seed, fresh.budget, fresh.dim)
+    if not same or not (np.array_equal(opt.lower, fresh.lower) and np.array_equal(opt.upper, fresh.upper)):
+        raise ValueError(f"checkpoint {path} belongs to another run ({opt.name}, seed {opt.seed}, "
+                         f"budget {opt.budget}); remove it or change --out")
+    np.random.set_state(state["numpy_global"])  # noqa: NPY002
+    return opt
+
+
 def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030, seed: int = 0,
-             executor: Executor | None = None, progress: bool = True) -> OptimizeResult:
+             executor: Executor | None = None, progress: bool = True, checkpoint: str | Path | None = None,
+             checkpoint_every: int = 20, resume: bool = False) -> OptimizeResult:
     """Minimise ``fn`` over the box ``bounds`` with at most ``budget`` evaluations.
 
     ``fn`` takes a batch (n, d) and returns costs (n,).  With ``executor`` (any
@@ -62,14 +85,28 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     then pickle (an :class:`~optimizers.objective.EpisodeObjective` does, building its
     environment once per worker).  Only whole batches run: a budget that leaves part of a
     population over leaves it unused.  Same seed, same result, with or without an executor.
+
+    With ``checkpoint`` (a file path) the whole optimiser state is written there
+    atomically every ``checkpoint_every`` batches and at the end; ``resume=True`` continues
+    from it, so a run killed at any point ends with the result of the uninterrupted run.
+    The file is a pickle: load only your own.
     """
     opt = make_optimizer(optimizer).start(bounds, seed, budget)
+    checkpoint = None if checkpoint is None else Path(checkpoint)
+    if int(checkpoint_every) != checkpoint_every or checkpoint_every < 1:
+        raise ValueError(f"checkpoint_every must be a whole number >= 1, got {checkpoint_every}")
+    if resume and checkpoint is None:
+        raise ValueError("resume needs a checkpoint path")
+    if resume and checkpoint.exists():
+        opt = _load_checkpoint(checkpoint, opt)
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=opt.budget, desc=opt.name, unit="eval", leave=False, disable=None)
+        bar = tqdm(total=opt.budget, initial=opt.evaluations, desc=opt.name, unit="eval", leave=False,
+                   disable=None)
+    batches = 0
     try:
         while opt.evaluations + opt.batch_size <= opt.budget:
             x = opt.ask()
@@ -77,10 +114,15 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
             if f.shape != (len(x),):
                 raise ValueError(f"objective returned shape {f.shape} for a batch of {len(x)}")
             opt.tell(x, f)
+            batches += 1
+            if checkpoint is not None and batches % checkpoint_every == 0:
+                _save_checkpoint(checkpoint, opt)
             if bar is not None:
                 bar.update(len(x))
                 bar.set_postfix(best=f"{opt.best_f:.4f}")
     finally:
         if bar is not None:
             bar.close()
+    if checkpoint is not None:
+        _save_checkpoint(checkpoint, opt)
     return OptimizeResult(opt.best_x, opt.best_f, opt.evaluations, list(opt.history), opt.name, seed)

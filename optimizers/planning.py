@@ -16,6 +16,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from aubo_env.io import atomic_write_text
 from aubo_env.scenario import Scenario, as_scenario
 from aubo_env.trajectory import CubicTrajectory, bang_bang_time, direct_cubic
 
@@ -60,7 +61,7 @@ class Plan:
 def plan(scenario: Scenario | str | dict | None = None, optimizer: str = "bka", budget: int = 30_030,
          seed: int = 0, num_via_points: int = 2, timing: str = "min_feasible",
          clearance_margin: float = 0.0, executor: Executor | None = None, progress: bool = True,
-         retime: str | None = None) -> Plan:
+         retime: str | None = None, checkpoint: str | Path | None = None, resume: bool = False) -> Plan:
     """Optimise, replay, re-check.  Raises :class:`PlanningError` when nothing feasible is found.
 
     ``retime="toppra"`` also re-times the best path time-optimally with TOPP-RA (the
@@ -73,7 +74,8 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str = "bka", 
                 "clearance_margin": float(clearance_margin)}
     env_kwargs = {"num_via_points": num_via_points, "timing": timing, "clearance_margin": clearance_margin}
     objective = EpisodeObjective("AuboTrajectory-v0", scenario, **env_kwargs)
-    result = minimize(objective, objective.bounds, optimizer, budget, seed, executor, progress)
+    result = minimize(objective, objective.bounds, optimizer, budget, seed, executor, progress,
+                      checkpoint=checkpoint, resume=resume)
     action = np.asarray(result.x, dtype=np.float32)
     env = gym.make("AuboTrajectory-v0", scenario=scenario, **env_kwargs).unwrapped
     settings["time_limit_s"] = env.config.time_limit
@@ -140,12 +142,6 @@ def summary(p: Plan) -> str:
     return "\n".join(lines)
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
 def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
     """Write result.json, trajectory.csv and the PNG plots into ``out``; returns the paths."""
     out = Path(out)
@@ -175,7 +171,7 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         "history": [[int(e), float(f)] for e, f in p.result.history],
     }
     paths = [out / "result.json", out / "trajectory.csv"]
-    _atomic_write(paths[0], json.dumps(record, indent=2) + "\n")
+    atomic_write_text(paths[0], json.dumps(record, indent=2) + "\n")
     traj = p.output
     t = np.arange(0.0, traj.duration, 1.0 / CSV_RATE_HZ)
     t = np.append(t, traj.duration) if traj.duration - t[-1] > 1e-9 else t
@@ -183,7 +179,7 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
     header = "t," + ",".join(f"{k}{j}" for k in ("q", "qd", "qdd") for j in range(1, 7))
     rows = np.column_stack([t, q, qd, qdd])
     body = "\n".join(",".join(f"{v:.9g}" for v in row) for row in rows)
-    _atomic_write(paths[1], header + "\n" + body + "\n")
+    atomic_write_text(paths[1], header + "\n" + body + "\n")
     if plots:
         from . import report
 

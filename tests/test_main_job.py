@@ -3,8 +3,11 @@ finds collision-free and within the limits, and clean failures."""
 
 import csv
 import json
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +36,7 @@ def test_writes_every_file(outputs):
     out, stdout = outputs
     for name in ("result.json", "trajectory.csv", "path3d.png", "joints.png", "convergence.png"):
         assert (out / name).stat().st_size > 0, name
-    assert not list(out.glob("*.tmp*"))
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
     result = json.loads((out / "result.json").read_text())
     for key in ("optimizer", "seed", "budget", "evaluations", "duration_s", "feasible", "min_clearance_m",
                 "via_points_rad", "segment_durations_s", "history"):
@@ -90,7 +93,7 @@ def test_unplannable_scenario_fails_cleanly(tmp_path):
     done = run("--budget", "60", "--via-points", "0", "--out", str(tmp_path / "x"), "--quiet")
     assert done.returncode == 2
     assert "no feasible trajectory" in done.stderr
-    assert not (tmp_path / "x").exists()
+    assert not (tmp_path / "x" / "result.json").exists() and not (tmp_path / "x" / "trajectory.csv").exists()
 
 
 def test_invalid_scenario_file_fails_cleanly(tmp_path):
@@ -99,3 +102,31 @@ def test_invalid_scenario_file_fails_cleanly(tmp_path):
     done = run("--scenario", str(bad), "--budget", "60", "--out", str(tmp_path / "y"), "--quiet")
     assert done.returncode == 2
     assert "goal[5] = 9.0000 rad is outside the joint limit" in done.stderr
+
+
+def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
+    args = ["--budget", "9030", "--seed", "4", "--quiet", "--no-plots"]
+    whole = run(*args, "--out", str(tmp_path / "whole"))
+    assert whole.returncode == 0, whole.stderr
+    out = tmp_path / "killed"
+    command = [sys.executable, str(ROOT / "examples" / "bka_optimize.py"), *args, "--out", str(out)]
+    child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while not (out / "checkpoint.pkl").exists() and time.time() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.3)
+    os.kill(child.pid, signal.SIGKILL)
+    child.wait()
+    assert not (out / "result.json").exists(), "the run finished before it could be killed"
+    resumed = run(*args, "--out", str(out), "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    a = json.loads((tmp_path / "whole" / "result.json").read_text())
+    b = json.loads((out / "result.json").read_text())
+    assert a["history"] == b["history"] and a["action"] == b["action"] and a["duration_s"] == b["duration_s"]
+    assert (tmp_path / "whole" / "trajectory.csv").read_text() == (out / "trajectory.csv").read_text()
+
+
+def test_resume_refuses_a_checkpoint_of_another_run(tmp_path):
+    assert run("--budget", "630", "--quiet", "--no-plots", "--out", str(tmp_path)).returncode == 0
+    done = run("--budget", "930", "--quiet", "--no-plots", "--out", str(tmp_path), "--resume")
+    assert done.returncode == 2 and "belongs to another run" in done.stderr

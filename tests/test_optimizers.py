@@ -137,3 +137,24 @@ def test_instances_pass_through_make_optimizer():
     assert make_optimizer(opt) is opt
     with pytest.raises(ValueError, match="variant"):
         BlackWingedKite(variant="fast")
+
+
+@pytest.mark.parametrize("name", ["bka", "bka-corrected", "cmaes", "de", "pso", "random"])
+def test_a_run_that_crashes_resumes_to_the_same_result(name, tmp_path):
+    whole = minimize(rastrigin(SHIFT), BOUNDS, name, 3000, seed=2, progress=False)
+    calls = {"n": 0}
+
+    def crashing(x):
+        calls["n"] += 1
+        if calls["n"] == 17:
+            raise KeyboardInterrupt  # the process dies mid-run
+        return rastrigin(SHIFT)(x)
+
+    path = tmp_path / "state.pkl"
+    with pytest.raises(KeyboardInterrupt):
+        minimize(crashing, BOUNDS, name, 3000, seed=2, progress=False, checkpoint=path, checkpoint_every=5)
+    np.random.seed(12345)  # noqa: NPY002  (whatever the global generator did meanwhile)
+    resumed = minimize(rastrigin(SHIFT), BOUNDS, name, 3000, seed=2, progress=False, checkpoint=path,
+                       resume=True)
+    np.testing.assert_array_equal(resumed.x, whole.x)
+    assert resumed.history == whole.history

@@ -1,0 +1,153 @@
+"""``aubo-kite sweep``: a grid of scenarios x optimisers x seeds on Dask.
+
+The grid comes from a YAML file::
+
+    scenarios: [paper, random:4, my_task.yaml]   # random:N = random_scenario seeds 0..N-1
+    optimizers: [bka, bka-corrected, cmaes]
+    seeds: [0, 1, 2]
+    budget: 30030
+    num_via_points: 2                             # optional, and timing, clearance_margin
+
+Jobs run on a ``dask.distributed`` cluster: a ``LocalCluster`` of ``workers`` processes
+by default, or the scheduler at ``address`` (a real cluster).  Each worker process builds
+one environment per task and keeps it.  Every finished job is appended to the results
+file (JSON lines, fsync'd) the moment it completes; a sweep started again over the same
+file runs only the jobs that are missing.  Results equal a sequential run's, bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aubo_env.io import append_line
+from aubo_env.scenario import Scenario, paper_scenario, random_scenario
+
+from .driver import OPTIMIZERS, minimize
+from .objective import EpisodeObjective
+
+KNOWN_KEYS = {"scenarios", "optimizers", "seeds", "budget", "num_via_points", "timing", "clearance_margin"}
+
+
+def load_grid(path: str | Path) -> dict:
+    """Read and validate a sweep file; errors name the bad value."""
+    import yaml
+
+    path = Path(path)
+    grid = yaml.safe_load(path.read_text())
+    if not isinstance(grid, dict):
+        raise ValueError(f"{path}: a sweep file must hold a mapping")
+    unknown = set(grid) - KNOWN_KEYS
+    if unknown:
+        raise ValueError(f"{path}: unknown sweep keys {sorted(unknown)}")
+    for key in ("scenarios", "optimizers", "seeds"):
+        if not isinstance(grid.get(key), list) or not grid[key]:
+            raise ValueError(f"{path}: {key} must be a non-empty list")
+    bad = [o for o in grid["optimizers"] if o not in OPTIMIZERS]
+    if bad:
+        raise ValueError(f"{path}: unknown optimizers {bad}; choose from {sorted(OPTIMIZERS)}")
+    if any(not isinstance(s, int) for s in grid["seeds"]):
+        raise ValueError(f"{path}: seeds must be whole numbers, got {grid['seeds']}")
+    budget = grid.get("budget", 30_030)
+    if not isinstance(budget, int) or budget < 1:
+        raise ValueError(f"{path}: budget must be a whole number >= 1, got {budget!r}")
+    grid["budget"] = budget
+    grid["base"] = str(path.parent)
+    grid["tasks"] = scenario_names(grid["scenarios"], path.parent)
+    return grid
+
+
+def scenario_names(entries: list, base: Path) -> list[str]:
+    names = []
+    for entry in entries:
+        entry = str(entry)
+        if entry.startswith("random:"):
+            count = entry.split(":", 1)[1]
+            if not count.isdigit() or int(count) < 1:
+                raise ValueError(f"'{entry}': random:N needs a whole number N >= 1")
+            names += [f"random:{i}" for i in range(int(count))]
+        elif entry == "paper":
+            names.append("paper")
+        else:
+            file = (base / entry).resolve()
+            Scenario.load(file)  # fail now, not on a worker
+            names.append(str(file))
+    return names
+
+
+def resolve_scenario(name: str) -> Scenario:
+    if name == "paper":
+        return paper_scenario()
+    if name.startswith("random:"):
+        return random_scenario(np.random.default_rng(int(name.split(":")[1])))
+    return Scenario.load(name)
+
+
+def run_job(task: str, optimizer: str, seed: int, budget: int, env_kwargs: dict) -> dict:
+    """One cell of the grid; runs on a worker."""
+    objective = EpisodeObjective("AuboTrajectory-v0", resolve_scenario(task), **env_kwargs)
+    result = minimize(objective, objective.bounds, optimizer, budget, seed, progress=False)
+    feasible = bool(result.f <= objective.episode.config.time_limit)
+    return {"scenario": task, "optimizer": optimizer, "seed": seed, "budget": budget,
+            "best_cost": result.f, "feasible": feasible, "duration_s": result.f if feasible else None,
+            "evaluations": result.evaluations, "action": result.x.tolist()}
+
+
+def _key(task: str, optimizer: str, seed: int) -> str:
+    return f"{task}|{optimizer}|{seed}"
+
+
+def _done(path: Path) -> dict[str, dict]:
+    done = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:  # a line cut by a crash: that job runs again
+                continue
+            done[_key(row["scenario"], row["optimizer"], row["seed"])] = row
+    return done
+
+
+def _append(path: Path, row: dict) -> None:
+    append_line(path, json.dumps(row))
+
+
+def run_sweep(grid: dict, results: str | Path, address: str | None = None, workers: int = 2,
+              sequential: bool = False, progress: bool = True) -> list[dict]:
+    """Run the missing jobs of ``grid``; returns every row, in grid order."""
+    results = Path(results)
+    results.parent.mkdir(parents=True, exist_ok=True)
+    env_kwargs = {k: grid[k] for k in ("num_via_points", "timing", "clearance_margin") if k in grid}
+    jobs = [(t, o, s) for t in grid["tasks"] for o in grid["optimizers"] for s in grid["seeds"]]
+    done = _done(results)
+    todo = [j for j in jobs if _key(*j) not in done]
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="sweep", unit="job",
+               disable=None if progress else True)
+    if sequential:
+        for task, opt, seed in todo:
+            row = run_job(task, opt, seed, grid["budget"], env_kwargs)
+            _append(results, row)
+            done[_key(task, opt, seed)] = row
+            bar.update()
+    elif todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        cluster = None if address else LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                    processes=True, dashboard_address=None)
+        with Client(address or cluster) as client:
+            futures = [client.submit(run_job, t, o, s, grid["budget"], env_kwargs, pure=False)
+                       for t, o, s in todo]
+            for future in as_completed(futures):
+                row = future.result()
+                _append(results, row)  # streamed as each job finishes
+                done[_key(row["scenario"], row["optimizer"], row["seed"])] = row
+                bar.update()
+        if cluster is not None:
+            cluster.close()
+    bar.close()
+    return [done[_key(*j)] for j in jobs]

@@ -1,0 +1,65 @@
+"""Resources: no PyBullet client or memory leaks, safe double close, envs that travel to
+subprocesses (pickling, Gymnasium's async vector env)."""
+
+import pickle
+from concurrent.futures import ProcessPoolExecutor
+
+import gymnasium as gym
+import numpy as np
+import pybullet
+
+import aubo_env  # noqa: F401
+
+ACTION = np.zeros(15, np.float32)
+ACTION[[1, 7]], ACTION[[2, 8]] = 0.6, -0.5
+
+
+def rss_mib() -> float:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * 4096 / 2**20
+
+
+def test_2000_envs_with_live_pybullet_clients_leak_nothing():
+    def cycle():
+        env = gym.make("AuboTrajectory-v0", render_mode="rgb_array")
+        env.reset(seed=0)
+        client = env.unwrapped.scene.client._client  # opens the env's own DIRECT client
+        env.close()
+        env.close()  # twice is safe
+        return client
+
+    for _ in range(50):  # warm up allocators and caches before measuring
+        cycle()
+    before = rss_mib()
+    clients = {cycle() for _ in range(2000)}
+    grown = rss_mib() - before
+    assert grown < 50, f"memory grew by {grown:.1f} MiB"
+    assert not any(pybullet.getConnectionInfo(physicsClientId=c)["isConnected"] for c in clients)
+
+
+def _step_pickled(blob: bytes) -> float:
+    env = pickle.loads(blob)
+    return env.step(ACTION)[1]
+
+
+def test_env_pickles_and_steps_in_a_subprocess():
+    env = gym.make("AuboTrajectory-v0").unwrapped
+    env.reset(seed=0)
+    _ = env.scene  # a live client must not travel
+    with ProcessPoolExecutor(1) as pool:
+        remote = pool.submit(_step_pickled, pickle.dumps(env)).result()
+    assert remote == env.step(ACTION)[1]
+    env.close()
+
+
+def test_async_vector_env_equals_the_batched_one():
+    actions = np.random.default_rng(0).uniform(-1, 1, (2, 15)).astype(np.float32)
+    actions[0] = ACTION
+    async_env = gym.make_vec("AuboTrajectory-v0", num_envs=2, vectorization_mode="async")
+    async_env.reset(seed=0)
+    _, r_async, *_ = async_env.step(actions)
+    async_env.close()
+    batched = gym.make_vec("AuboTrajectory-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    batched.reset(seed=0)
+    _, r_batched, *_ = batched.step(actions)
+    np.testing.assert_array_equal(r_async, r_batched)

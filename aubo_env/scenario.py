@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, Sphere, configuration_clearances
-from .io import atomic_write_text
+from .files import atomic_write_text
 from .robot import JointLimits, forward_kinematics
 from .trajectory import direct_cubic
 

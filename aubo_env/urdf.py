@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .io import atomic_write_text
+from .files import atomic_write_text
 from .robot import DH_A, DH_ALPHA, DH_D, JOINT_OFFSETS, JointLimits, _link_offsets
 
 LINK_NAMES = ("base_link", "shoulder_link", "upper_arm_link", "forearm_link",

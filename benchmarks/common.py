@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from aubo_env.io import append_line
+from aubo_env.files import append_line
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

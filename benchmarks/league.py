@@ -1,8 +1,8 @@
 """The optimiser league on the CEC-2022 suite (``opfunu`` ships its shift and rotation data).
 
 Full mode: D = 10 and 20 at the standard budgets (200,000 and 1,000,000 evaluations),
-30 runs each.  Reduced mode (the default here, hours cheaper): D = 10 and 20 at
-2,000 x D evaluations, 3 runs.  Error = f - f*; mean and standard deviation per function,
+30 runs each (``run.py --full``: days on two cores).  Reduced mode (the default): D = 10
+and 20 at 1,000 x D evaluations, 3 runs.  Error = f - f*; mean and standard deviation per function,
 then each optimiser's average rank over the functions.
 """
 
@@ -45,7 +45,7 @@ def run(mode: str = "reduced") -> str:
     if mode == "full":
         settings, runs = [(10, 200_000), (20, 1_000_000)], 30
     elif mode == "reduced":
-        settings, runs = [(10, 20_000), (20, 40_000)], 3
+        settings, runs = [(10, 10_000), (20, 20_000)], 3
     else:  # quick
         settings, runs = [(10, 600)], 1
     functions = range(1, 13) if mode != "quick" else range(1, 3)

@@ -21,7 +21,7 @@ import main_job  # noqa: E402
 import throughput  # noqa: E402
 from common import RESULTS  # noqa: E402
 
-from aubo_env.io import atomic_write_text  # noqa: E402
+from aubo_env.files import atomic_write_text  # noqa: E402
 
 
 def write(name: str, text: str) -> None:

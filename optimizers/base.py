@@ -39,10 +39,19 @@ class AskTell:
     #: The number of candidates one ask returns (set by ``_setup``).
     batch_size: int = 1
 
-    def start(self, bounds, seed: int, budget: int) -> AskTell:
-        """Prepare a run over ``bounds`` with ``seed`` and at most ``budget`` evaluations."""
+    def start(self, bounds, seed: int, budget: int, x0: np.ndarray | None = None) -> AskTell:
+        """Prepare a run over ``bounds`` with ``seed`` and at most ``budget`` evaluations.
+
+        ``x0`` (d,), a known good point (a warm start), joins the first batch where the
+        optimiser supports it (BKA: one individual of the initial population)."""
         self.lower, self.upper = as_bounds(bounds)
         self.dim = self.lower.size
+        self.x0_unit = None
+        if x0 is not None:
+            x0 = np.asarray(x0, dtype=float)
+            if x0.shape != (self.dim,) or not np.all(np.isfinite(x0)):
+                raise ValueError(f"x0 must be a finite array of shape ({self.dim},), got {x0.shape}")
+            self.x0_unit = np.clip((x0 - self.lower) / (self.upper - self.lower), 0.0, 1.0)
         if int(budget) != budget or budget < 1:
             raise ValueError(f"budget must be a whole number >= 1, got {budget}")
         self.seed, self.budget = int(seed), int(budget)

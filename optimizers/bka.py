@@ -63,7 +63,10 @@ class BlackWingedKite(AskTell):
     def _ask_unit(self) -> np.ndarray:
         rng, pop, dim = self.rng, self.pop, self.dim
         if self.stage == "init":
-            return rng.random((pop, dim))
+            population = rng.random((pop, dim))
+            if self.x0_unit is not None:
+                population[0] = self.x0_unit
+            return population
         x = self.positions
         if self.stage == "attack":
             self.t += 1

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aubo_env.io import atomic_write_bytes
+from aubo_env.files import atomic_write_bytes
 
 from .base import AskTell
 from .bka import BlackWingedKite
@@ -77,7 +77,8 @@ def _load_checkpoint(path: Path, fresh: AskTell) -> AskTell:
 
 def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030, seed: int = 0,
              executor: Executor | None = None, progress: bool = True, checkpoint: str | Path | None = None,
-             checkpoint_every: int = 20, resume: bool = False) -> OptimizeResult:
+             checkpoint_every: int = 20, resume: bool = False, x0: np.ndarray | None = None
+             ) -> OptimizeResult:
     """Minimise ``fn`` over the box ``bounds`` with at most ``budget`` evaluations.
 
     ``fn`` takes a batch (n, d) and returns costs (n,).  With ``executor`` (any
@@ -89,9 +90,10 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     With ``checkpoint`` (a file path) the whole optimiser state is written there
     atomically every ``checkpoint_every`` batches and at the end; ``resume=True`` continues
     from it, so a run killed at any point ends with the result of the uninterrupted run.
-    The file is a pickle: load only your own.
+    The file is a pickle: load only your own.  ``x0`` warm-starts the optimisers that
+    support it (see :meth:`AskTell.start`).
     """
-    opt = make_optimizer(optimizer).start(bounds, seed, budget)
+    opt = make_optimizer(optimizer).start(bounds, seed, budget, x0)
     checkpoint = None if checkpoint is None else Path(checkpoint)
     if int(checkpoint_every) != checkpoint_every or checkpoint_every < 1:
         raise ValueError(f"checkpoint_every must be a whole number >= 1, got {checkpoint_every}")

@@ -16,7 +16,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from aubo_env.io import atomic_write_text
+from aubo_env.files import atomic_write_text
 from aubo_env.scenario import Scenario, as_scenario
 from aubo_env.trajectory import CubicTrajectory, bang_bang_time, direct_cubic
 

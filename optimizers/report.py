@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from aubo_env.io import atomic_write_bytes  # noqa: E402
+from aubo_env.files import atomic_write_bytes  # noqa: E402
 from aubo_env.robot import forward_kinematics  # noqa: E402
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aubo_env.io import append_line
+from aubo_env.files import append_line
 from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize

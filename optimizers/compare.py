@@ -1,0 +1,203 @@
+"""``aubo-kite compare``: every method on equal terms, on the paper task and a fixed suite.
+
+Methods: BKA (both variants), CMA-ES, differential evolution, particle swarm, random
+search, and SAC and PPO used as optimisers (every training episode is one trajectory
+tried).  Everyone gets the same budget of episodes.  Each run is appended to a JSON-lines
+log as it finishes, so a killed comparison resumes where it stopped, and RL, which costs
+minutes a run here, can be given fewer seeds and scenarios (the table says how many).
+
+The suite: the paper scenario plus :data:`SUITE`, random scenarios picked by measuring
+CMA-ES (2 x 4,000 evaluations) with and without their obstacles: in two of them avoiding
+the obstacles costs time (random_scenario seed 2005: +14%, seed 2012: +24%), in two only
+a swerve (seeds 2001 and 2002: +0%).
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from aubo_env.files import atomic_write_text
+from aubo_env.scenario import Scenario, paper_scenario, random_scenario
+
+from .driver import minimize
+from .objective import EpisodeObjective
+
+SUITE = {"random 2005 (costs time)": 2005, "random 2012 (costs time)": 2012,
+         "random 2001 (swerve)": 2001, "random 2002 (swerve)": 2002}
+OPTIMIZER_METHODS = ("bka", "bka-corrected", "cmaes", "de", "pso", "random")
+RL_METHODS = ("sac", "ppo")
+CURVE_POINTS = 200
+
+
+def suite(count: int | None = None) -> dict[str, Scenario]:
+    tasks = {"paper": paper_scenario()}
+    for name, seed in list(SUITE.items())[:count]:
+        tasks[name] = random_scenario(np.random.default_rng(seed))
+    return tasks
+
+
+def _curve(history: list[tuple[int, float]], budget: int, limit: float) -> list[float | None]:
+    """Best feasible time after each of CURVE_POINTS equal slices of the budget."""
+    grid = np.linspace(budget / CURVE_POINTS, budget, CURVE_POINTS)
+    evals = np.array([e for e, _ in history]) if history else np.zeros(0)
+    best = np.array([b for _, b in history]) if history else np.zeros(0)
+    out = []
+    for g in grid:
+        i = np.searchsorted(evals, g, side="right") - 1
+        out.append(float(best[i]) if i >= 0 and best[i] <= limit else None)
+    return out
+
+
+def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) -> dict:
+    objective = EpisodeObjective(scenario=scenario)
+    limit = objective.episode.config.time_limit
+    start = time.perf_counter()
+    if method in RL_METHODS:
+        from . import rl
+
+        with tempfile.TemporaryDirectory() as out:
+            trained = rl.train(method, "AuboTrajectory-v0", steps=budget, seed=seed, out=out,
+                               eval_freq=budget, n_eval_episodes=1, progress=False,
+                               env_kwargs={"scenario": scenario})
+        best, history, evaluations = trained.best_time_s, trained.history, trained.steps
+    else:
+        result = minimize(objective, objective.bounds, method, budget, seed, progress=False)
+        best = result.f if result.f <= limit else np.inf
+        history = [(e, f if f <= limit else np.inf) for e, f in result.history]
+        evaluations = result.evaluations
+    return {"method": method, "task": task, "seed": seed, "budget": budget, "evaluations": evaluations,
+            "best_s": float(best) if np.isfinite(best) else None, "seconds": time.perf_counter() - start,
+            "curve": _curve(history, budget, limit)}
+
+
+def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 5, rl_seeds: int = 2,
+        rl_tasks: int = 1, tasks: int | None = None, methods=OPTIMIZER_METHODS + RL_METHODS,
+        progress: bool = True) -> dict:
+    """Run what is missing from ``out/runs.jsonl``, then write ``table.md``, ``compare.json``
+    and ``convergence.png`` there."""
+    from tqdm.auto import tqdm
+
+    from aubo_env.files import append_line
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    log_path = out / "runs.jsonl"
+    done = {}
+    if log_path.exists():
+        for line in log_path.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            done[(row["method"], row["task"], row["seed"], row["budget"])] = row
+    scenarios = suite(tasks)
+    jobs = []
+    for t_index, (task, scenario) in enumerate(scenarios.items()):
+        for method in methods:
+            is_rl = method in RL_METHODS
+            if is_rl and t_index >= rl_tasks:
+                continue
+            for seed in range(rl_seeds if is_rl else seeds):
+                jobs.append((method, task, scenario, seed))
+    for method, task, scenario, seed in tqdm(jobs, desc="compare", disable=None if progress else True):
+        key = (method, task, seed, budget)
+        if key not in done:
+            done[key] = run_one(method, task, scenario, seed, budget)
+            append_line(log_path, json.dumps(done[key]))
+    rows = [done[(m, t, s, budget)] for m, t, _, s in jobs]
+    summary = summarise(rows, budget)
+    atomic_write_text(out / "compare.json", json.dumps({"budget": budget, "summary": summary,
+                                                        "runs": rows}, indent=1) + "\n")
+    atomic_write_text(out / "table.md", table(summary, budget) + "\n")
+    plot(rows, budget, out / "convergence.png")
+    return {"summary": summary, "runs": rows}
+
+
+def summarise(rows: list[dict], budget: int) -> list[dict]:
+    best_known = {}
+    for r in rows:
+        if r["best_s"] is not None:
+            best_known[r["task"]] = min(best_known.get(r["task"], np.inf), r["best_s"])
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["task"], r["method"]), []).append(r)
+    summary = []
+    grid = np.linspace(budget / CURVE_POINTS, budget, CURVE_POINTS)
+    for (task, method), runs in groups.items():
+        times = [r["best_s"] for r in runs if r["best_s"] is not None]
+        target = best_known.get(task, np.inf) * 1.05
+        reach = []
+        for r in runs:
+            hits = [g for g, c in zip(grid, r["curve"], strict=True) if c is not None and c <= target]
+            reach.append(hits[0] if hits else None)
+        reached = [x for x in reach if x is not None]
+        summary.append({
+            "task": task, "method": method, "runs": len(runs),
+            "feasible_rate": len(times) / len(runs),
+            "median_s": float(np.median(times)) if times else None,
+            "q25_s": float(np.percentile(times, 25)) if times else None,
+            "q75_s": float(np.percentile(times, 75)) if times else None,
+            "best_known_s": best_known.get(task),
+            "reached_5pct": f"{len(reached)}/{len(runs)}",
+            "median_evals_to_5pct": float(np.median(reached)) if reached else None,
+            "median_wall_s": float(np.median([r["seconds"] for r in runs])),
+        })
+    return summary
+
+
+def table(summary: list[dict], budget: int) -> str:
+    def fmt(v, spec=".4f"):
+        return "-" if v is None else format(v, spec)
+
+    lines = [f"Budget: {budget:,} episodes per run for every method.", "",
+             "| task | method | runs | feasible | median time (s) | IQR (s) | within 5% of best known "
+             "| evaluations to 5% (median) | wall s per run |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for s in summary:
+        iqr = "-" if s["q25_s"] is None else f"{s['q25_s']:.4f}-{s['q75_s']:.4f}"
+        lines.append(f"| {s['task']} | {s['method']} | {s['runs']} | {s['feasible_rate']:.0%} | "
+                     f"{fmt(s['median_s'])} | {iqr} | {s['reached_5pct']} | "
+                     f"{fmt(s['median_evals_to_5pct'], ',.0f')} | {s['median_wall_s']:.1f} |")
+    return "\n".join(lines)
+
+
+def plot(rows: list[dict], budget: int, path: Path) -> None:
+    import io
+    import warnings
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from aubo_env.files import atomic_write_bytes
+
+    tasks = list(dict.fromkeys(r["task"] for r in rows))
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 4), squeeze=False)
+    grid = np.linspace(budget / CURVE_POINTS, budget, CURVE_POINTS)
+    for ax, task in zip(axes[0], tasks, strict=True):
+        for k, method in enumerate(dict.fromkeys(r["method"] for r in rows if r["task"] == task)):
+            curves = np.array([[np.nan if c is None else c for c in r["curve"]]
+                               for r in rows if r["task"] == task and r["method"] == method], dtype=float)
+            with warnings.catch_warnings():  # all-NaN slices: nothing feasible yet
+                warnings.simplefilter("ignore", RuntimeWarning)
+                med = np.nanmedian(curves, axis=0)
+                lo, hi = np.nanpercentile(curves, 25, axis=0), np.nanpercentile(curves, 75, axis=0)
+            ax.plot(grid, med, color=f"C{k}", label=method)
+            ax.fill_between(grid, lo, hi, color=f"C{k}", alpha=0.15)
+        ax.set_title(task)
+        ax.set_xlabel("episodes")
+        ax.set_ylabel("best feasible motion time (s)")
+        if any(np.isfinite(line.get_ydata()).any() for line in ax.get_lines()):
+            ax.set_yscale("log")
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].legend(fontsize=8)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write_bytes(path, buffer.getvalue())

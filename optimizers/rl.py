@@ -1,0 +1,240 @@
+"""The RL baseline: Stable-Baselines3 (SAC by default, PPO, TD3) on the same environment.
+
+Two uses.  On ``AuboTrajectory-v0`` (one fixed task) RL is a black-box optimiser: every
+training episode is one trajectory tried, and :class:`BestSoFar` keeps the best feasible
+one.  On ``AuboTrajectoryRandom-v0`` it learns one policy for many tasks, which no
+per-task optimiser can do: :func:`evaluate_policy` scores it on held-out scenarios with
+deterministic actions and no optimisation at inference.
+
+Hyperparameters live in ``optimizers/hyperparams/<algo>.yml``, one entry per env id, in
+the RL Baselines3 Zoo style.  Needs the ``rl`` extra (torch's CPU build first).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+import aubo_env  # noqa: F401
+from aubo_env.scenario import random_scenario
+
+HYPERPARAMS = Path(__file__).parent / "hyperparams"
+ALGORITHMS = ("sac", "ppo", "td3")
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
+    """The zoo-style entry for ``env_id`` in ``<algo>.yml`` (or the file ``path``)."""
+    if algo not in ALGORITHMS:
+        raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {algo!r}")
+    file = Path(path) if path else HYPERPARAMS / f"{algo}.yml"
+    table = yaml.safe_load(file.read_text())
+    if env_id not in table:
+        raise ValueError(f"{file} has no entry for {env_id!r}; it has {sorted(table)}")
+    return dict(table[env_id])
+
+
+def _sb3():
+    try:
+        import stable_baselines3 as sb3
+        import torch
+    except ImportError as error:  # pragma: no cover - depends on the install
+        raise ImportError("the RL baseline needs the rl extra: pip install torch==2.13.0 "
+                          "then pip install -e '.[rl]'") from error
+    torch.set_num_threads(1)  # one core per run: faster here, and reproducible
+    return sb3
+
+
+def _model(algo: str, env, params: dict, seed: int, tensorboard_log: str | None):
+    sb3 = _sb3()
+    params = dict(params)
+    params.pop("n_timesteps", None)
+    policy = params.pop("policy", "MlpPolicy")
+    if isinstance(params.get("policy_kwargs"), str):
+        params["policy_kwargs"] = eval(params["policy_kwargs"], {"__builtins__": {}}, {"dict": dict})
+    noise_type, noise_std = params.pop("noise_type", None), params.pop("noise_std", 0.1)
+    if noise_type == "normal":
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        size = env.action_space.shape[0]
+        params["action_noise"] = NormalActionNoise(np.zeros(size), noise_std * np.ones(size))
+    cls = {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo]
+    return cls(policy, env, seed=seed, verbose=0, tensorboard_log=tensorboard_log, device="cpu", **params)
+
+
+def _best_so_far_callback(limit: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class BestSoFar(BaseCallback):
+        """Best feasible motion time among the first ``limit`` training episodes, after each
+        one (PPO finishes its last rollout past the budget: those episodes do not count)."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.best = np.inf
+            self.best_action: np.ndarray | None = None
+            self.history: list[tuple[int, float]] = []
+            self.episodes = 0
+
+        def _on_step(self) -> bool:
+            actions = self.locals.get("clipped_actions", self.locals.get("actions"))
+            for i, info in enumerate(self.locals["infos"]):
+                if self.episodes >= limit:
+                    break
+                self.episodes += 1
+                if info.get("feasible") and info["duration"] < self.best:
+                    self.best = info["duration"]
+                    if actions is not None:
+                        self.best_action = np.asarray(actions[i], dtype=np.float32).copy()
+                self.history.append((self.episodes, self.best))
+            return True
+
+    return BestSoFar()
+
+
+@dataclass
+class TrainResult:
+    model_path: Path
+    best_time_s: float  # best feasible motion time among the training episodes (inf if none)
+    best_action: np.ndarray | None
+    history: list[tuple[int, float]] = field(default_factory=list)
+    seconds: float = 0.0
+    steps: int = 0
+
+
+def train(algo: str = "sac", env_id: str = "AuboTrajectory-v0", steps: int | None = None, seed: int = 0,
+          out: str | Path = "results/rl", eval_freq: int | None = None, n_eval_episodes: int = 10,
+          progress: bool = True, env_kwargs: dict | None = None, hyperparams: str | Path | None = None
+          ) -> TrainResult:
+    """Train, evaluate on a separate env during training, save; CSV logs always,
+    TensorBoard logs when ``tensorboard`` is installed."""
+    sb3 = _sb3()
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.monitor import Monitor
+
+    params = load_hyperparams(algo, env_id, hyperparams)
+    steps = int(steps if steps is not None else params["n_timesteps"])
+    if steps < 1:
+        raise ValueError(f"steps must be >= 1, got {steps}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    env_kwargs = env_kwargs or {}
+    env = Monitor(gym.make(env_id, **env_kwargs), str(out / "train"))
+    env.reset(seed=seed)
+    eval_env = Monitor(gym.make(env_id, **env_kwargs), str(out / "eval"))
+    eval_env.reset(seed=seed + 10_000)  # held-out tasks for the random env
+    try:
+        import tensorboard  # noqa: F401
+
+        tb = str(out / "tensorboard")
+    except ImportError:
+        tb = None
+    model = _model(algo, env, params, seed, tb)
+    model.set_logger(configure(str(out), ["csv"] + (["tensorboard"] if tb else [])))
+    best = _best_so_far_callback(steps)
+    evaluation = EvalCallback(eval_env, n_eval_episodes=n_eval_episodes, deterministic=True,
+                              eval_freq=eval_freq or max(1, steps // 10), best_model_save_path=str(out),
+                              log_path=str(out), verbose=0)
+    start = time.perf_counter()
+    model.learn(steps, callback=CallbackList([best, evaluation]), progress_bar=progress)
+    seconds = time.perf_counter() - start
+    path = out / f"{algo}_{env_id}.zip"
+    model.save(path)
+    env.close()
+    eval_env.close()
+    del sb3
+    return TrainResult(path, best.best, best.best_action, best.history, seconds, steps)
+
+
+def load(path: str | Path):
+    """A saved model (the algorithm is read from the file name's prefix)."""
+    sb3 = _sb3()
+    path = Path(path)
+    algo = path.stem.split("_")[0]
+    if algo not in ALGORITHMS:
+        raise ValueError(f"cannot tell the algorithm of {path}; names start with one of {ALGORITHMS}")
+    return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo].load(path, device="cpu")
+
+
+def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None) -> list[dict]:
+    """Deterministic actions on the held-out random scenarios ``random_scenario(seed)``."""
+    rows = []
+    for seed in scenario_seeds:
+        scenario = random_scenario(np.random.default_rng(seed))
+        env = gym.make("AuboTrajectory-v0", scenario=scenario, **(env_kwargs or {}))
+        obs, _ = env.reset(seed=int(seed))
+        action, _ = model.predict(obs, deterministic=True)
+        _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
+        rows.append({"scenario_seed": int(seed), "feasible": info["feasible"], "duration_s": info["duration"],
+                     "action": np.asarray(action, dtype=np.float32)})
+        env.close()
+    return rows
+
+
+def evaluations_to_reach(history: list[tuple[int, float]], target: float) -> int | None:
+    """Evaluations after which the best cost first is at most ``target`` (None: never)."""
+    for evaluations, best in history:
+        if best <= target:
+            return int(evaluations)
+    return None
+
+
+def policy_report(model, scenario_seeds, bka_budget: int = 30_030, progress: bool = True) -> dict:
+    """The random-scenario policy on held-out tasks against BKA, and BKA warm-started by it.
+
+    Per task: the policy's deterministic action (no optimisation), a cold BKA run, and a BKA
+    run whose initial population holds the policy's action; evaluations saved = how much
+    sooner the warm run is within 5% of the cold run's final time.
+    """
+    from tqdm.auto import tqdm
+
+    from .driver import minimize
+    from .objective import EpisodeObjective
+
+    rows = []
+    for row in tqdm(evaluate_policy(model, scenario_seeds), desc="held-out tasks", disable=None if progress
+                    else True):
+        objective = EpisodeObjective(scenario=random_scenario(np.random.default_rng(row["scenario_seed"])))
+        limit = objective.episode.config.time_limit
+        cold = minimize(objective, objective.bounds, "bka", bka_budget, seed=0, progress=False)
+        warm = minimize(objective, objective.bounds, "bka", bka_budget, seed=0, progress=False,
+                        x0=row["action"])
+        target = cold.f * 1.05
+        reach_cold = evaluations_to_reach(cold.history, target) if cold.f <= limit else None
+        reach_warm = evaluations_to_reach(warm.history, target) if cold.f <= limit else None
+        rows.append({"scenario_seed": row["scenario_seed"], "policy_feasible": bool(row["feasible"]),
+                     "policy_s": row["duration_s"] if row["feasible"] else None,
+                     "bka_feasible": bool(cold.f <= limit), "bka_s": cold.f if cold.f <= limit else None,
+                     "warm_bka_s": warm.f if warm.f <= limit else None,
+                     "evals_to_5pct_cold": reach_cold, "evals_to_5pct_warm": reach_warm})
+    feasible = [r for r in rows if r["policy_feasible"]]
+    both = [r for r in rows if r["evals_to_5pct_cold"] and r["evals_to_5pct_warm"]]
+    return {
+        "tasks": len(rows),
+        "policy_feasible_rate": len(feasible) / max(1, len(rows)),
+        "policy_median_s": float(np.median([r["policy_s"] for r in feasible])) if feasible else None,
+        "bka_median_s": float(np.median([r["bka_s"] for r in rows if r["bka_s"]])) if rows else None,
+        "median_evals_saved": float(np.median([r["evals_to_5pct_cold"] - r["evals_to_5pct_warm"]
+                                               for r in both])) if both else None,
+        "rows": rows,
+    }
+
+
+def fixed_action_report(scenario_seeds, action: np.ndarray) -> dict:
+    """The baseline a policy must beat: one fixed action for every held-out task."""
+    rows = []
+    for seed in scenario_seeds:
+        env = gym.make("AuboTrajectory-v0", scenario=random_scenario(np.random.default_rng(seed)))
+        env.reset(seed=int(seed))
+        info = env.step(np.asarray(action, dtype=np.float32))[4]
+        rows.append((info["feasible"], info["duration"]))
+        env.close()
+    feasible = [d for f, d in rows if f]
+    return {"feasible_rate": len(feasible) / max(1, len(rows)),
+            "median_s": float(np.median(feasible)) if feasible else None}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -32,3 +33,17 @@ def append_line(path: str | Path, line: str) -> None:
         fh.write(line.encode() + b"\n")
         fh.flush()
         os.fsync(fh.fileno())
+
+
+def read_json_lines(path: str | Path) -> list[dict]:
+    """The records of a JSON-lines log; a last line cut by a crash is skipped (it reruns)."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    records = []
+    for line in path.read_text().splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return records

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from aubo_env.files import append_line
+from aubo_env.files import append_line, read_json_lines
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -16,14 +16,7 @@ class ResultLog:
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        self.done: dict[str, dict] = {}
-        if path.exists():
-            for line in path.read_text().splitlines():
-                try:
-                    row = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                self.done[row["key"]] = row
+        self.done = {row["key"]: row for row in read_json_lines(path)}
 
     def get(self, key: str) -> dict | None:
         return self.done.get(key)

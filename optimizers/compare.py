@@ -27,8 +27,9 @@ from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 from .driver import minimize
 from .objective import EpisodeObjective
 
-SUITE = {"random 2005 (costs time)": 2005, "random 2012 (costs time)": 2012,
-         "random 2001 (swerve)": 2001, "random 2002 (swerve)": 2002}
+# Alternating, so that the first 2k tasks hold k of each kind.
+SUITE = {"random 2005 (costs time)": 2005, "random 2001 (swerve)": 2001,
+         "random 2012 (costs time)": 2012, "random 2002 (swerve)": 2002}
 OPTIMIZER_METHODS = ("bka", "bka-corrected", "cmaes", "de", "pso", "random")
 RL_METHODS = ("sac", "ppo")
 CURVE_POINTS = 200
@@ -82,19 +83,12 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     and ``convergence.png`` there."""
     from tqdm.auto import tqdm
 
-    from aubo_env.files import append_line
+    from aubo_env.files import append_line, read_json_lines
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "runs.jsonl"
-    done = {}
-    if log_path.exists():
-        for line in log_path.read_text().splitlines():
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            done[(row["method"], row["task"], row["seed"], row["budget"])] = row
+    done = {(r["method"], r["task"], r["seed"], r["budget"]): r for r in read_json_lines(log_path)}
     scenarios = suite(tasks)
     jobs = []
     for t_index, (task, scenario) in enumerate(scenarios.items()):

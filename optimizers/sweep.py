@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aubo_env.files import append_line
+from aubo_env.files import append_line, read_json_lines
 from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize
@@ -100,15 +100,7 @@ def _key(task: str, optimizer: str, seed: int) -> str:
 
 
 def _done(path: Path) -> dict[str, dict]:
-    done = {}
-    if path.exists():
-        for line in path.read_text().splitlines():
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:  # a line cut by a crash: that job runs again
-                continue
-            done[_key(row["scenario"], row["optimizer"], row["seed"])] = row
-    return done
+    return {_key(r["scenario"], r["optimizer"], r["seed"]): r for r in read_json_lines(path)}
 
 
 def _append(path: Path, row: dict) -> None:

@@ -78,6 +78,16 @@ def brief_contact(depth):
     return traj, sphere
 
 
+def pybullet_obstacle_clearances(scene, traj, sphere, samples=20001):
+    """Ground truth: PyBullet's obstacle clearance at ``samples`` instants of the motion."""
+    scene.set_obstacles([sphere])
+    exact = []
+    for pose in traj.sample(np.linspace(0, traj.duration, samples))[0]:
+        scene.set_joint_angles(pose)
+        exact.append(scene.clearances()[0])
+    return np.array(exact)
+
+
 def certified(traj, sphere):
     coeffs, durations = traj.coefficients[None], traj.durations[None]
     vel, _ = peak_rates(coeffs, durations)
@@ -86,14 +96,7 @@ def certified(traj, sphere):
 
 def test_brief_contact_between_samples_is_caught(scene):
     traj, sphere = brief_contact(depth=0.001)
-    # Ground truth from PyBullet, every 1/20000 of the motion.
-    times = np.linspace(0, traj.duration, 20001)
-    scene.set_obstacles([sphere])
-    exact = []
-    for pose in traj.sample(times)[0]:
-        scene.set_joint_angles(pose)
-        exact.append(scene.clearances()[0])
-    exact = np.array(exact)
+    exact = pybullet_obstacle_clearances(scene, traj, sphere)  # every 1/20000 of the motion
     assert exact.min() < 0
     assert (exact < 0).mean() < 1 / 100  # brief: under 1% of the motion time
     uniform = configuration_clearances(traj.sample(np.linspace(0, traj.duration, 50))[0], [sphere], 0.05)
@@ -104,13 +107,7 @@ def test_brief_contact_between_samples_is_caught(scene):
 def test_free_motion_gets_a_tight_lower_bound_and_contact_a_real_penetration(scene):
     for depth in (-0.003, -0.02, 0.004, 0.03):
         traj, sphere = brief_contact(depth=depth)
-        times = np.linspace(0, traj.duration, 20001)
-        scene.set_obstacles([sphere])
-        exact = []
-        for pose in traj.sample(times)[0]:
-            scene.set_joint_angles(pose)
-            exact.append(scene.clearances()[0])
-        lowest = min(exact)
+        lowest = pybullet_obstacle_clearances(scene, traj, sphere).min()
         ours = certified(traj, sphere)[0]
         if lowest > 0:  # certified: a lower bound, and a tight one
             assert lowest - ClearanceCheck().spacing <= ours <= lowest + 1e-6

@@ -62,7 +62,7 @@ class AuboTrajectoryVectorEnv(VectorEnv):
         actions = np.asarray(actions)
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
-        if self.episodes[0] is self.episodes[-1] and len(set(map(id, self.episodes))) == 1:
+        if len({id(e) for e in self.episodes}) == 1:  # one task for all: one numpy pass
             result = self.episodes[0].evaluate(actions)
         else:
             parts = [e.evaluate(a[None]) for e, a in zip(self.episodes, actions, strict=True)]

@@ -11,7 +11,8 @@ import aubo_env  # noqa: F401  (registers the env ids)
 from aubo_env.episode import Episode
 from aubo_env.scenario import Scenario, as_scenario
 
-_WORKER_EPISODES: dict[tuple, Episode] = {}  # one environment per worker process
+_WORKER_EPISODES: dict[tuple, Episode] = {}  # one environment per task and worker process
+_CACHE_SIZE = 32
 
 
 class EpisodeObjective:
@@ -42,6 +43,8 @@ class EpisodeObjective:
                 env = gym.make(self.env_id, **kwargs)
                 _WORKER_EPISODES[key] = env.unwrapped.episode
                 env.close()
+                if len(_WORKER_EPISODES) > _CACHE_SIZE:  # a long sweep visits many tasks
+                    del _WORKER_EPISODES[next(iter(_WORKER_EPISODES))]
             self._episode = _WORKER_EPISODES[key]
         return self._episode
 

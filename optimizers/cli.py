@@ -148,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     args.argv = argv
     try:
         return args.run(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, FileNotFoundError, ImportError) as error:  # bad input, a missing extra
         print(f"aubo-kite: {error}", file=sys.stderr)
         return 2
 

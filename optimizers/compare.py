@@ -161,15 +161,11 @@ def table(summary: list[dict], budget: int) -> str:
 
 
 def plot(rows: list[dict], budget: int, path: Path) -> None:
-    import io
     import warnings
 
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from aubo_env.files import atomic_write_bytes
+    from .report import save_png
 
     tasks = list(dict.fromkeys(r["task"] for r in rows))
     fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 4), squeeze=False)
@@ -191,7 +187,4 @@ def plot(rows: list[dict], budget: int, path: Path) -> None:
             ax.set_yscale("log")
         ax.grid(alpha=0.3, which="both")
     axes[0][0].legend(fontsize=8)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    atomic_write_bytes(path, buffer.getvalue())
+    save_png(fig, path, dpi=100)

@@ -16,9 +16,10 @@ from aubo_env.files import atomic_write_bytes  # noqa: E402
 from aubo_env.robot import forward_kinematics  # noqa: E402
 
 
-def _save(fig, path: Path) -> Path:
+def save_png(fig, path: Path, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path`` as PNG atomically, and close it."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     atomic_write_bytes(path, buffer.getvalue())
     return path
@@ -46,7 +47,7 @@ def plot_path(plan, path: Path) -> Path:
     ax.set_box_aspect((1, 1, 0.8))
     ax.set_title(f"Flange path, {traj.duration:.3f} s; obstacles in red")
     ax.legend(loc="upper left", fontsize=8)
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_joints(plan, path: Path) -> Path:
@@ -73,7 +74,7 @@ def plot_joints(plan, path: Path) -> Path:
     axes[0].set_title(f"{kind}, {traj.duration:.3f} s", pad=28)
     axes[-1].set_xlabel("time (s); dashed: via points; dotted: velocity and acceleration limits "
                        "(the +-175 deg position limits lie off the plot)")
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_convergence(plan, path: Path) -> Path:
@@ -92,7 +93,7 @@ def plot_convergence(plan, path: Path) -> Path:
                  f"{plan.result.evaluations} evaluations")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_all(plan, out: Path) -> list[Path]:

@@ -181,15 +181,11 @@ class AuboTrajectoryEnv(gym.Env):
         return state
 
 
+#: The per-episode figures an env reports in ``info`` (the vector env batches them).
+INFO_KEYS = ("duration", "collision", "min_clearance", "floor_clearance", "self_clearance",
+             "limit_ratio", "position_ratio", "feasible")
+
+
 def info_of(result: dict[str, np.ndarray], i: int) -> dict[str, Any]:
     """The info dict of item ``i`` of a batched :meth:`Episode.evaluate` result."""
-    return {
-        "duration": float(result["duration"][i]),
-        "collision": bool(result["collision"][i]),
-        "min_clearance": float(result["min_clearance"][i]),
-        "floor_clearance": float(result["floor_clearance"][i]),
-        "self_clearance": float(result["self_clearance"][i]),
-        "limit_ratio": float(result["limit_ratio"][i]),
-        "position_ratio": float(result["position_ratio"][i]),
-        "feasible": bool(result["feasible"][i]),
-    }
+    return {key: result[key][i].item() for key in INFO_KEYS}

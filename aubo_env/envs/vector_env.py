@@ -17,7 +17,7 @@ from gymnasium.vector.utils import batch_space
 
 from ..episode import Episode
 from ..scenario import as_scenario, random_scenario
-from .trajectory_env import episode_config, observe
+from .trajectory_env import INFO_KEYS, episode_config, observe
 
 
 class AuboTrajectoryVectorEnv(VectorEnv):
@@ -69,8 +69,7 @@ class AuboTrajectoryVectorEnv(VectorEnv):
             result = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
         final_obs = self._observations()
         self._new_tasks()
-        info = {k: result[k] for k in ("duration", "collision", "min_clearance", "floor_clearance",
-                                       "self_clearance", "limit_ratio", "position_ratio", "feasible")}
+        info = {k: result[k] for k in INFO_KEYS}
         info["final_obs"] = final_obs
         done = np.ones(self.num_envs, dtype=bool)
         return (self._observations(), result["reward"].astype(np.float64), done,

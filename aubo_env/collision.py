@@ -12,43 +12,58 @@ Clearance is distance minus radii (m); negative means penetration.  Three kinds:
 
 * obstacles: every segment against every sphere;
 * floor (the plane z = 0): the moving links 2..5 (segments 0 and 1, base and shoulder,
-  never change height);
+  never change height; segment 2 starts at the fixed shoulder joint, d1 = 9.85 cm up);
 * self: the non-adjacent pairs in :data:`SELF_PAIRS`.  Left out, because they are in
   contact or never can be for ``link_radius`` <= 6 cm: (0,2), (0,3), (0,4) -- upper arm,
   forearm and the first wrist link lie in a plane 12.15 cm from the base axis at every
   pose; (3,5) -- frame 5 sits 10.25 cm from the forearm's end, one capsule diameter, at
   every pose, so the pair is always at contact distance and would flag every motion.
 
+Everything is computed in the turret frame (:func:`~aubo_env.robot.turret_origins_columns`),
+where frames 0..2 are fixed and links 2..4 move in one plane: the obstacles are turned
+by joint 1 instead of the arm, the self pairs within that plane are 2-D distances, and
+the base column's distance to each obstacle is computed once.
+
 Continuous-time guarantee.  A point at distance at most rho_j from joint j's axis moves
-at most ``sum_j rho_j |qd_j|`` metres per second (:data:`~aubo_env.robot.LEVER_ARMS`);
+at speed at most ``s(t) = sum_j rho_j |qd_j(t)|`` (:data:`~aubo_env.robot.LEVER_ARMS`);
 clearance to a fixed obstacle changes no faster than that (self clearance: twice, both
-links move).  Between two samples whose motion bound is D, the clearance is at least
-``(c_a + c_b - L D) / 2``.  The check samples each spline segment so that D <= ``spacing``
-and then splits every interval whose bound falls below the margin into ``refine`` parts,
-until D <= ``tolerance``.  The result is a *certified lower bound* of the continuous
-minimum clearance, within ``tolerance`` of it wherever it is below the margin: no contact
-falls between samples.
+links move).  ``|qd_j|`` changes no faster than the segment's peak ``|qdd_j|``, so over
+an interval of length h the path of any arm point is at most
+``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and at most
+the segment's peak speed times h), and the clearance on it is at least
+``(c(t0) + c(t1) - L D) / 2``.  The check samples each spline segment uniformly so that
+no point moves more than about ``spacing`` between samples, then halves every interval
+whose bound is below the margin, until its D is below ``tolerance``.  The result is a
+*certified lower bound* of the continuous minimum clearance, within ``tolerance`` of it
+wherever it is below the margin: no contact falls between samples.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .robot import (
+    ARM_PLANE_Y,
+    DH_D,
+    FOREARM_LEVER_ARMS,
     JOINT_OFFSETS,
     LEVER_ARMS,
     SEGMENT_LENGTHS,
-    frame_origins_columns,
     turret_origins_columns,
 )
 
 SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5))
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
-_LIPSCHITZ = np.array([1.0, 1.0, 2.0])
 _FAR = 1.0e6  # clearance reported where a kind has nothing to check
 MODELS = ("capsules", "joint_points")
+#: Fixed parts of the arm in the turret frame: the base column (segment 0) and the
+#: shoulder offset (segment 1), as (3, 1) columns.
+_BASE_TOP = np.array([[0.0], [0.0], [DH_D[0]]])
+_SHOULDER = np.array([[0.0], [ARM_PLANE_Y], [DH_D[0]]])
+_ORIGIN = np.zeros((3, 1))
 
 
 @dataclass(frozen=True)
@@ -79,15 +94,16 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
-    """Distance from points ``p`` to segments ``a``-``b`` of known ``length``; arrays (3, ...)."""
+    """Distance from points ``p`` to segments ``a``-``b`` of known ``length``; arrays (d, ...)."""
     ab = b - a
-    t = np.clip(_dot(p - a, ab) / (length * length), 0.0, 1.0)
-    return np.linalg.norm(p - a - t * ab, axis=0)
+    ap = p - a
+    t = np.clip(_dot(ap, ab) * (1.0 / (length * length)), 0.0, 1.0)
+    return np.sqrt(_dot(ap - t * ab, ap - t * ab))
 
 
 def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray,
                              len1: float, len2: float) -> np.ndarray:
-    """Distance between segments p1-q1 and p2-q2, arrays (3, M); Ericson, RTCD 5.1.9."""
+    """Distance between segments p1-q1 and p2-q2, arrays (d, M); Ericson, RTCD 5.1.9."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
     a, e = len1 * len1, len2 * len2
     b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
@@ -98,94 +114,163 @@ def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2:
     low, high = t < 0.0, t > 1.0
     s = np.where(low, np.clip(-c / a, 0.0, 1.0), np.where(high, np.clip((b - c) / a, 0.0, 1.0), s))
     t = np.clip(t, 0.0, 1.0)
-    return np.linalg.norm(r + d1 * s - d2 * t, axis=0)
+    gap = r + d1 * s - d2 * t
+    return np.sqrt(_dot(gap, gap))
 
 
-def _obstacle_clearance(origins, centers, radii, link_radius, model):
+class _Spheres(NamedTuple):
+    """Obstacles as columns: world centre coordinates and radii, each (O, 1), and each
+    sphere's clearance to the base column (segment 0), which no joint moves."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    radius: np.ndarray
+    base: np.ndarray
+
+
+def _spheres(obstacles) -> _Spheres:
+    centers = np.array([o.center for o in obstacles], dtype=float).reshape(-1, 3)
+    radii = np.array([o.radius for o in obstacles], dtype=float).reshape(-1, 1)
+    base = point_segment_distance(centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - radii
+    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base)
+
+
+def _obstacle_clearance(o: np.ndarray, px: np.ndarray, py: np.ndarray, spheres: _Spheres, model: str,
+                        part: str) -> np.ndarray:
+    """Smallest sphere clearance (M,) of one part of the arm, before the link radius:
+    ``"forearm"`` (segments 0..3, or joint points 1..4) or ``"wrist"`` (segments 4, 5, or
+    joint points 5, 6); turret origins o, sphere centres (px, py, z) in the turret frame."""
+    pz = spheres.z
     if model == "joint_points":
-        dist = np.linalg.norm(origins[1:, :, None, :] - centers[None], axis=1) - radii[None]
-        return dist.min(axis=(0, 1), initial=_FAR) - link_radius
-    obstacle = np.full(origins.shape[2], _FAR)
-    for k in range(6):
-        a, b = origins[k][:, None], origins[k + 1][:, None]
-        dist = point_segment_distance(centers, a, b, SEGMENT_LENGTHS[k]) - radii
-        obstacle = np.minimum(obstacle, dist.min(axis=0, initial=_FAR))
-    return obstacle - link_radius
+        nearest = np.full(px.shape, _FAR)
+        for k in range(1, 5) if part == "forearm" else (5, 6):
+            nearest = np.minimum(nearest, (px - o[k, 0]) ** 2 + (py - o[k, 1]) ** 2 + (pz - o[k, 2]) ** 2)
+        return (np.sqrt(nearest) - spheres.radius).min(axis=0, initial=_FAR)
+    # Segments 2..4 lie in the plane y = d2: their direction has no y part.
+    off_plane = (py - ARM_PLANE_Y) ** 2
+    if part == "forearm":
+        # Segment 1, the shoulder offset, is fixed in this frame: from (0, 0, d1) along y.
+        along = np.clip(py * (1.0 / ARM_PLANE_Y), 0.0, 1.0)
+        nearest = px**2 + (py - along * ARM_PLANE_Y) ** 2 + (pz - DH_D[0]) ** 2  # squared distances
+        in_plane = (2, 3)
+    else:
+        u = o[6] - o[5]
+        wx, wy, wz = px - o[5, 0], py - o[5, 1], pz - o[5, 2]
+        along = np.clip((wx * u[0] + wy * u[1] + wz * u[2]) * (1.0 / SEGMENT_LENGTHS[5] ** 2), 0.0, 1.0)
+        nearest = (wx - along * u[0]) ** 2 + (wy - along * u[1]) ** 2 + (wz - along * u[2]) ** 2
+        in_plane = (4,)
+    for k in in_plane:
+        ux, uz = o[k + 1, 0] - o[k, 0], o[k + 1, 2] - o[k, 2]
+        wx, wz = px - o[k, 0], pz - o[k, 2]
+        along = np.clip((wx * ux + wz * uz) * (1.0 / SEGMENT_LENGTHS[k] ** 2), 0.0, 1.0)
+        nearest = np.minimum(nearest, (wx - along * ux) ** 2 + off_plane + (wz - along * uz) ** 2)
+    clearance = np.sqrt(nearest) - spheres.radius
+    if part == "forearm":
+        clearance = np.minimum(clearance, spheres.base)
+    return clearance.min(axis=0, initial=_FAR)
 
 
-def _floor_clearance(origins, centers, radii, link_radius, model):
-    return origins[2:, 2].min(axis=0) - link_radius
+def _self_clearance(o: np.ndarray) -> np.ndarray:
+    """Smallest distance (M,) between the segments of :data:`SELF_PAIRS`; turret origins o.
 
-
-def _self_clearance(origins, centers, radii, link_radius, model):
-    if model == "joint_points":
-        return np.full(origins.shape[2], _FAR)
-    own = np.full(origins.shape[2], _FAR)
-    for i, j in SELF_PAIRS:
-        dist = segment_segment_distance(origins[i], origins[i + 1], origins[j], origins[j + 1],
-                                        SEGMENT_LENGTHS[i], SEGMENT_LENGTHS[j])
-        own = np.minimum(own, dist)
-    return own - 2.0 * link_radius
-
-
-_KIND_FUNCTIONS = (_obstacle_clearance, _floor_clearance, _self_clearance)
-
-
-def pose_clearances(origins: np.ndarray, centers: np.ndarray, radii: np.ndarray,
-                    link_radius: float, model: str = "capsules", needed: np.ndarray | None = None
-                    ) -> np.ndarray:
-    """Clearances (3, M) -- obstacle, floor, self -- for frame origins (7, 3, M).
-
-    ``centers`` (3, O, 1) or (3, O, M) (a sphere per pose, in the frame of ``origins``)
-    and ``radii`` (O, 1) are the spheres.  ``needed`` (3, M) bool
-    limits the work to some kinds at some poses; the others read as far away (1e6 m).
+    Segments 2..4 lie in the plane y = d2 and segment 1 meets that plane at right angles
+    in the shoulder point, so pairs (1,3), (1,4), (2,4) are exact 2-D distances in (x, z).
     """
-    if model not in MODELS:
-        raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
-    out = np.empty((3, origins.shape[2]))
-    for kind, function in enumerate(_KIND_FUNCTIONS):
-        if needed is None:
-            out[kind] = function(origins, centers, radii, link_radius, model)
+    plane = o[:, [0, 2]]  # (7, 2, M)
+    shoulder = _SHOULDER[[0, 2]]
+    length = SEGMENT_LENGTHS
+    wrist = (o[5], o[6], length[5])
+    pairs = (
+        segment_segment_distance(_ORIGIN, _BASE_TOP, *wrist[:2], length[0], wrist[2]),
+        point_segment_distance(shoulder, plane[3], plane[4], length[3]),
+        point_segment_distance(shoulder, plane[4], plane[5], length[4]),
+        segment_segment_distance(_BASE_TOP, _SHOULDER, *wrist[:2], length[1], wrist[2]),
+        segment_segment_distance(plane[2], plane[3], plane[4], plane[5], length[2], length[4]),
+        segment_segment_distance(o[2], o[3], *wrist[:2], length[2], wrist[2]),
+    )
+    return np.minimum.reduce(pairs)
+
+
+#: The floor clearance of the fixed shoulder joint, where the moving links begin (m).
+_SHOULDER_HEIGHT = float(DH_D[0])
+
+#: The check's own kinds: the obstacle clearance is split at the forearm's far end,
+#: because the forearm moves slower than the wrist (joints 4..6 do not move it) and
+#: certifies with fewer samples when it is the part near an obstacle.  The forearm kind
+#: follows the forearm's speed bound; the others the whole arm's, self clearance twice
+#: (both links move).
+_KINDS = ("obstacle: forearm", "obstacle: wrist", "floor", "self")
+
+
+def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, model: str,
+                       needed: np.ndarray | None = None) -> np.ndarray:
+    """Clearances (4, M) of the kinds in :data:`_KINDS` (floor: moving points only) of q (6, M).
+
+    ``needed`` (4, M) bool limits the work to some kinds at some poses; the others read as
+    far away (1e6 m).
+    """
+    m = q.shape[1]
+    o = turret_origins_columns(q)
+    out = np.full((4, m), _FAR)
+    if needed is None or needed[:2].any():
+        # The sphere centres in the turret frame, RotZ(-theta1) of the world ones: (O, M).
+        theta = q[0] + JOINT_OFFSETS[0]
+        cos, sin = np.cos(theta), np.sin(theta)
+        px, py = cos * spheres.x + sin * spheres.y, cos * spheres.y - sin * spheres.x
+    for kind in range(4):
+        count = m if needed is None else np.count_nonzero(needed[kind])
+        if count == 0 or (model == "joint_points" and kind == 3):
+            continue
+        # Gathering a few poses is cheaper than computing them all; for most, it is not.
+        full = 2 * count > m
+        cols = slice(None) if full else np.flatnonzero(needed[kind])
+        oo = o if full else o[:, :, cols]
+        if kind < 2:
+            part = "forearm" if kind == 0 else "wrist"
+            xs, ys = (px, py) if full else (px[:, cols], py[:, cols])
+            out[kind, cols] = _obstacle_clearance(oo, xs, ys, spheres, model, part) - link_radius
+        elif kind == 2:
+            out[2, cols] = oo[3:, 2].min(axis=0) - link_radius
         else:
-            out[kind] = _FAR
-            mask = needed[kind]
-            if mask.any():
-                local = centers[:, :, mask] if centers.shape[2] > 1 else centers
-                out[kind, mask] = function(origins[:, :, mask], local, radii, link_radius, model)
+            out[3, cols] = _self_clearance(oo) - 2.0 * link_radius
+        if full and count < m:
+            out[kind, ~needed[kind]] = _FAR
     return out
 
 
-def obstacle_arrays(obstacles) -> tuple[np.ndarray, np.ndarray]:
-    """Centres (3, O, 1) and radii (O, 1) from a sequence of :class:`Sphere`."""
-    centers = np.array([o.center for o in obstacles], dtype=float).reshape(-1, 3)
-    radii = np.array([o.radius for o in obstacles], dtype=float)
-    return centers.T[:, :, None], radii[:, None]
+def _public(clearances: np.ndarray, link_radius: float) -> np.ndarray:
+    """The check's kinds (4, ...) as obstacle, floor, self (3, ...), with the floor
+    clearance of the fixed shoulder joint folded in."""
+    obstacle = np.minimum(clearances[0], clearances[1])
+    floor = np.minimum(clearances[2], _SHOULDER_HEIGHT - link_radius)
+    return np.stack([obstacle, floor, clearances[3]])
 
 
 def configuration_clearances(q: np.ndarray, obstacles, link_radius: float,
                              model: str = "capsules") -> np.ndarray:
     """Clearances (..., 3) -- obstacle, floor, self -- of joint configurations q (..., 6)."""
+    if model not in MODELS:
+        raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
     q = np.asarray(q, dtype=float)
     flat = q.reshape(-1, 6).T
-    centers, radii = obstacle_arrays(obstacles)
-    out = pose_clearances(frame_origins_columns(flat), centers, radii, link_radius, model)
+    out = _public(_turret_clearances(flat, _spheres(obstacles), link_radius, model), link_radius)
     return out.T.reshape(q.shape[:-1] + (3,))
 
 
 @dataclass(frozen=True)
 class ClearanceCheck:
-    """Settings of the continuous check (metres, except the counts).
+    """Settings of the continuous check (metres, except the count).
 
     ``spacing``: target motion of any arm point between first-pass samples, with at most
-    ``max_pieces`` samples a spline segment; ``refine``: how many parts an uncertain
-    interval is split into; ``tolerance``: the finest interval; ``band``: intervals whose
-    bound is below ``margin + band`` are refined, so reported clearances near the margin are
-    exact to ``tolerance``; ``margin``: the clearance a trajectory needs to count as free.
+    ``max_pieces`` samples a spline segment; ``tolerance``: intervals are halved until no
+    point moves more than this on them; ``band``: intervals whose bound is below
+    ``margin + band`` are refined, so reported clearances near the margin are exact to
+    ``tolerance``; ``margin``: the clearance a trajectory needs to count as free.
     """
 
-    spacing: float = 0.05
-    max_pieces: int = 16
-    refine: int = 4
+    spacing: float = 0.1
+    max_pieces: int = 8
     tolerance: float = 0.002
     band: float = 0.0
     margin: float = 0.0
@@ -199,8 +284,6 @@ class ClearanceCheck:
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a non-negative number of metres, got {value}")
-        if int(self.refine) < 2:
-            raise ValueError(f"refine must be at least 2, got {self.refine}")
         if int(self.max_pieces) < 1:
             raise ValueError(f"max_pieces must be at least 1, got {self.max_pieces}")
 
@@ -218,70 +301,65 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
     smallest sampled clearances (real penetrations) and is not refined further.  Any other
     reports certified lower bounds of the continuous minima.
     """
+    if model not in MODELS:
+        raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
     n, num_seg = durations.shape
-    centers, radii = obstacle_arrays(obstacles)
-    speed = ((peak_velocity * LEVER_ARMS).sum(axis=2)).ravel()  # m/s bound on any arm point
-    pieces = np.ceil(speed * durations.ravel() / check.spacing)
-    pieces = np.clip(pieces, 1, int(check.max_pieces)).astype(np.int64)
+    spheres = _spheres(obstacles)
+    h = durations.ravel()
+    polynomials = _Polynomials(coefficients)
+    # Per segment, both speed bounds (2, S): their peaks (m/s) and how fast they change (m/s^2).
+    peak_speed = _SPEED_WEIGHTS @ peak_velocity.reshape(-1, 6).T
+    flat = coefficients.reshape(-1, 4, 6)
+    peak_acc = np.maximum(np.abs(2.0 * flat[:, 2]), np.abs(2.0 * flat[:, 2] + 6.0 * flat[:, 3] * h[:, None]))
+    speed_slope = _SPEED_WEIGHTS @ peak_acc.T
+
+    pieces = np.clip(np.ceil(peak_speed[0] * h / check.spacing), 1, int(check.max_pieces)).astype(np.int64)
     seg_id = np.repeat(np.arange(n * num_seg), pieces + 1)
     first = np.cumsum(pieces + 1) - (pieces + 1)
     step = np.arange(seg_id.size) - np.repeat(first, pieces + 1)
-    tau = durations.ravel()[seg_id] * step / np.repeat(pieces, pieces + 1)
-    values = _clearance_at(coefficients, seg_id, tau, centers, radii, link_radius, model)
-    sampled = np.full((3, n), _FAR)
-    _group_min(sampled, seg_id // num_seg, values)
+    tau = h[seg_id] * step / np.repeat(pieces, pieces + 1)
+    values = polynomials.clearances(seg_id, tau, spheres, link_radius, model)  # (6, M)
+    sampled = np.full((4, n), _FAR)
+    _group_min(sampled, seg_id // num_seg, values[:4])
     left = np.ones(seg_id.size, dtype=bool)
     left[np.cumsum(pieces + 1) - 1] = False
     left = np.flatnonzero(left)
-    iv_seg, iv_t0, iv_t1 = seg_id[left], tau[left], tau[left + 1]
-    iv_c0, iv_c1 = values[:, left], values[:, left + 1]
-    lower = np.full((3, n), _FAR)
-    while iv_seg.size:
-        hit = sampled.min(axis=0) < check.margin
-        motion = speed[iv_seg] * (iv_t1 - iv_t0)
-        slack = iv_c0 + iv_c1 - 2.0 * (check.margin + check.band)
-        bound = 0.5 * (iv_c0 + iv_c1 - _LIPSCHITZ[:, None] * motion)
-        uncertain = bound < check.margin + check.band  # (3, I)
-        refine = uncertain.any(axis=0) & (motion > check.tolerance) & ~hit[iv_seg // num_seg]
-        # A kind already certified on an interval keeps its bound and is not computed
-        # again on the interval's children.
-        settled = np.where(refine & uncertain, _FAR, bound)
-        _group_min(lower, iv_seg // num_seg, settled)
+    seg, t0, t1 = seg_id[left], tau[left], tau[left + 1]
+    c0, c1 = values[:, left], values[:, left + 1]
+    lower = np.full((4, n), _FAR)
+    threshold = check.margin + check.band
+    while seg.size:
+        traj = seg // num_seg
+        half = 0.5 * (t1 - t0)
+        ends = c0 + c1
+        # Path bounds (2, I) of the whole arm and of the forearm over each interval.
+        motion = np.minimum(np.take(peak_speed, seg, axis=1) * (2.0 * half),
+                            half * ends[4:] + (half * half) * np.take(speed_slope, seg, axis=1))
+        bound = ends[:4]  # becomes (c0 + c1 - L D) / 2, kind by kind
+        bound[0] -= motion[1]
+        bound[1:3] -= motion[0]
+        bound[3] -= 2.0 * motion[0]
+        bound *= 0.5
+        # Kinds whose bound is below the threshold on an interval still above the
+        # tolerance are computed again on its halves; the others settle here.
+        deferred = bound < threshold
+        deferred[0] &= motion[1] > check.tolerance
+        deferred[1:] &= motion[0] > check.tolerance
+        deferred &= sampled.min(axis=0)[traj] >= check.margin  # a trajectory in contact is done
+        _group_min(lower, traj, np.where(deferred, _FAR, bound))
+        refine = deferred.any(axis=0)
         if not refine.any():
             break
-        # Split each uncertain interval into as many parts as its endpoint clearances say
-        # it needs (at least ``refine``, at most down to ``tolerance``).
-        need = np.where(uncertain, _LIPSCHITZ[:, None] * motion / np.maximum(slack, 1e-12), 0.0)
-        parts = np.ceil(1.25 * need.max(axis=0)[refine])
-        parts = np.clip(parts, int(check.refine), np.ceil(motion[refine] / check.tolerance)).astype(np.int64)
-        parts = np.maximum(parts, 2)
-        iv_seg, iv_t0, iv_t1 = iv_seg[refine], iv_t0[refine], iv_t1[refine]
-        iv_c0, iv_c1 = iv_c0[:, refine], iv_c1[:, refine]
-        inner = parts - 1
-        parent = np.repeat(np.arange(iv_seg.size), inner)
-        first = np.cumsum(inner) - inner
-        step = np.arange(parent.size) - np.repeat(first, inner) + 1
-        new_tau = iv_t0[parent] + (iv_t1 - iv_t0)[parent] * step / parts[parent]
-        new_seg = iv_seg[parent]
-        new_val = _clearance_at(coefficients, new_seg, new_tau, centers, radii, link_radius, model,
-                                uncertain[:, refine][:, parent])
-        _group_min(sampled, new_seg // num_seg, new_val)
-        # Children of each parent: its start, its new points, its end, in order.
-        point_parent = np.repeat(np.arange(iv_seg.size), parts + 1)
-        point_first = np.cumsum(parts + 1) - (parts + 1)
-        pos = np.arange(point_parent.size) - np.repeat(point_first, parts + 1)
-        point_tau = np.empty(point_parent.size)
-        point_val = np.empty((3, point_parent.size))
-        is_start, is_end = pos == 0, pos == np.repeat(parts, parts + 1)
-        middle = ~(is_start | is_end)
-        point_tau[is_start], point_tau[is_end], point_tau[middle] = iv_t0, iv_t1, new_tau
-        point_val[:, is_start], point_val[:, is_end], point_val[:, middle] = iv_c0, iv_c1, new_val
-        left = np.flatnonzero(~is_end)
-        iv_seg = iv_seg[point_parent[left]]
-        iv_t0, iv_t1 = point_tau[left], point_tau[left + 1]
-        iv_c0, iv_c1 = point_val[:, left], point_val[:, left + 1]
+        seg, t0, t1, c0, c1 = seg[refine], t0[refine], t1[refine], c0[:, refine], c1[:, refine]
+        middle = 0.5 * (t0 + t1)
+        values = polynomials.clearances(seg, middle, spheres, link_radius, model, deferred[:, refine])
+        _group_min(sampled, seg // num_seg, values[:4])
+        # The two halves of each interval, side by side, keep the intervals in time order.
+        seg = np.repeat(seg, 2)
+        t0, t1 = np.stack([t0, middle], axis=1).ravel(), np.stack([middle, t1], axis=1).ravel()
+        c0, c1 = np.stack([c0, values], axis=2).reshape(6, -1), np.stack([values, c1], axis=2).reshape(6, -1)
     hit = sampled.min(axis=0) < check.margin
-    return np.where(hit, sampled, np.minimum(lower, sampled)).T
+    return _public(np.where(hit, sampled, np.minimum(lower, sampled)), link_radius).T
 
 
 def _group_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> None:
@@ -293,23 +371,37 @@ def _group_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> Non
     target[:, rows] = np.minimum(target[:, rows], np.minimum.reduceat(values, starts, axis=1))
 
 
-_CHUNK = 8192  # samples per numpy pass: large enough to amortise, small enough for the cache
+_CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
 
 
-def _clearance_at(coefficients, seg_id, tau, centers, radii, link_radius, model, needed=None):
-    """Clearances (3, M) at local times ``tau`` of flat segment indices ``seg_id``."""
-    if seg_id.size > _CHUNK:
-        parts = [_clearance_at(coefficients, seg_id[i:i + _CHUNK], tau[i:i + _CHUNK], centers, radii,
-                               link_radius, model, None if needed is None else needed[:, i:i + _CHUNK])
-                 for i in range(0, seg_id.size, _CHUNK)]
-        return np.concatenate(parts, axis=1)
-    c = coefficients.reshape(-1, 4, 6)[seg_id]  # (M, 4, 6)
-    t = tau[:, None]
-    q = (c[:, 0] + t * (c[:, 1] + t * (c[:, 2] + t * c[:, 3]))).T
-    # Turn the obstacles into the turret frame rather than the whole arm into the world.
-    theta = q[0] + JOINT_OFFSETS[0]
-    cos, sin = np.cos(theta), np.sin(theta)
-    cx, cy = centers[0], centers[1]  # (O, 1)
-    x, y = cos * cx + sin * cy, cos * cy - sin * cx  # (O, M)
-    turned = np.stack([x, y, np.broadcast_to(centers[2], x.shape)])
-    return pose_clearances(turret_origins_columns(q), turned, radii, link_radius, model, needed)
+#: Lever arms of the two speed bounds, whole arm and forearm (joints 1..5; joint 6 moves
+#: no frame origin).
+_SPEED_WEIGHTS = np.stack([LEVER_ARMS, FOREARM_LEVER_ARMS])
+
+
+class _Polynomials:
+    """Spline segments laid out for sampling: (4, 6, S) position and (3, 5, S) velocity
+    coefficients, so that a gather along the last axis gives sample-major rows."""
+
+    def __init__(self, coefficients: np.ndarray) -> None:
+        flat = coefficients.reshape(-1, 4, 6)
+        self.position = np.ascontiguousarray(flat.transpose(1, 2, 0))
+        # Joint 6 moves no frame origin (lever arm 0): the speed bound uses joints 1..5.
+        self.velocity = self.position[1:, :5] * np.array([1.0, 2.0, 3.0])[:, None, None]
+
+    def clearances(self, seg_id: np.ndarray, tau: np.ndarray, spheres: _Spheres, link_radius: float,
+                   model: str, needed: np.ndarray | None = None) -> np.ndarray:
+        """Clearances of :data:`_KINDS` (rows 0-3) and the point-speed bounds s of the whole
+        arm and of the forearm in m/s (rows 4, 5), (6, M), at local times ``tau`` (s) of
+        flat segment indices ``seg_id``."""
+        out = np.empty((6, seg_id.size))
+        for i in range(0, seg_id.size, _CHUNK):
+            part = slice(i, i + _CHUNK)
+            seg, t = seg_id[part], tau[part]
+            c = self.position[:, :, seg]
+            q = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+            v = self.velocity[:, :, seg]
+            out[4:, part] = _SPEED_WEIGHTS[:, :5] @ np.abs(v[0] + t * (v[1] + t * v[2]))
+            out[:4, part] = _turret_clearances(q, spheres, link_radius, model,
+                                               None if needed is None else needed[:, part])
+        return out

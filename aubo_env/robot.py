@@ -39,6 +39,10 @@ SEGMENT_LENGTHS = np.linalg.norm(_link_offsets(), axis=1)
 #: the chain length from frame j onward (joint 6 turns its segment about its own axis).
 LEVER_ARMS = np.array([SEGMENT_LENGTHS[j + 1 :].sum() for j in range(NUM_JOINTS)])
 
+#: The same bound for the arm up to the forearm's far end (frames 0..4: base, shoulder,
+#: upper arm, forearm), which joints 4..6 do not move.
+FOREARM_LEVER_ARMS = np.array([SEGMENT_LENGTHS[j + 1 : 4].sum() for j in range(NUM_JOINTS)])
+
 
 @dataclass(frozen=True)
 class JointLimits:
@@ -74,10 +78,9 @@ class JointLimits:
         return {k: getattr(self, k).tolist() for k in ("position", "velocity", "acceleration")}
 
 
-def _signed_sum(ca: float, u: np.ndarray, sa: float, v: np.ndarray) -> np.ndarray:
-    """``ca * u + sa * v`` for ca, sa in {-1, 0, 1} (RotX(alpha) permutes axes), without products."""
-    terms = [t if w > 0 else -t for w, t in ((ca, u), (sa, v)) if w != 0]
-    return terms[0] + terms[1] if len(terms) == 2 else terms[0]
+#: Turret-frame y of frames 2..5: joints 2, 3 and 4 are parallel (alpha = 180 deg between
+#: them), so the upper arm, the forearm and the first wrist link move in this one plane.
+ARM_PLANE_Y = float(DH_D[1])
 
 
 def turret_origins_columns(q: np.ndarray) -> np.ndarray:
@@ -85,31 +88,28 @@ def turret_origins_columns(q: np.ndarray) -> np.ndarray:
 
     The turret frame has the world's origin and z axis and turns with joint 1: world
     points are ``RotZ(q1 + offset1) @ turret points``.  Clearance to the floor and between
-    links does not depend on joint 1, and joint 6 moves no frame origin, so the hot path
-    works here and turns the obstacles instead of the arm.  Column-major: every operation
-    runs over the long sample axis; RotX(alpha) is a signed permutation, so each joint
-    costs a handful of vector operations.
+    links does not depend on joint 1, so the hot path works here and turns the obstacles
+    instead of the arm.
+
+    Table 1 written out in closed form (tested against the matrix product on random
+    poses): frames 0..2 are fixed in the turret; joints 2-4 are parallel to the turret's
+    y axis, so frames 3..5 move in the plane y = d2 with the upper arm at angle q2 from
+    vertical, the forearm at q2 - q3 and the wrist link at psi = q2 - q3 + q4; the flange
+    leaves that plane by q5.  Four sines and cosines a pose, a few vector operations.
     """
     m = q.shape[1]
     origins = np.zeros((NUM_JOINTS + 1, 3, m))
-    origins[1, 2] = DH_D[0]
-    offsets = _link_offsets()
-    theta = q[1:5] + JOINT_OFFSETS[1:5, None]
-    cos, sin = np.cos(theta), np.sin(theta)
-    x, y, z = np.eye(3)[:, :, None]  # frame 1's axes in the turret frame, (3, 1) each
-    for i in range(1, NUM_JOINTS):
-        ca, sa = _COS_ALPHA[i], _SIN_ALPHA[i]
-        # Axes after RotX(alpha): y' = ca*y + sa*z, z' = -sa*y + ca*z; then RotZ(theta).
-        y_alpha = _signed_sum(ca, y, sa, z)
-        z = _signed_sum(-sa, y, ca, z)
-        origins[i + 1] = origins[i]
-        if offsets[i, 0]:
-            origins[i + 1] += offsets[i, 0] * x
-        if DH_D[i]:
-            origins[i + 1] += DH_D[i] * z
-        if i < NUM_JOINTS - 1:
-            c, s = cos[i - 1], sin[i - 1]
-            x, y = c * x + s * y_alpha, c * y_alpha - s * x
+    origins[1:, 2] = DH_D[0]
+    origins[2:, 1] = ARM_PLANE_Y
+    angles = np.stack([q[1], q[1] - q[2], q[1] - q[2] + q[3], q[4]])
+    sin, cos = np.sin(angles), np.cos(angles)
+    for frame, length, row in ((3, DH_A[2], 0), (4, DH_A[3], 1), (5, DH_D[4], 2)):
+        origins[frame, 0] = origins[frame - 1, 0] + length * sin[row]
+        origins[frame, 2] = origins[frame - 1, 2] + length * cos[row]
+    flange = DH_D[5]
+    origins[6, 0] = origins[5, 0] - flange * sin[3] * cos[2]
+    origins[6, 1] = ARM_PLANE_Y + flange * cos[3]
+    origins[6, 2] = origins[5, 2] + flange * sin[3] * sin[2]
     return origins
 
 

@@ -21,6 +21,7 @@ import main_job  # noqa: E402
 import throughput  # noqa: E402
 from common import RESULTS  # noqa: E402
 
+from aubo_env.allocator import tune_allocator  # noqa: E402
 from aubo_env.files import atomic_write_text  # noqa: E402
 
 
@@ -38,6 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (many hours)")
     args = parser.parse_args(argv)
+    tune_allocator()  # as the command line does; throughput also measures the default
     if args.quick:  # a smoke run must not mix tiny results into the resumable logs
         import tempfile
 

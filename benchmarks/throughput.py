@@ -2,15 +2,21 @@
 
 A full evaluation = decode the action, build the spline, time-scale it to the limits,
 exact peak checks, and the dense collision check against obstacles, floor and self.
-The PyBullet path checks one configuration at a time with ``getClosestPoints``, at the
-numpy check's first-pass density (no arm point moves more than 5 cm between samples).
+The PyBullet path checks one configuration at a time with ``getClosestPoints``, dense
+enough that no arm point moves more than one link radius (5 cm) between samples: the
+usual uncertified dense check, at about the numpy check's own sample count.
 Two workloads: an early, spread-out population and a converged one hugging the obstacle
 (where the certified check refines most).
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import cma
 import gymnasium as gym
@@ -23,6 +29,8 @@ from aubo_env.robot import LEVER_ARMS
 from aubo_env.scenario import paper_scenario
 from aubo_env.sim import BulletScene
 from aubo_env.trajectory import peak_rates
+
+PYBULLET_SPACING = 0.05  # m of arm-point motion between PyBullet samples: one link radius
 
 
 def populations(episode: Episode, size: int, seed: int = 0) -> dict[str, np.ndarray]:
@@ -52,12 +60,24 @@ def pybullet_evaluate(episode: Episode, scene: BulletScene, action: np.ndarray) 
     traj = episode.trajectory(result)
     vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
     path = float(((vel[0] * LEVER_ARMS).sum(axis=1) * traj.durations).sum())
-    samples = max(2, int(np.ceil(path / ClearanceCheck().spacing)) + 1)
+    samples = max(2, int(np.ceil(path / PYBULLET_SPACING)) + 1)
     lowest = np.inf
     for pose in traj.sample(np.linspace(0, traj.duration, samples))[0]:
         scene.set_joint_angles(pose)
         lowest = min(lowest, scene.clearances().min())
     return lowest
+
+
+def batched_rate(actions: np.ndarray, min_time: float, tuned: bool) -> float:
+    """Batched evaluations/s in a fresh process, with glibc's default allocator or with
+    :func:`~aubo_env.allocator.tune_allocator` (a process-wide setting, hence the process)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "actions.npy"
+        np.save(path, actions)
+        command = [sys.executable, __file__, str(path), str(min_time)] + (["--tuned"] if tuned else [])
+        done = subprocess.run(command, capture_output=True, text=True, check=True,
+                              env={**os.environ, "OMP_NUM_THREADS": "1"})
+    return float(done.stdout.split()[-1])
 
 
 def run(batch: int = 1000, min_time: float = 2.0) -> list[dict]:
@@ -74,24 +94,28 @@ def run(batch: int = 1000, min_time: float = 2.0) -> list[dict]:
         bullet = rate(lambda small=small: [pybullet_evaluate(episode, scene, a) for a in small],
                       len(small), min_time)
         single = rate(lambda a=actions[: batch // 5]: [env.step(x) for x in a], batch // 5, min_time)
-        batched = rate(lambda a=actions: episode.evaluate(a), batch, min_time)
-        rows.append({"workload": name, "pybullet": bullet, "single": single, "batched": batched})
+        rows.append({"workload": name, "pybullet": bullet, "single": single,
+                     "default": batched_rate(actions, min_time, tuned=False),
+                     "batched": batched_rate(actions, min_time, tuned=True)})
     scene.close()
     return rows
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| workload | PyBullet, one configuration at a time | single env steps | batched numpy "
-             "| batched / PyBullet |", "|---|---:|---:|---:|---:|"]
+    lines = ["| workload | PyBullet, one configuration at a time | single env steps "
+             "| batched numpy, default allocator | batched numpy, tuned allocator | batched / PyBullet |",
+             "|---|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['workload']} | {r['pybullet']:,.0f} /s | {r['single']:,.0f} /s "
-                     f"| {r['batched']:,.0f} /s | {r['batched'] / r['pybullet']:.1f}x |")
+                     f"| {r['default']:,.0f} /s | {r['batched']:,.0f} /s "
+                     f"| {r['batched'] / r['pybullet']:.1f}x |")
     return "\n".join(lines)
 
 
 def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
-    """Batched evaluations/s as via points, obstacles and sampling density grow, and on a
-    process pool of 2 workers; ratios to the default configuration and to PyBullet."""
+    """Batched evaluations/s of both workloads as via points, obstacles and the check's
+    settings change, and on a process pool of 2 workers; ratios to the default
+    configuration and to PyBullet."""
     from concurrent.futures import ProcessPoolExecutor
 
     from aubo_env.collision import Sphere
@@ -103,25 +127,24 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
     base = paper_scenario()
     extra = (Sphere((-0.35, 0.45, 0.55), 0.12), Sphere((0.5, -0.3, 0.3), 0.1))
     variants = [
-        ("default: 2 via points, 1 obstacle, 5 cm spacing", base, EpisodeConfig()),
+        ("default: 2 via points, 1 obstacle, 10 cm first pass", base, EpisodeConfig()),
         ("1 via point", base, EpisodeConfig(num_via_points=1)),
         ("4 via points", base, EpisodeConfig(num_via_points=4)),
         ("3 obstacles", Scenario(base.start, base.goal, base.obstacles + extra), EpisodeConfig()),
-        ("denser samples: 2.5 cm spacing", base,
-         EpisodeConfig(check=ClearanceCheck(spacing=0.025, max_pieces=32))),
-        ("sparser samples: 10 cm spacing", base,
-         EpisodeConfig(check=ClearanceCheck(spacing=0.1, max_pieces=8))),
+        ("denser first pass: 5 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.05, max_pieces=16))),
+        ("sparser first pass: 20 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.2, max_pieces=4))),
+        ("finer certificate: 0.5 mm tolerance", base, EpisodeConfig(check=ClearanceCheck(tolerance=0.0005))),
     ]
-    rng = np.random.default_rng(0)
     results = []
     for name, scenario, config in variants:
         episode = Episode(scenario, config)
-        actions = rng.uniform(-0.3, 0.3, (batch, config.action_size)).astype(np.float32)
-        results.append((name, rate(lambda e=episode, a=actions: e.evaluate(a), batch, min_time)))
+        pops = {k: v.astype(np.float32) for k, v in populations(episode, batch).items()}
+        results.append((name, [rate(lambda e=episode, a=a: e.evaluate(a), batch, min_time)
+                               for a in pops.values()]))
     scene = BulletScene(base.link_radius)
     scene.set_obstacles(base.obstacles)
     episode = Episode(base)
-    actions = rng.uniform(-0.3, 0.3, (batch, episode.config.action_size)).astype(np.float32)
+    actions = populations(episode, batch)["spread"].astype(np.float32)
     bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in actions[:20]], 20, min_time)
     scene.close()
     objective = EpisodeObjective()
@@ -129,12 +152,24 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
         _evaluate(objective, actions[:10], pool, 2)  # warm the workers: each builds its env once
         doubled = np.tile(actions, (2, 1))
         pooled = rate(lambda: _evaluate(objective, doubled, pool, 2), 2 * batch, min_time)
-    results.append(("process pool, 2 workers (batch split in two)", pooled))
     default = results[0][1]
-    rows = [[name, f"{r:,.0f} /s", f"{r / default:.2f}", f"{r / bullet:.0f}x"] for name, r in results]
-    rows.append(["PyBullet, one configuration at a time", f"{bullet:,.0f} /s", f"{bullet / default:.3f}",
-                 "1x"])
+    rows = [[name, f"{r[0]:,.0f} /s", f"{r[1]:,.0f} /s", f"{r[0] / default[0]:.2f}",
+             f"{r[1] / default[1]:.2f}", f"{r[0] / bullet:.0f}x"] for name, r in results]
+    rows.append(["process pool, 2 workers (batch split in two)", f"{pooled:,.0f} /s", "",
+                 f"{pooled / default[0]:.2f}", "", f"{pooled / bullet:.0f}x"])
+    rows.append(["PyBullet, one configuration at a time", f"{bullet:,.0f} /s", "",
+                 f"{bullet / default[0]:.3f}", "", "1x"])
     from common import markdown_table
 
-    return markdown_table(["configuration (spread population)", "evaluations", "/ default", "/ PyBullet"],
-                          rows)
+    return markdown_table(["configuration", "spread", "converged", "spread / default", "converged / default",
+                           "spread / PyBullet"], rows)
+
+
+if __name__ == "__main__":  # the batched measurement in its own process: see batched_rate
+    from aubo_env.allocator import tune_allocator
+
+    if "--tuned" in sys.argv:
+        tune_allocator()
+    loaded = np.load(sys.argv[1])
+    scored = Episode(paper_scenario())
+    print(rate(lambda: scored.evaluate(loaded), len(loaded), float(sys.argv[2])))

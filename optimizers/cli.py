@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from aubo_env.allocator import tune_allocator
+
 from .driver import OPTIMIZERS
 
 
@@ -146,6 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     args.argv = argv
+    tune_allocator()
     try:
         return args.run(args)
     except (ValueError, FileNotFoundError, ImportError) as error:  # bad input, a missing extra

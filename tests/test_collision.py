@@ -154,3 +154,68 @@ def test_shipped_urdf_is_the_generated_one_and_other_radii_agree_with_pybullet()
         scene.set_joint_angles(q[i])
         np.testing.assert_allclose(scene.clearances(), ours[i], atol=1e-4)
     scene.close()
+
+
+def test_interval_motion_bounds_cover_the_real_motion_of_every_frame_origin():
+    """The bound (s0 + s1) h / 2 + A h^2 / 4, for the whole arm and for the forearm (frames
+    0..4), against the path length that forward kinematics gives for each frame origin,
+    densely sampled, on random intervals."""
+    from aubo_env.collision import _Polynomials, _spheres
+    from aubo_env.robot import FOREARM_LEVER_ARMS, LEVER_ARMS
+    from aubo_env.trajectory import CubicTrajectory
+
+    rng = np.random.default_rng(11)
+    spheres = _spheres([Sphere((0.3, 0.7, 0.2), 0.1)])
+    tightest = np.full(2, np.inf)
+    for _ in range(40):
+        traj = CubicTrajectory(rng.uniform(-2.5, 2.5, (4, 6)), rng.uniform(0.2, 0.8, 3))
+        k = int(rng.integers(0, 3))
+        h_seg = traj.durations[k]
+        t0, t1 = np.sort(rng.uniform(0, h_seg, 2))
+        if rng.random() < 0.3:
+            t0, t1 = 0.0, h_seg
+        c = traj.coefficients[k]
+        peak_acc = np.maximum(np.abs(2 * c[2]), np.abs(2 * c[2] + 6 * c[3] * h_seg))
+        speeds = _Polynomials(traj.coefficients[None]).clearances(
+            np.array([k, k]), np.array([t0, t1]), spheres, 0.05, "capsules")[4:]  # (2 bounds, 2 ends)
+        dt = t1 - t0
+        slopes = np.array([peak_acc @ LEVER_ARMS, peak_acc @ FOREARM_LEVER_ARMS])
+        bounds = 0.5 * speeds.sum(axis=1) * dt + 0.25 * slopes * dt**2
+        start = traj.durations[:k].sum()
+        q = traj.sample(start + np.linspace(t0, t1, 4001))[0]
+        path = np.linalg.norm(np.diff(forward_kinematics(q), axis=0), axis=2).sum(axis=0)  # (7,)
+        real = np.array([path.max(), path[:5].max()])
+        assert np.all(real <= bounds + 1e-12)
+        tightest = np.minimum(tightest, bounds / np.maximum(real, 1e-12))
+    assert np.all(tightest < 2.0)  # bounds, and not loose ones
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_verdict_is_exact_for_a_sphere_grazing_the_arm(seed):
+    """Grow a sphere until the densely sampled motion (20,001 poses) comes within
+    ``gap`` of it: a gap of -1 mm must be caught, one of +1.5 mm (above half the 2 mm
+    tolerance) must be certified free."""
+    from aubo_env.episode import Episode, EpisodeConfig
+    from aubo_env.scenario import random_scenario
+
+    rng = np.random.default_rng(100 + seed)
+    while True:  # a motion clear of the floor and of itself, so only the sphere decides
+        task = random_scenario(rng, max_obstacles=1)
+        episode = Episode(task, EpisodeConfig(num_via_points=1))
+        action = rng.uniform(-0.6, 0.6, (1, episode.config.action_size)).astype(np.float32)
+        traj = episode.trajectory(episode.evaluate(action))
+        dense = traj.sample(np.linspace(0, traj.duration, 20001))[0]
+        sphere = task.obstacles[0]
+        exact = configuration_clearances(dense, [sphere], 0.05)
+        if exact[:, 1:].min() > 0.01 and sphere.radius + exact[:, 0].min() > 0.02:
+            break
+    lowest = exact[:, 0].min()
+    for gap, free in ((-0.001, False), (0.0015, True)):
+        grown = Sphere(sphere.center, sphere.radius + lowest - gap)
+        assert configuration_clearances(dense, [grown], 0.05)[:, 0].min() == pytest.approx(gap, abs=1e-9)
+        ours = certified(traj, grown)[0]
+        assert (ours >= 0) == free, (gap, ours)
+        if free:  # a lower bound of the motion's clearance
+            assert ours <= gap + 1e-9
+        else:  # the deepest sampled penetration: one that really happens
+            assert gap - 1e-9 <= ours

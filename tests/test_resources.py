@@ -1,12 +1,15 @@
 """Resources: no PyBullet client or memory leaks, safe double close, envs that travel to
-subprocesses (pickling, Gymnasium's async vector env)."""
+subprocesses (pickling, Gymnasium's async vector env), the allocator setting."""
 
 import pickle
+import subprocess
+import sys
 from concurrent.futures import ProcessPoolExecutor
 
 import gymnasium as gym
 import numpy as np
 import pybullet
+import pytest
 
 import aubo_env  # noqa: F401
 
@@ -63,3 +66,38 @@ def test_async_vector_env_equals_the_batched_one():
     batched.reset(seed=0)
     _, r_batched, *_ = batched.step(actions)
     np.testing.assert_array_equal(r_async, r_batched)
+
+
+FAULTS = """
+import resource, sys
+import numpy as np
+from aubo_env.allocator import tune_allocator
+from aubo_env.episode import Episode
+from aubo_env.scenario import paper_scenario
+if sys.argv[1] == "tuned":
+    assert tune_allocator()
+episode = Episode(paper_scenario())
+actions = np.random.default_rng(0).uniform(-0.3, 0.3, (1000, episode.config.action_size)).astype(np.float32)
+episode.evaluate(actions)
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(5):
+    episode.evaluate(actions)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator")
+def test_tuned_allocator_stops_batches_faulting_fresh_pages_in():
+    faults = {}
+    for mode in ("default", "tuned"):
+        done = subprocess.run([sys.executable, "-c", FAULTS, mode], capture_output=True, text=True,
+                              check=True)
+        faults[mode] = int(done.stdout.split()[-1])
+    assert faults["tuned"] * 5 < faults["default"], faults
+
+
+def test_allocator_thresholds_must_be_positive():
+    from aubo_env.allocator import tune_allocator
+
+    with pytest.raises(ValueError, match="-1"):
+        tune_allocator(mmap_threshold=-1)

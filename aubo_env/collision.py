@@ -31,7 +31,10 @@ links move).  ``|qd_j|`` changes no faster than the segment's peak ``|qdd_j|``, 
 an interval of length h the path of any arm point is at most
 ``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and at most
 the segment's peak speed times h), and the clearance on it is at least
-``(c(t0) + c(t1) - L D) / 2``.  The check samples each spline segment uniformly so that
+``(c(t0) + c(t1) - L D) / 2``.  The forearm (frames 0..4), which joints 4..6 do not move,
+has its own smaller bound (:data:`~aubo_env.robot.FOREARM_LEVER_ARMS`), so the obstacle
+clearance is checked as two kinds, forearm and wrist, each with its own D.  Joint 6 moves
+no frame origin (rho_6 = 0).  The check samples each spline segment uniformly so that
 no point moves more than about ``spacing`` between samples, then halves every interval
 whose bound is below the margin, until its D is below ``tolerance``.  The result is a
 *certified lower bound* of the continuous minimum clearance, within ``tolerance`` of it

@@ -7,9 +7,11 @@ log as it finishes, so a killed comparison resumes where it stopped, and RL, whi
 minutes a run here, can be given fewer seeds and scenarios (the table says how many).
 
 The suite: the paper scenario plus :data:`SUITE`, random scenarios picked by measuring
-CMA-ES (2 x 4,000 evaluations) with and without their obstacles: in two of them avoiding
-the obstacles costs time (random_scenario seed 2005: +14%, seed 2012: +24%), in two only
-a swerve (seeds 2001 and 2002: +0%).
+CMA-ES (best of 2 x 4,000 evaluations) with and without their obstacles: in random_scenario
+seed 2005 avoiding the obstacles costs time (+14%), in seeds 2001, 2002 and 2012 only a
+swerve (+0%, +0%, +1%).  Seed 2012 first measured +24%: CMA-ES had missed the 1.55 s route
+that both the earlier and the current collision check certify (PyBullet: 1.8 mm clear),
+so it is labelled a swerve now.
 """
 
 from __future__ import annotations
@@ -27,9 +29,9 @@ from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 from .driver import minimize
 from .objective import EpisodeObjective
 
-# Alternating, so that the first 2k tasks hold k of each kind.
+# The first two, one of each kind, are what the README's comparison ran (--tasks 2).
 SUITE = {"random 2005 (costs time)": 2005, "random 2001 (swerve)": 2001,
-         "random 2012 (costs time)": 2012, "random 2002 (swerve)": 2002}
+         "random 2012 (swerve)": 2012, "random 2002 (swerve)": 2002}
 OPTIMIZER_METHODS = ("bka", "bka-corrected", "cmaes", "de", "pso", "random")
 RL_METHODS = ("sac", "ppo")
 CURVE_POINTS = 200

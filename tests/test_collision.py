@@ -219,3 +219,33 @@ def test_verdict_is_exact_for_a_sphere_grazing_the_arm(seed):
             assert ours <= gap + 1e-9
         else:  # the deepest sampled penetration: one that really happens
             assert gap - 1e-9 <= ours
+
+
+def test_joint_point_model_over_a_motion_matches_its_dense_joint_distances():
+    """The seed's model through the certified check: joint points 1..6 from forward
+    kinematics at 20,001 instants, distances to the sphere computed here.  Only motions
+    clear of the floor (a motion in contact anywhere reports sampled minima)."""
+    from aubo_env.scenario import paper_scenario
+    from aubo_env.trajectory import CubicTrajectory
+
+    task = paper_scenario()
+    sphere = task.obstacles[0]
+    rng = np.random.default_rng(21)
+    seen = []
+    while len(seen) < 8 or set(seen) != {"free", "contact"}:
+        via = task.start + rng.uniform(-0.8, 0.8, 6)
+        traj = CubicTrajectory(np.stack([task.start, via, task.goal]), rng.uniform(0.4, 0.9, 2))
+        q = traj.sample(np.linspace(0, traj.duration, 20001))[0]
+        if configuration_clearances(q, [sphere], 0.05, "joint_points")[:, 1].min() < 0.01:
+            continue
+        points = forward_kinematics(q)[:, 1:]
+        dense = (np.linalg.norm(points - np.array(sphere.center), axis=2) - sphere.radius - 0.05).min()
+        coeffs, durations = traj.coefficients[None], traj.durations[None]
+        vel, _ = peak_rates(coeffs, durations)
+        ours = trajectory_clearances(coeffs, durations, vel, [sphere], 0.05, "joint_points")[0, 0]
+        if dense > 0.002:
+            assert 0 <= ours <= dense + 1e-9
+            seen.append("free")
+        elif dense < -0.001:
+            assert dense - 1e-9 <= ours < 0
+            seen.append("contact")

@@ -214,7 +214,9 @@ def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, mod
     far away (1e6 m).
     """
     m = q.shape[1]
-    o = turret_origins_columns(q)
+    # Only the forearm's kind asked for: its frames 0..4 are all it needs.
+    forearm_only = needed is not None and not needed[1:].any()
+    o = turret_origins_columns(q, 4 if forearm_only else 6)
     out = np.full((4, m), _FAR)
     if needed is None or needed[:2].any():
         # The sphere centres in the turret frame, RotZ(-theta1) of the world ones: (O, M).

@@ -83,8 +83,9 @@ class JointLimits:
 ARM_PLANE_Y = float(DH_D[1])
 
 
-def turret_origins_columns(q: np.ndarray) -> np.ndarray:
-    """Frame origins (7, 3, M) in the *turret* frame for ``q`` of shape (6, M).
+def turret_origins_columns(q: np.ndarray, through: int = NUM_JOINTS) -> np.ndarray:
+    """Frame origins (through + 1, 3, M) in the *turret* frame for ``q`` of shape (6, M):
+    frames 0..``through`` (all seven by default).
 
     The turret frame has the world's origin and z axis and turns with joint 1: world
     points are ``RotZ(q1 + offset1) @ turret points``.  Clearance to the floor and between
@@ -98,18 +99,22 @@ def turret_origins_columns(q: np.ndarray) -> np.ndarray:
     leaves that plane by q5.  Four sines and cosines a pose, a few vector operations.
     """
     m = q.shape[1]
-    origins = np.zeros((NUM_JOINTS + 1, 3, m))
+    origins = np.zeros((through + 1, 3, m))
     origins[1:, 2] = DH_D[0]
     origins[2:, 1] = ARM_PLANE_Y
-    angles = np.stack([q[1], q[1] - q[2], q[1] - q[2] + q[3], q[4]])
+    angles = (q[1], q[1] - q[2], q[1] - q[2] + q[3], q[4])[: max(through - 2, 0)]
+    if not angles:
+        return origins
+    angles = np.stack(angles)
     sin, cos = np.sin(angles), np.cos(angles)
-    for frame, length, row in ((3, DH_A[2], 0), (4, DH_A[3], 1), (5, DH_D[4], 2)):
+    for frame, length, row in ((3, DH_A[2], 0), (4, DH_A[3], 1), (5, DH_D[4], 2))[: through - 2]:
         origins[frame, 0] = origins[frame - 1, 0] + length * sin[row]
         origins[frame, 2] = origins[frame - 1, 2] + length * cos[row]
-    flange = DH_D[5]
-    origins[6, 0] = origins[5, 0] - flange * sin[3] * cos[2]
-    origins[6, 1] = ARM_PLANE_Y + flange * cos[3]
-    origins[6, 2] = origins[5, 2] + flange * sin[3] * sin[2]
+    if through == NUM_JOINTS:
+        flange = DH_D[5]
+        origins[6, 0] = origins[5, 0] - flange * sin[3] * cos[2]
+        origins[6, 1] = ARM_PLANE_Y + flange * cos[3]
+        origins[6, 2] = origins[5, 2] + flange * sin[3] * sin[2]
     return origins
 
 

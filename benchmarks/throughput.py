@@ -11,6 +11,7 @@ Two workloads: an early, spread-out population and a converged one hugging the o
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -68,8 +69,27 @@ def pybullet_evaluate(episode: Episode, scene: BulletScene, action: np.ndarray) 
     return lowest
 
 
-def batched_rate(actions: np.ndarray, min_time: float, tuned: bool) -> float:
-    """Batched evaluations/s in a fresh process, with glibc's default allocator or with
+def measure(actions: np.ndarray, min_time: float) -> dict[str, float]:
+    """Evaluations/s of one workload in this process: PyBullet one configuration at a time,
+    single env steps, and the batched numpy path (figures in one process, for ratios)."""
+    scenario = paper_scenario()
+    episode = Episode(scenario)
+    env = gym.make("AuboTrajectory-v0")
+    env.reset(seed=0)
+    scene = BulletScene(scenario.link_radius)
+    scene.set_obstacles(scenario.obstacles)
+    small = actions[: max(4, len(actions) // 50)]
+    bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in small], len(small), min_time)
+    few = actions[: max(1, len(actions) // 5)]
+    single = rate(lambda: [env.step(x) for x in few], len(few), min_time)
+    batched = rate(lambda: episode.evaluate(actions), len(actions), min_time)
+    scene.close()
+    env.close()
+    return {"pybullet": bullet, "single": single, "batched": batched}
+
+
+def measure_in_fresh_process(actions: np.ndarray, min_time: float, tuned: bool) -> dict[str, float]:
+    """:func:`measure` in a new process, with glibc's default allocator or with
     :func:`~aubo_env.allocator.tune_allocator` (a process-wide setting, hence the process)."""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "actions.npy"
@@ -77,27 +97,17 @@ def batched_rate(actions: np.ndarray, min_time: float, tuned: bool) -> float:
         command = [sys.executable, __file__, str(path), str(min_time)] + (["--tuned"] if tuned else [])
         done = subprocess.run(command, capture_output=True, text=True, check=True,
                               env={**os.environ, "OMP_NUM_THREADS": "1"})
-    return float(done.stdout.split()[-1])
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def run(batch: int = 1000, min_time: float = 2.0) -> list[dict]:
-    scenario = paper_scenario()
-    episode = Episode(scenario)
-    env = gym.make("AuboTrajectory-v0")
-    env.reset(seed=0)
-    scene = BulletScene(scenario.link_radius)
-    scene.set_obstacles(scenario.obstacles)
     rows = []
-    for name, actions in populations(episode, batch).items():
+    for name, actions in populations(Episode(paper_scenario()), batch).items():
         actions = actions.astype(np.float32)
-        small = actions[: max(4, batch // 50)]
-        bullet = rate(lambda small=small: [pybullet_evaluate(episode, scene, a) for a in small],
-                      len(small), min_time)
-        single = rate(lambda a=actions[: batch // 5]: [env.step(x) for x in a], batch // 5, min_time)
-        rows.append({"workload": name, "pybullet": bullet, "single": single,
-                     "default": batched_rate(actions, min_time, tuned=False),
-                     "batched": batched_rate(actions, min_time, tuned=True)})
-    scene.close()
+        tuned = measure_in_fresh_process(actions, min_time, tuned=True)
+        default = measure_in_fresh_process(actions, min_time, tuned=False)
+        rows.append({"workload": name, **tuned, "default": default["batched"],
+                     "default_pybullet": default["pybullet"]})
     return rows
 
 
@@ -105,10 +115,10 @@ def table(rows: list[dict]) -> str:
     lines = ["| workload | PyBullet, one configuration at a time | single env steps "
              "| batched numpy, default allocator | batched numpy, tuned allocator | batched / PyBullet |",
              "|---|---:|---:|---:|---:|---:|"]
-    for r in rows:
+    for r in rows:  # each ratio is of two figures measured in one process
         lines.append(f"| {r['workload']} | {r['pybullet']:,.0f} /s | {r['single']:,.0f} /s "
-                     f"| {r['default']:,.0f} /s | {r['batched']:,.0f} /s "
-                     f"| {r['batched'] / r['pybullet']:.1f}x |")
+                     f"| {r['default']:,.0f} /s ({r['default'] / r['default_pybullet']:.0f}x) "
+                     f"| {r['batched']:,.0f} /s | {r['batched'] / r['pybullet']:.1f}x |")
     return "\n".join(lines)
 
 
@@ -165,11 +175,9 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
                            "spread / PyBullet"], rows)
 
 
-if __name__ == "__main__":  # the batched measurement in its own process: see batched_rate
+if __name__ == "__main__":  # one workload in its own process: see measure_in_fresh_process
     from aubo_env.allocator import tune_allocator
 
     if "--tuned" in sys.argv:
         tune_allocator()
-    loaded = np.load(sys.argv[1])
-    scored = Episode(paper_scenario())
-    print(rate(lambda: scored.evaluate(loaded), len(loaded), float(sys.argv[2])))
+    print(json.dumps(measure(np.load(sys.argv[1]), float(sys.argv[2]))))

@@ -57,6 +57,7 @@ from .robot import (
     SEGMENT_LENGTHS,
     turret_origins_columns,
 )
+from .trajectory import peak_rates
 
 SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5))
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
@@ -101,7 +102,8 @@ def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length: 
     ab = b - a
     ap = p - a
     t = np.clip(_dot(ap, ab) * (1.0 / (length * length)), 0.0, 1.0)
-    return np.sqrt(_dot(ap - t * ab, ap - t * ab))
+    gap = ap - t * ab
+    return np.sqrt(_dot(gap, gap))
 
 
 def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray,
@@ -295,12 +297,14 @@ class ClearanceCheck:
 
 def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_velocity: np.ndarray,
                           obstacles, link_radius: float, model: str = "capsules",
-                          check: ClearanceCheck = ClearanceCheck()) -> np.ndarray:
+                          check: ClearanceCheck = ClearanceCheck(),
+                          peak_acceleration: np.ndarray | None = None) -> np.ndarray:
     """Minimum clearances (N, 3) -- obstacle, floor, self -- over whole trajectories (m).
 
     ``coefficients`` (N, K+1, 4, 6) and ``durations`` (N, K+1) from
     :func:`~aubo_env.trajectory.spline_coefficients`; ``peak_velocity`` (N, K+1, 6) the
-    exact per-segment max |qd| from :func:`~aubo_env.trajectory.peak_rates`.
+    exact per-segment max |qd| from :func:`~aubo_env.trajectory.peak_rates`, and
+    ``peak_acceleration`` its max |qdd| (computed here when not given).
 
     A trajectory with a sample below the margin is in contact for certain: it reports its
     smallest sampled clearances (real penetrations) and is not refined further.  Any other
@@ -314,9 +318,9 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
     polynomials = _Polynomials(coefficients)
     # Per segment, both speed bounds (2, S): their peaks (m/s) and how fast they change (m/s^2).
     peak_speed = _SPEED_WEIGHTS @ peak_velocity.reshape(-1, 6).T
-    flat = coefficients.reshape(-1, 4, 6)
-    peak_acc = np.maximum(np.abs(2.0 * flat[:, 2]), np.abs(2.0 * flat[:, 2] + 6.0 * flat[:, 3] * h[:, None]))
-    speed_slope = _SPEED_WEIGHTS @ peak_acc.T
+    if peak_acceleration is None:
+        peak_acceleration = peak_rates(coefficients, durations)[1]
+    speed_slope = _SPEED_WEIGHTS @ peak_acceleration.reshape(-1, 6).T
 
     pieces = np.clip(np.ceil(peak_speed[0] * h / check.spacing), 1, int(check.max_pieces)).astype(np.int64)
     seg_id = np.repeat(np.arange(n * num_seg), pieces + 1)
@@ -358,7 +362,7 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
         seg, t0, t1, c0, c1 = seg[refine], t0[refine], t1[refine], c0[:, refine], c1[:, refine]
         middle = 0.5 * (t0 + t1)
         values = polynomials.clearances(seg, middle, spheres, link_radius, model, deferred[:, refine])
-        _group_min(sampled, seg // num_seg, values[:4])
+        _group_min(sampled, traj[refine], values[:4])
         # The two halves of each interval, side by side, keep the intervals in time order.
         seg = np.repeat(seg, 2)
         t0, t1 = np.stack([t0, middle], axis=1).ravel(), np.stack([middle, t1], axis=1).ravel()

@@ -147,7 +147,7 @@ class Episode:
                                  (peak_acc / sc.limits.acceleration).max(axis=(1, 2)))
         position_ratio = (peak_positions(coeffs, durations) / sc.limits.position).max(axis=(1, 2))
         clearances = trajectory_clearances(coeffs, durations, peak_vel, sc.obstacles,
-                                           sc.link_radius, cfg.collision_model, cfg.check)
+                                           sc.link_radius, cfg.collision_model, cfg.check, peak_acc)
         duration = durations.sum(axis=1)
         t_max = cfg.time_limit
         # Scaling to the limits lands on ratio 1 up to rounding; that is not a violation.

@@ -102,10 +102,15 @@ def turret_origins_columns(q: np.ndarray, through: int = NUM_JOINTS) -> np.ndarr
     origins = np.zeros((through + 1, 3, m))
     origins[1:, 2] = DH_D[0]
     origins[2:, 1] = ARM_PLANE_Y
-    angles = (q[1], q[1] - q[2], q[1] - q[2] + q[3], q[4])[: max(through - 2, 0)]
-    if not angles:
+    if through <= 2:
         return origins
-    angles = np.stack(angles)
+    # Upper arm, forearm and wrist link from vertical, then q5: only as many as asked for.
+    angles = [q[1], q[1] - q[2]]
+    if through >= 5:
+        angles.append(angles[1] + q[3])
+    if through >= 6:
+        angles.append(q[4])
+    angles = np.stack(angles[: through - 2])
     sin, cos = np.sin(angles), np.cos(angles)
     for frame, length, row in ((3, DH_A[2], 0), (4, DH_A[3], 1), (5, DH_D[4], 2))[: through - 2]:
         origins[frame, 0] = origins[frame - 1, 0] + length * sin[row]

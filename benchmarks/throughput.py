@@ -72,20 +72,25 @@ def pybullet_evaluate(episode: Episode, scene: BulletScene, action: np.ndarray) 
 def measure(actions: np.ndarray, min_time: float) -> dict[str, float]:
     """Evaluations/s of one workload in this process: PyBullet one configuration at a time,
     single env steps, and the batched numpy path (figures in one process, for ratios)."""
-    scenario = paper_scenario()
-    episode = Episode(scenario)
+    episode = Episode(paper_scenario())
     env = gym.make("AuboTrajectory-v0")
     env.reset(seed=0)
-    scene = BulletScene(scenario.link_radius)
-    scene.set_obstacles(scenario.obstacles)
-    small = actions[: max(4, len(actions) // 50)]
-    bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in small], len(small), min_time)
+    bullet = pybullet_rate(episode, actions[: max(4, len(actions) // 50)], min_time)
     few = actions[: max(1, len(actions) // 5)]
     single = rate(lambda: [env.step(x) for x in few], len(few), min_time)
     batched = rate(lambda: episode.evaluate(actions), len(actions), min_time)
-    scene.close()
     env.close()
     return {"pybullet": bullet, "single": single, "batched": batched}
+
+
+def pybullet_rate(episode: Episode, actions: np.ndarray, min_time: float) -> float:
+    """Evaluations/s of :func:`pybullet_evaluate` on ``actions``, in a scene of its own."""
+    scenario = episode.scenario
+    scene = BulletScene(scenario.link_radius)
+    scene.set_obstacles(scenario.obstacles)
+    bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in actions], len(actions), min_time)
+    scene.close()
+    return bullet
 
 
 def measure_in_fresh_process(actions: np.ndarray, min_time: float, tuned: bool) -> dict[str, float]:
@@ -151,12 +156,9 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
         pops = {k: v.astype(np.float32) for k, v in populations(episode, batch).items()}
         results.append((name, [rate(lambda e=episode, a=a: e.evaluate(a), batch, min_time)
                                for a in pops.values()]))
-    scene = BulletScene(base.link_radius)
-    scene.set_obstacles(base.obstacles)
     episode = Episode(base)
     actions = populations(episode, batch)["spread"].astype(np.float32)
-    bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in actions[:20]], 20, min_time)
-    scene.close()
+    bullet = pybullet_rate(episode, actions[:20], min_time)
     objective = EpisodeObjective()
     with ProcessPoolExecutor(2) as pool:
         _evaluate(objective, actions[:10], pool, 2)  # warm the workers: each builds its env once

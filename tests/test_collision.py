@@ -88,10 +88,10 @@ def pybullet_obstacle_clearances(scene, traj, sphere, samples=20001):
     return np.array(exact)
 
 
-def certified(traj, sphere):
+def certified(traj, sphere, model="capsules"):
     coeffs, durations = traj.coefficients[None], traj.durations[None]
     vel, _ = peak_rates(coeffs, durations)
-    return trajectory_clearances(coeffs, durations, vel, [sphere], 0.05)[0]
+    return trajectory_clearances(coeffs, durations, vel, [sphere], 0.05, model)[0]
 
 
 def test_brief_contact_between_samples_is_caught(scene):
@@ -240,9 +240,7 @@ def test_joint_point_model_over_a_motion_matches_its_dense_joint_distances():
             continue
         points = forward_kinematics(q)[:, 1:]
         dense = (np.linalg.norm(points - np.array(sphere.center), axis=2) - sphere.radius - 0.05).min()
-        coeffs, durations = traj.coefficients[None], traj.durations[None]
-        vel, _ = peak_rates(coeffs, durations)
-        ours = trajectory_clearances(coeffs, durations, vel, [sphere], 0.05, "joint_points")[0, 0]
+        ours = certified(traj, sphere, "joint_points")[0]
         if dense > 0.002:
             assert 0 <= ours <= dense + 1e-9
             seen.append("free")

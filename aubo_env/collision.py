@@ -13,11 +13,15 @@ Clearance is distance minus radii (m); negative means penetration.  Three kinds:
 * obstacles: every segment against every sphere;
 * floor (the plane z = 0): the moving links 2..5 (segments 0 and 1, base and shoulder,
   never change height; segment 2 starts at the fixed shoulder joint, d1 = 9.85 cm up);
-* self: the non-adjacent pairs in :data:`SELF_PAIRS`.  Left out, because they are in
-  contact or never can be for ``link_radius`` <= 6 cm: (0,2), (0,3), (0,4) -- upper arm,
-  forearm and the first wrist link lie in a plane 12.15 cm from the base axis at every
-  pose; (3,5) -- frame 5 sits 10.25 cm from the forearm's end, one capsule diameter, at
-  every pose, so the pair is always at contact distance and would flag every motion.
+* self: the non-adjacent pairs in :data:`SELF_PAIRS`, found by measurement over the
+  joint range (``tests/test_collision.py`` repeats it): every pair that comes within
+  two link radii somewhere.  Left out only (0,2), (0,3), (0,4), the base column against
+  the upper arm, the forearm and the first wrist link: those lie in a plane 12.15 cm
+  from the base axis at every pose, so they can never meet while ``link_radius`` is
+  below half of that (:data:`MAX_LINK_RADIUS`; scenarios refuse a larger one).  The pair
+  (3,5), forearm against the last wrist link, is the wrist fold: frame 5 sits 10.25 cm
+  from the forearm's end, so with 5 cm capsules the pair is 2.5 mm clear at ordinary
+  poses and interpenetrates when joints 4-5 fold the last link back along the forearm.
 
 Everything is computed in the turret frame (:func:`~aubo_env.robot.turret_origins_columns`),
 where frames 0..2 are fixed and links 2..4 move in one plane: the obstacles are turned
@@ -25,20 +29,29 @@ by joint 1 instead of the arm, the self pairs within that plane are 2-D distance
 the base column's distance to each obstacle is computed once.
 
 Continuous-time guarantee.  A point at distance at most rho_j from joint j's axis moves
-at speed at most ``s(t) = sum_j rho_j |qd_j(t)|`` (:data:`~aubo_env.robot.LEVER_ARMS`);
-clearance to a fixed obstacle changes no faster than that (self clearance: twice, both
-links move).  ``|qd_j|`` changes no faster than the segment's peak ``|qdd_j|``, so over
-an interval of length h the path of any arm point is at most
-``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and at most
-the segment's peak speed times h), and the clearance on it is at least
-``(c(t0) + c(t1) - L D) / 2``.  The forearm (frames 0..4), which joints 4..6 do not move,
-has its own smaller bound (:data:`~aubo_env.robot.FOREARM_LEVER_ARMS`), so the obstacle
-clearance is checked as two kinds, forearm and wrist, each with its own D.  Joint 6 moves
-no frame origin (rho_6 = 0).  The check samples each spline segment uniformly so that
-no point moves more than about ``spacing`` between samples, then halves every interval
-whose bound is below the margin, until its D is below ``tolerance``.  The result is a
-*certified lower bound* of the continuous minimum clearance, within ``tolerance`` of it
-wherever it is below the margin: no contact falls between samples.
+at speed at most ``s(t) = sum_j rho_j |qd_j(t)|``; ``|qd_j|`` changes no faster than the
+segment's peak ``|qdd_j|``, so over an interval of length h the path of any point is at
+most ``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and
+at most the segment's peak speed times h), and a clearance that changes no faster than
+the point speeds is at least ``(c(t0) + c(t1) - D) / 2`` on the interval.  Each kind of
+clearance has the speed bound of the motion that can change it (:data:`_KIND_BOUND`):
+
+* obstacle, forearm (frames 0..4, which joints 4..6 do not move): the forearm's lever
+  arms (:data:`~aubo_env.robot.FOREARM_LEVER_ARMS`); obstacle, wrist: the whole arm's
+  (:data:`~aubo_env.robot.LEVER_ARMS`);
+* floor and self: the whole arm's without joint 1.  Both are unchanged by a turn about
+  the base axis, so they are distances in the turret frame, where joint 1 moves nothing;
+  a self distance is a distance between two links, and seen from the first link the
+  second moves only by the joints between them, each with a lever arm within the
+  whole arm's;
+* the wrist fold (3,5): joints 4 and 5 only, lever arms 19.65 cm and 9.4 cm.
+
+Joint 6 moves no frame origin (rho_6 = 0).  The check samples each spline segment
+uniformly so that no point moves more than about ``spacing`` between samples, then
+halves every interval whose bound is below the margin, until its D is below
+``tolerance``.  The result is a *certified lower bound* of the continuous minimum
+clearance, within ``tolerance / 2`` of it wherever it is below ``margin + band``: no
+contact falls between samples.
 """
 
 from __future__ import annotations
@@ -59,7 +72,12 @@ from .robot import (
 )
 from .trajectory import peak_rates
 
-SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5))
+#: The non-adjacent segment pairs that can meet; (3, 5) is the wrist fold, checked as a
+#: kind of its own (see the module docstring).
+SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5), (3, 5))
+#: The largest link radius (m) for which the pairs left out of :data:`SELF_PAIRS` (the
+#: base column against links 2..4, always 12.15 cm apart) can never meet.
+MAX_LINK_RADIUS = 0.5 * ARM_PLANE_Y
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
 _FAR = 1.0e6  # clearance reported where a kind has nothing to check
 MODELS = ("capsules", "joint_points")
@@ -177,7 +195,8 @@ def _obstacle_clearance(o: np.ndarray, px: np.ndarray, py: np.ndarray, spheres: 
 
 
 def _self_clearance(o: np.ndarray) -> np.ndarray:
-    """Smallest distance (M,) between the segments of :data:`SELF_PAIRS`; turret origins o.
+    """Smallest distance (M,) between the segments of :data:`SELF_PAIRS` but the wrist fold
+    (3, 5); turret origins o.
 
     Segments 2..4 lie in the plane y = d2 and segment 1 meets that plane at right angles
     in the shoulder point, so pairs (1,3), (1,4), (2,4) are exact 2-D distances in (x, z).
@@ -197,37 +216,43 @@ def _self_clearance(o: np.ndarray) -> np.ndarray:
     return np.minimum.reduce(pairs)
 
 
+def _fold_distance(o: np.ndarray) -> np.ndarray:
+    """Distance (M,) between the forearm (segment 3) and the last wrist link (segment 5)."""
+    return segment_segment_distance(o[3], o[4], o[5], o[6], SEGMENT_LENGTHS[3], SEGMENT_LENGTHS[5])
+
+
 #: The floor clearance of the fixed shoulder joint, where the moving links begin (m).
 _SHOULDER_HEIGHT = float(DH_D[0])
 
 #: The check's own kinds: the obstacle clearance is split at the forearm's far end,
 #: because the forearm moves slower than the wrist (joints 4..6 do not move it) and
-#: certifies with fewer samples when it is the part near an obstacle.  The forearm kind
-#: follows the forearm's speed bound; the others the whole arm's, self clearance twice
-#: (both links move).
-_KINDS = ("obstacle: forearm", "obstacle: wrist", "floor", "self")
+#: certifies with fewer samples when it is the part near an obstacle; the wrist fold is
+#: split from the other self pairs, because only joints 4 and 5 change it and it rides
+#: 2.5 mm from contact at ordinary poses.  Each kind follows its own speed bound.
+_KINDS = ("obstacle: forearm", "obstacle: wrist", "floor", "self", "self: wrist fold")
+NUM_KINDS = len(_KINDS)
 
 
 def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, model: str,
                        needed: np.ndarray | None = None) -> np.ndarray:
-    """Clearances (4, M) of the kinds in :data:`_KINDS` (floor: moving points only) of q (6, M).
+    """Clearances (5, M) of the kinds in :data:`_KINDS` (floor: moving points only) of q (6, M).
 
-    ``needed`` (4, M) bool limits the work to some kinds at some poses; the others read as
+    ``needed`` (5, M) bool limits the work to some kinds at some poses; the others read as
     far away (1e6 m).
     """
     m = q.shape[1]
     # Only the forearm's kind asked for: its frames 0..4 are all it needs.
     forearm_only = needed is not None and not needed[1:].any()
     o = turret_origins_columns(q, 4 if forearm_only else 6)
-    out = np.full((4, m), _FAR)
+    out = np.full((NUM_KINDS, m), _FAR)
     if needed is None or needed[:2].any():
         # The sphere centres in the turret frame, RotZ(-theta1) of the world ones: (O, M).
         theta = q[0] + JOINT_OFFSETS[0]
         cos, sin = np.cos(theta), np.sin(theta)
         px, py = cos * spheres.x + sin * spheres.y, cos * spheres.y - sin * spheres.x
-    for kind in range(4):
+    for kind in range(NUM_KINDS):
         count = m if needed is None else np.count_nonzero(needed[kind])
-        if count == 0 or (model == "joint_points" and kind == 3):
+        if count == 0 or (model == "joint_points" and kind >= 3):
             continue
         # Gathering a few poses is cheaper than computing them all; for most, it is not.
         full = 2 * count > m
@@ -239,19 +264,21 @@ def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, mod
             out[kind, cols] = _obstacle_clearance(oo, xs, ys, spheres, model, part) - link_radius
         elif kind == 2:
             out[2, cols] = oo[3:, 2].min(axis=0) - link_radius
-        else:
+        elif kind == 3:
             out[3, cols] = _self_clearance(oo) - 2.0 * link_radius
+        else:
+            out[4, cols] = _fold_distance(oo) - 2.0 * link_radius
         if full and count < m:
             out[kind, ~needed[kind]] = _FAR
     return out
 
 
 def _public(clearances: np.ndarray, link_radius: float) -> np.ndarray:
-    """The check's kinds (4, ...) as obstacle, floor, self (3, ...), with the floor
+    """The check's kinds (5, ...) as obstacle, floor, self (3, ...), with the floor
     clearance of the fixed shoulder joint folded in."""
     obstacle = np.minimum(clearances[0], clearances[1])
     floor = np.minimum(clearances[2], _SHOULDER_HEIGHT - link_radius)
-    return np.stack([obstacle, floor, clearances[3]])
+    return np.stack([obstacle, floor, np.minimum(clearances[3], clearances[4])])
 
 
 def configuration_clearances(q: np.ndarray, obstacles, link_radius: float,
@@ -316,44 +343,32 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
     spheres = _spheres(obstacles)
     h = durations.ravel()
     polynomials = _Polynomials(coefficients)
-    # Per segment, both speed bounds (2, S): their peaks (m/s) and how fast they change (m/s^2).
+    # Per segment, the speed bounds (4, S): their peaks (m/s) and how fast they change (m/s^2).
     peak_speed = _SPEED_WEIGHTS @ peak_velocity.reshape(-1, 6).T
     if peak_acceleration is None:
         peak_acceleration = peak_rates(coefficients, durations)[1]
     speed_slope = _SPEED_WEIGHTS @ peak_acceleration.reshape(-1, 6).T
 
-    pieces = np.clip(np.ceil(peak_speed[0] * h / check.spacing), 1, int(check.max_pieces)).astype(np.int64)
-    seg_id = np.repeat(np.arange(n * num_seg), pieces + 1)
-    first = np.cumsum(pieces + 1) - (pieces + 1)
-    step = np.arange(seg_id.size) - np.repeat(first, pieces + 1)
-    tau = h[seg_id] * step / np.repeat(pieces, pieces + 1)
-    values = polynomials.clearances(seg_id, tau, spheres, link_radius, model)  # (6, M)
-    sampled = np.full((4, n), _FAR)
-    _group_min(sampled, seg_id // num_seg, values[:4])
+    seg_id, tau, pieces = first_pass(h, peak_speed[0], check)
+    values = polynomials.clearances(seg_id, tau, spheres, link_radius, model)  # (9, M)
+    sampled = np.full((NUM_KINDS, n), _FAR)
+    _group_min(sampled, seg_id // num_seg, values[:NUM_KINDS])
     left = np.ones(seg_id.size, dtype=bool)
     left[np.cumsum(pieces + 1) - 1] = False
     left = np.flatnonzero(left)
     seg, t0, t1 = seg_id[left], tau[left], tau[left + 1]
     c0, c1 = values[:, left], values[:, left + 1]
-    lower = np.full((4, n), _FAR)
+    lower = np.full((NUM_KINDS, n), _FAR)
     threshold = check.margin + check.band
     while seg.size:
         traj = seg // num_seg
-        half = 0.5 * (t1 - t0)
         ends = c0 + c1
-        # Path bounds (2, I) of the whole arm and of the forearm over each interval.
-        motion = np.minimum(np.take(peak_speed, seg, axis=1) * (2.0 * half),
-                            half * ends[4:] + (half * half) * np.take(speed_slope, seg, axis=1))
-        bound = ends[:4]  # becomes (c0 + c1 - L D) / 2, kind by kind
-        bound[0] -= motion[1]
-        bound[1:3] -= motion[0]
-        bound[3] -= 2.0 * motion[0]
-        bound *= 0.5
+        motion = interval_motion(ends[NUM_KINDS:], 0.5 * (t1 - t0), np.take(peak_speed, seg, axis=1),
+                                 np.take(speed_slope, seg, axis=1))
+        bound = 0.5 * (ends[:NUM_KINDS] - motion)
         # Kinds whose bound is below the threshold on an interval still above the
         # tolerance are computed again on its halves; the others settle here.
-        deferred = bound < threshold
-        deferred[0] &= motion[1] > check.tolerance
-        deferred[1:] &= motion[0] > check.tolerance
+        deferred = (bound < threshold) & (motion > check.tolerance)
         deferred &= sampled.min(axis=0)[traj] >= check.margin  # a trajectory in contact is done
         _group_min(lower, traj, np.where(deferred, _FAR, bound))
         refine = deferred.any(axis=0)
@@ -362,11 +377,13 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
         seg, t0, t1, c0, c1 = seg[refine], t0[refine], t1[refine], c0[:, refine], c1[:, refine]
         middle = 0.5 * (t0 + t1)
         values = polynomials.clearances(seg, middle, spheres, link_radius, model, deferred[:, refine])
-        _group_min(sampled, traj[refine], values[:4])
+        _group_min(sampled, traj[refine], values[:NUM_KINDS])
         # The two halves of each interval, side by side, keep the intervals in time order.
+        rows = values.shape[0]
         seg = np.repeat(seg, 2)
         t0, t1 = np.stack([t0, middle], axis=1).ravel(), np.stack([middle, t1], axis=1).ravel()
-        c0, c1 = np.stack([c0, values], axis=2).reshape(6, -1), np.stack([values, c1], axis=2).reshape(6, -1)
+        c0 = np.stack([c0, values], axis=2).reshape(rows, -1)
+        c1 = np.stack([values, c1], axis=2).reshape(rows, -1)
     hit = sampled.min(axis=0) < check.margin
     return _public(np.where(hit, sampled, np.minimum(lower, sampled)), link_radius).T
 
@@ -380,12 +397,49 @@ def _group_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> Non
     target[:, rows] = np.minimum(target[:, rows], np.minimum.reduceat(values, starts, axis=1))
 
 
+def first_pass(durations: np.ndarray, peak_speed: np.ndarray, check: ClearanceCheck
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The first-pass samples of flat segments with ``durations`` (S,) s and whole-arm peak
+    point speeds ``peak_speed`` (S,) m/s: segment index and local time (s) of every sample
+    (both ends of each segment included), and the pieces (S,) each segment is cut into, so
+    that no point moves more than about ``check.spacing`` between two samples."""
+    pieces = np.clip(np.ceil(peak_speed * durations / check.spacing), 1, int(check.max_pieces))
+    pieces = pieces.astype(np.int64)
+    seg_id = np.repeat(np.arange(durations.size), pieces + 1)
+    first = np.cumsum(pieces + 1) - (pieces + 1)
+    step = np.arange(seg_id.size) - np.repeat(first, pieces + 1)
+    tau = durations[seg_id] * step / np.repeat(pieces, pieces + 1)
+    return seg_id, tau, pieces
+
+
+def interval_motion(end_speeds: np.ndarray, half: np.ndarray, peak_speed: np.ndarray,
+                    speed_slope: np.ndarray) -> np.ndarray:
+    """D (m) of each kind of :data:`_KINDS` over intervals of length ``2 half`` (s), (5, I):
+    no point that can change that kind's clearance travels farther on the interval.
+
+    Per speed bound of :data:`_SPEED_WEIGHTS` (4, I): ``end_speeds`` the sum of the point
+    speed bound at the interval's two ends (m/s), ``peak_speed`` its peak over the
+    segment (m/s), ``speed_slope`` how fast it can change (m/s^2).
+    """
+    motion = np.minimum(peak_speed * (2.0 * half), half * end_speeds + (half * half) * speed_slope)
+    return motion[_KIND_BOUND]
+
+
 _CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
 
 
-#: Lever arms of the two speed bounds, whole arm and forearm (joints 1..5; joint 6 moves
-#: no frame origin).
-_SPEED_WEIGHTS = np.stack([LEVER_ARMS, FOREARM_LEVER_ARMS])
+#: Lever arms (m) of the four point-speed bounds (joint 6 moves no frame origin): the
+#: whole arm; the forearm (frames 0..4); the whole arm in the turret frame, where joint 1
+#: moves nothing; the last wrist link seen from the forearm, moved by joints 4 and 5.
+_SPEED_WEIGHTS = np.stack([
+    LEVER_ARMS,
+    FOREARM_LEVER_ARMS,
+    LEVER_ARMS * (np.arange(6) > 0),
+    np.array([0.0, 0.0, 0.0, SEGMENT_LENGTHS[4] + SEGMENT_LENGTHS[5], SEGMENT_LENGTHS[5], 0.0]),
+])
+#: The speed bound (row of :data:`_SPEED_WEIGHTS`) each kind of :data:`_KINDS` follows.
+_KIND_BOUND = np.array([1, 0, 2, 2, 3])
+_NUM_SPEEDS = len(_SPEED_WEIGHTS)
 
 
 class _Polynomials:
@@ -400,17 +454,17 @@ class _Polynomials:
 
     def clearances(self, seg_id: np.ndarray, tau: np.ndarray, spheres: _Spheres, link_radius: float,
                    model: str, needed: np.ndarray | None = None) -> np.ndarray:
-        """Clearances of :data:`_KINDS` (rows 0-3) and the point-speed bounds s of the whole
-        arm and of the forearm in m/s (rows 4, 5), (6, M), at local times ``tau`` (s) of
-        flat segment indices ``seg_id``."""
-        out = np.empty((6, seg_id.size))
+        """Clearances of :data:`_KINDS` (rows 0-4) and the point-speed bounds s of
+        :data:`_SPEED_WEIGHTS` in m/s (rows 5-8), (9, M), at local times ``tau`` (s) of flat
+        segment indices ``seg_id``."""
+        out = np.empty((NUM_KINDS + _NUM_SPEEDS, seg_id.size))
         for i in range(0, seg_id.size, _CHUNK):
             part = slice(i, i + _CHUNK)
             seg, t = seg_id[part], tau[part]
             c = self.position[:, :, seg]
             q = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
             v = self.velocity[:, :, seg]
-            out[4:, part] = _SPEED_WEIGHTS[:, :5] @ np.abs(v[0] + t * (v[1] + t * v[2]))
-            out[:4, part] = _turret_clearances(q, spheres, link_radius, model,
+            out[NUM_KINDS:, part] = _SPEED_WEIGHTS[:, :5] @ np.abs(v[0] + t * (v[1] + t * v[2]))
+            out[:NUM_KINDS, part] = _turret_clearances(q, spheres, link_radius, model,
                                                None if needed is None else needed[:, part])
         return out

@@ -7,18 +7,25 @@ A scenario loads from and saves to JSON or YAML::
      "link_radius": 0.05,                                # optional, metres
      "limits": {"position": [...], "velocity": [...], "acceleration": [...]}}  # optional
 
-Every value is validated on construction; a bad one raises ``ValueError`` naming it.
+Every value is validated on construction; a bad one raises ``ValueError`` naming it (and,
+from :meth:`Scenario.load`, the file): unknown keys at every level, values that are not
+numbers, NaN or infinity, start equal to goal.  Degrees under ``start``/``goal`` get a hint
+at ``start_deg``/``goal_deg``; values under ``*_deg`` that all lie within +-pi (radians,
+most likely) raise a :class:`UserWarning`.
 """
 
 from __future__ import annotations
 
+import difflib
 import json
+import numbers
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .collision import CLEARANCE_KINDS, Sphere, configuration_clearances
+from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, Sphere, configuration_clearances
 from .files import atomic_write_text
 from .robot import JointLimits, forward_kinematics
 from .trajectory import direct_cubic
@@ -29,6 +36,50 @@ from .trajectory import direct_cubic
 #: and that detour -- not a swerve of an idle joint -- sets the motion time.
 PAPER_START_DEG = (45.0, -90.0, -15.0, 50.0, 60.0, 15.0)
 PAPER_GOAL_DEG = (90.0, -90.0, 0.0, 60.0, 70.0, 20.0)
+
+#: The keys a scenario mapping may hold, at each level.
+SCENARIO_KEYS = ("name", "start", "goal", "start_deg", "goal_deg", "obstacles", "link_radius", "limits")
+OBSTACLE_KEYS = ("center", "radius")
+LIMIT_KEYS = ("position", "velocity", "acceleration")
+
+
+def _check_keys(data: dict, known: tuple[str, ...], where: str) -> None:
+    """ValueError for keys of ``data`` not in ``known``, with the nearest known key as a hint."""
+    unknown = [k for k in data if k not in known]
+    if not unknown:
+        return
+    hints = []
+    for key in unknown:
+        close = difflib.get_close_matches(str(key), known, n=1)
+        hints.append(f"{key!r} (did you mean {close[0]!r}?)" if close else repr(key))
+    label = "unknown scenario keys" if where == "scenario" else f"unknown keys in {where}"
+    raise ValueError(f"{label}: {', '.join(hints)}; the known keys are {', '.join(known)}")
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (numbers.Real, np.number)) and not isinstance(x, (bool, np.bool_))
+
+
+def _numbers(value, key: str) -> np.ndarray:
+    """``value`` (a number or a nested list of numbers) as a float array; ValueError naming
+    ``key`` and the value for anything else (strings, null, booleans, NaN, infinity)."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+        array = value.astype(float)
+    else:
+        stack, ok = [value], True
+        while stack and ok:
+            item = stack.pop()
+            if isinstance(item, (list, tuple, np.ndarray)):
+                stack.extend(item)
+            else:
+                ok = _is_number(item)
+        if not ok:
+            what = "numbers" if isinstance(value, (list, tuple)) else "a number"
+            raise ValueError(f"{key} must be {what}, got {value!r}")
+        array = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{key} must be finite numbers, got {value!r}")
+    return array
 
 
 @dataclass(frozen=True)
@@ -50,6 +101,11 @@ class Scenario:
         radius = float(self.link_radius)
         if not np.isfinite(radius) or radius <= 0:
             raise ValueError(f"link_radius must be a positive number of metres, got {self.link_radius}")
+        if radius >= MAX_LINK_RADIUS:
+            # The base column and links 2..4 are 12.15 cm apart at every pose: wider
+            # capsules would touch everywhere, and the self check leaves that pair out.
+            raise ValueError(f"link_radius must be below {MAX_LINK_RADIUS} m (half the 12.15 cm between "
+                             f"the base column and the arm's plane), got {radius}")
         object.__setattr__(self, "link_radius", radius)
         for name in ("start", "goal"):
             q = np.array(getattr(self, name), dtype=float)
@@ -62,7 +118,7 @@ class Scenario:
                 j = int(np.argmax(outside))
                 raise ValueError(
                     f"{name}[{j}] = {q[j]:.4f} rad is outside the joint limit "
-                    f"+-{self.limits.position[j]:.4f} rad"
+                    f"+-{self.limits.position[j]:.4f} rad (degrees? give them as {name}_deg)"
                 )
             clearance = configuration_clearances(q, obstacles, radius)
             if clearance.min() < 0:
@@ -73,6 +129,9 @@ class Scenario:
                 )
             q.setflags(write=False)
             object.__setattr__(self, name, q)
+        if np.array_equal(self.start, self.goal):
+            raise ValueError(f"start equals goal: nothing to plan (both "
+                             f"{np.round(self.start, 4).tolist()} rad)")
 
     def to_dict(self) -> dict:
         return {
@@ -86,39 +145,118 @@ class Scenario:
 
     @classmethod
     def from_dict(cls, data: dict) -> Scenario:
+        """A scenario from a mapping (the file format above); every key and value is checked."""
+        if not isinstance(data, dict):
+            raise ValueError(f"a scenario must be a mapping, got {type(data).__name__}")
+        _check_keys(data, SCENARIO_KEYS, "scenario")
         data = dict(data)
+        limits = data.get("limits", {})
+        if isinstance(limits, JointLimits):
+            pass
+        elif isinstance(limits, dict):
+            _check_keys(limits, LIMIT_KEYS, "limits")
+            limits = JointLimits(**{k: _numbers(v, f"limits.{k}") for k, v in limits.items()})
+        else:
+            raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
+        data["limits"] = limits
         for name in ("start", "goal"):
             if f"{name}_deg" in data:
                 if name in data:
                     raise ValueError(f"give {name} or {name}_deg, not both")
-                data[name] = np.deg2rad(np.asarray(data.pop(f"{name}_deg"), dtype=float))
-            if name not in data:
+                deg = _numbers(data.pop(f"{name}_deg"), f"{name}_deg")
+                if deg.shape != (6,):
+                    raise ValueError(f"{name}_deg must be 6 angles, got shape {deg.shape}")
+                outside = np.abs(deg) > np.rad2deg(limits.position)
+                if outside.any():
+                    j = int(np.argmax(outside))
+                    raise ValueError(f"{name}_deg[{j}] = {deg[j]:g} deg is outside the joint limit "
+                                     f"+-{np.rad2deg(limits.position[j]):.4g} deg")
+                if np.all(np.abs(deg) <= np.pi) and np.any(deg != 0):
+                    warnings.warn(f"{name}_deg = {deg.tolist()}: every value is within +-pi, as radians "
+                                  f"would be; they are read as degrees (at most {np.abs(deg).max():g} deg). "
+                                  f"Give radians as {name}: instead", UserWarning, stacklevel=3)
+                data[name] = np.deg2rad(deg)
+            elif name in data:
+                data[name] = _numbers(data[name], name)
+            else:
                 raise ValueError(f"scenario needs {name!r} (radians) or {name + '_deg'!r}")
-        known = {"name", "start", "goal", "obstacles", "link_radius", "limits"}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown scenario keys: {sorted(unknown)}")
+        if "link_radius" in data:
+            radius = _numbers(data["link_radius"], "link_radius")
+            if radius.shape != ():
+                raise ValueError(f"link_radius must be one number (m), got {data['link_radius']!r}")
+            data["link_radius"] = float(radius)
+        if "name" in data and not isinstance(data["name"], str):
+            raise ValueError(f"name must be a string, got {data['name']!r}")
         obstacles = data.get("obstacles", [])
-        if not isinstance(obstacles, list):
+        if obstacles is None:
+            obstacles = []
+        if not isinstance(obstacles, (list, tuple)):
             raise ValueError(f"obstacles must be a list of {{center, radius}}, got {obstacles!r}")
-        data["obstacles"] = tuple(Sphere(**o) for o in obstacles)
+        spheres = []
+        for i, o in enumerate(obstacles):
+            if isinstance(o, Sphere):
+                spheres.append(o)
+                continue
+            where = f"obstacles[{i}]"
+            if not isinstance(o, dict):
+                raise ValueError(f"{where} must be a mapping {{center: [x, y, z], radius: r}}, got {o!r}")
+            _check_keys(o, OBSTACLE_KEYS, where)
+            missing = [k for k in OBSTACLE_KEYS if k not in o]
+            if missing:
+                raise ValueError(f"{where} needs {' and '.join(missing)} (m), got {o!r}")
+            center = _numbers(o["center"], f"{where}.center")
+            radius = _numbers(o["radius"], f"{where}.radius")
+            if radius.shape != ():
+                raise ValueError(f"{where}.radius must be one number (m), got {o['radius']!r}")
+            try:
+                spheres.append(Sphere(tuple(center) if center.ndim == 1 else center, float(radius)))
+            except ValueError as error:
+                raise ValueError(f"{where}: {error}") from None
+        data["obstacles"] = tuple(spheres)
         return cls(**data)
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
-        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file."""
+        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file.  Every problem (a
+        missing or unreadable file, malformed JSON or YAML, a bad key or value) raises a
+        one-line ``ValueError`` (``FileNotFoundError`` for a missing file) naming the file."""
         path = Path(path)
-        text = path.read_text()
+        if path.is_dir():
+            raise ValueError(f"{path} is a directory, not a scenario file (JSON or YAML)")
+        try:
+            text = path.read_text()
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{path}: no such scenario file") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise ValueError(f"{path}: cannot read the scenario file ({error})") from None
         if path.suffix.lower() in (".yaml", ".yml"):
             import yaml
 
-            data = yaml.safe_load(text)
+            try:
+                data = yaml.safe_load(text)
+            except yaml.YAMLError as error:
+                mark = getattr(error, "problem_mark", None)
+                where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+                problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+                raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
         else:
-            data = json.loads(text)
+            try:
+                data = json.loads(text)
+            except json.JSONDecodeError as error:
+                raise ValueError(f"{path}: not valid JSON at line {error.lineno}, column {error.colno}: "
+                                 f"{error.msg}") from None
         if not isinstance(data, dict):
             raise ValueError(f"{path}: a scenario file must hold a mapping, got {type(data).__name__}")
         data.setdefault("name", path.stem)
-        return cls.from_dict(data)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                scenario = cls.from_dict(data)
+            except ValueError as error:
+                raise ValueError(f"{path}: {error}") from None
+        for warning in caught:  # the same warnings, naming the file
+            warnings.warn(f"{path}: {warning.message}", warning.category, stacklevel=2)
+        return scenario
 
     def save(self, path: str | Path) -> None:
         """Write the scenario as JSON or YAML (by suffix), atomically."""

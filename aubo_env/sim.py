@@ -8,23 +8,73 @@ on the URDF's capsules) and the renderer; the planner's hot path is the numpy co
 
 from __future__ import annotations
 
-import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
+import contextlib
+import os
+import sys
 
-from .collision import SELF_PAIRS
-from .robot import NUM_JOINTS
-from .urdf import urdf_path
+import numpy as np
+
+
+@contextlib.contextmanager
+def quiet_c_output(fds: tuple[int, ...] = (1,)):
+    """Send what C code writes to the file descriptors ``fds`` (default: stdout) to
+    /dev/null for the duration of the block.  PyBullet's C module prints its build time to
+    stderr on import and ``argv[0]=`` to stdout on every connection; from a pipe that
+    output is buffered and lands in the middle of whatever the program prints later.
+    C's stdio buffer is flushed inside the block, so nothing written there escapes it.
+    Python's own output is flushed first and is unaffected.  A no-op where the descriptors
+    cannot be duplicated."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    try:
+        libc = __import__("ctypes").CDLL(None)
+        flush = libc.fflush
+    except (OSError, AttributeError, TypeError):  # no C library to flush (Windows)
+        flush = None
+    try:
+        saved = [os.dup(fd) for fd in fds]
+    except OSError:  # a closed descriptor: nothing to silence
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        if flush is not None:
+            flush(None)
+        for fd in fds:
+            os.dup2(devnull, fd)
+        yield
+    finally:
+        if flush is not None:
+            flush(None)
+        for fd, copy in zip(fds, saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+with quiet_c_output((1, 2)):  # "pybullet build time: ..." on import
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
+
+from .robot import NUM_JOINTS  # noqa: E402
+from .urdf import urdf_path  # noqa: E402
 
 ROBOT = "robot"
 FLOOR = "floor"
+#: Every pair of links that are not neighbours in the chain: the re-check asks PyBullet
+#: about all of them, not about the planner's own list, so a pair that list leaves out
+#: cannot hide a contact from it.
+NON_ADJACENT_LINK_PAIRS = tuple((i, j) for i in range(NUM_JOINTS) for j in range(i + 2, NUM_JOINTS))
 
 
 class BulletScene:
     """A PyBullet world holding the AUBO-i5, a floor plane and named spherical obstacles."""
 
     def __init__(self, link_radius: float = 0.05, gui: bool = False) -> None:
-        self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        # "argv[0]=" on stdout at every connection; a GUI's errors still reach stderr.
+        with quiet_c_output((1,)):
+            self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.bodies: dict[str, int] = {}
         self.link_radius = float(link_radius)
         self.bodies[ROBOT] = self.client.loadURDF(
@@ -79,12 +129,14 @@ class BulletScene:
         return min((p[8] for p in points), default=np.inf)
 
     def clearances(self) -> np.ndarray:
-        """Obstacle, floor and self clearance (m) of the current pose, as in :mod:`aubo_env.collision`."""
+        """Obstacle, floor and self clearance (m) of the current pose, as in :mod:`aubo_env.collision`
+        (self: every non-adjacent pair of links, :data:`NON_ADJACENT_LINK_PAIRS`)."""
         # PyBullet numbers links from -1 (base): segment k of the model is link k - 1.
         obstacle = min((self.closest_distance(ROBOT, name, link_a=k - 1)
                         for name in self.obstacles for k in range(6)), default=1.0e6)
         floor = min(self.closest_distance(ROBOT, FLOOR, link_a=k - 1) for k in range(2, 6))
-        own = min(self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1) for i, j in SELF_PAIRS)
+        own = min(self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1)
+                  for i, j in NON_ADJACENT_LINK_PAIRS)
         return np.array([obstacle, floor, own])
 
     # -- rendering -----------------------------------------------------------------------

@@ -4,11 +4,13 @@ Link k (``base_link`` = link 0) carries segment k, from its frame origin to the 
 frame's origin, as a capsule of the scenario's link radius.  Visuals are cylinders sized
 like the real arm: joint housings about 12 cm across, upper arm tube 8.7 cm, forearm 7.5 cm.
 The default file (link radius 5 cm) ships as ``aubo_env/assets/aubo_i5.urdf``;
-:func:`urdf_path` writes another radius to a cache folder on demand (nothing downloads).
+:func:`urdf_path` writes another radius to a cache folder on demand (nothing downloads),
+one file per distinct URDF text.
 """
 
 from __future__ import annotations
 
+import hashlib
 import tempfile
 import warnings
 from pathlib import Path
@@ -95,14 +97,18 @@ def build_urdf(link_radius: float = DEFAULT_LINK_RADIUS, limits: JointLimits | N
 
 
 def urdf_path(link_radius: float = DEFAULT_LINK_RADIUS) -> Path:
-    """A URDF file for ``link_radius``: the shipped one, or one written to a temp cache."""
-    if link_radius == DEFAULT_LINK_RADIUS:
+    """A URDF file of the current model for ``link_radius``: the shipped one when it is
+    that model, else one in a temp cache named by a hash of its text, so that a changed
+    model (another radius, DH table or limits) gets a new file, never a stale one."""
+    text = build_urdf(link_radius)
+    if link_radius == DEFAULT_LINK_RADIUS and SHIPPED.read_text() == text:
         return SHIPPED
     folder = Path(tempfile.gettempdir()) / "aubo_kite_urdf"
     folder.mkdir(exist_ok=True)
-    path = folder / f"aubo_i5_r{link_radius:.6f}.urdf"
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    path = folder / f"aubo_i5_r{link_radius:.6f}_{digest}.urdf"
     if not path.exists():
-        atomic_write_text(path, build_urdf(link_radius))
+        atomic_write_text(path, text)
     return path
 
 

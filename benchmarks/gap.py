@@ -1,6 +1,7 @@
 """The gap to the limit: for the best trajectory found on each scenario, its time against
 (a) TOPP-RA's time-optimal re-timing of the very same path under the same limits, and
-(b) the bang-bang bound of each joint alone.  Goal: cubic / TOPP-RA <= 1.15."""
+(b) the bang-bang bound of each joint alone.  Goals: cubic / TOPP-RA <= 1.15 for every
+planner, <= 1.05 for the default pipeline (6 via points); bka and cmaes plan the seed's 2."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from aubo_env.retime import retime_toppra
 from aubo_env.scenario import paper_scenario, random_scenario
 from optimizers.planning import PlanningError, plan
 
-OPTIMIZERS = ("bka", "cmaes")
+OPTIMIZERS = ("pipeline", "bka", "cmaes")  # the default, then the seed's 2 via points
 
 
 def scenarios(count: int):

@@ -18,6 +18,7 @@ import bka_quality  # noqa: E402
 import gap  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
+import plan_quality  # noqa: E402
 import throughput  # noqa: E402
 from common import RESULTS  # noqa: E402
 
@@ -34,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
-    parser.add_argument("--only", choices=("throughput", "quality", "main", "gap", "league"),
+    parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (many hours)")
@@ -45,6 +46,7 @@ def main(argv: list[str] | None = None) -> int:
 
         import common
         common.RESULTS = bka_quality.RESULTS = gap.RESULTS = league.RESULTS = Path(tempfile.mkdtemp())
+        plan_quality.RESULTS = common.RESULTS
     if args.only in (None, "throughput"):
         rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
         text = ("## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
@@ -53,6 +55,12 @@ def main(argv: list[str] | None = None) -> int:
         print(text, flush=True)
         if not args.quick:
             write("throughput", text)
+    if args.only in (None, "plans"):
+        text = ("## Plan quality: time, strictness, reliability per task and planner\n\n"
+                + plan_quality.run(args.quick))
+        print(text, flush=True)
+        if not args.quick:
+            write("plan_quality", text)
     if args.only in (None, "main"):
         text = "## The main job: wall time and memory (BKA, paper scenario)\n\n" + main_job.run(args.quick)
         print(text, flush=True)

@@ -1,9 +1,8 @@
-"""Plan the paper scenario with the Black-winged Kite Algorithm and write the results.
+"""The main job: the paper scenario planned by the BKA-based pipeline (BKA picks the way
+round, CMA-ES refines the 6-via-point spline), results in results/paper.
 
-    python examples/bka_optimize.py                         # the paper scenario
-    python examples/bka_optimize.py --scenario task.yaml --budget 60000 --out results/mine
-
-The same as ``aubo-kite optimize``; every option is in ``--help``.
+    python examples/bka_optimize.py --scenario task.yaml --optimizer bka   # any option of
+    aubo-kite optimize --help
 """
 
 import sys
@@ -18,7 +17,7 @@ if __name__ == "__main__":
 
         raise SystemExit(main(["optimize", *sys.argv[1:]]))
     try:
-        result = plan(optimizer="bka", budget=30_030, seed=0)
+        result = plan(budget=30_030, seed=0)
     except PlanningError as error:
         raise SystemExit(f"cannot plan: {error}") from None
     print(summary(result))

@@ -3,27 +3,100 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+import warnings
 from pathlib import Path
 
 from aubo_env.allocator import tune_allocator
 
 from .driver import OPTIMIZERS
 
+DESCRIPTION = ("Collision-free, time-optimal cubic joint trajectories for the AUBO-i5. "
+               "'aubo-kite optimize' is the main job: it plans a scenario and writes result.json, "
+               "trajectory.csv (250 Hz) with its sidecar trajectory.json, and plots. "
+               "'aubo-kite COMMAND --help' lists a command's options.")
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("aubo-kite")
+    except Exception:  # not installed as a distribution: the package's own
+        from aubo_env import __version__
+
+        return __version__
+
+
+def _whole(minimum: int):
+    """An argparse type: a whole number >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, got {text!r}")
+        return value
+
+    parse.__name__ = f"whole number >= {minimum}"
+    return parse
+
+
+def _metres(text: str) -> float:
+    """An argparse type: a finite length >= 0 (m)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number of metres >= 0, got {text!r}")
+    return value
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Every option's default in its help, unless the help already says it (or there is none
+    to say: a flag that is off, an option that is absent)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "default" in text or any(action.default is v for v in (None, False, argparse.SUPPRESS)):
+            return text
+        return super()._get_help_string(action)
+
+
+class _Parser(argparse.ArgumentParser):
+    """Errors in one line (and exit code 2), with a pointer to --help."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def _warning_line(message, category, filename, lineno, line=None) -> str:
+    return f"aubo-kite: warning: {message}\n"
+
+
+def _seconds(value) -> str:
+    return "none feasible" if value is None else f"{value:.4f} s"
+
 
 def _optimize(args: argparse.Namespace) -> int:
     from .planning import PlanningError, plan, summary, write_outputs
 
+    checkpoint = args.out / "checkpoint.pkl"
     try:
         args.out.mkdir(parents=True, exist_ok=True)
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
                       args.timing, args.margin, progress=not args.quiet, retime=args.retime,
-                      checkpoint=args.out / "checkpoint.pkl", resume=args.resume)
-    except PlanningError as error:
+                      checkpoint=checkpoint, resume=args.resume, policy=args.policy)
+    except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
+        checkpoint.unlink(missing_ok=True)
         print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
         return 2
     print(summary(result))
     paths = write_outputs(result, args.out, plots=not args.no_plots)
+    checkpoint.unlink(missing_ok=True)  # the run is done: its files are written
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
@@ -40,12 +113,12 @@ def _train(args: argparse.Namespace) -> int:
     result = rl.train(args.algo, args.env, args.steps, args.seed, args.out, progress=not args.quiet,
                       hyperparams=args.hyperparams)
     print(f"trained {args.algo} on {args.env}: {result.steps} steps in {result.seconds:.0f} s "
-          f"({result.steps / result.seconds:.0f} steps/s); saved {result.model_path}")
-    best = "none feasible" if not np.isfinite(result.best_time_s) else f"{result.best_time_s:.4f} s"
-    print(f"best feasible trajectory among the training episodes: {best}")
+          f"({result.steps / max(result.seconds, 1e-9):.0f} steps/s); saved {result.model_path}")
+    best = None if not np.isfinite(result.best_time_s) else float(result.best_time_s)
+    print(f"best feasible trajectory among the training episodes: {_seconds(best)}")
     record = {"algo": args.algo, "env": args.env, "steps": result.steps, "seed": args.seed,
-              "seconds": result.seconds, "best_training_time_s": result.best_time_s
-              if np.isfinite(result.best_time_s) else None, "command": "aubo-kite " + " ".join(args.argv)}
+              "seconds": result.seconds, "best_training_time_s": best,
+              "command": "aubo-kite " + " ".join(args.argv)}
     if args.env == "AuboTrajectoryRandom-v0" and args.eval_tasks:
         model = rl.load(result.model_path)
         seeds = range(100_000, 100_000 + args.eval_tasks)  # never drawn in training
@@ -54,10 +127,12 @@ def _train(args: argparse.Namespace) -> int:
         report["fixed_zero_action"] = rl.fixed_action_report(seeds, np.zeros(actions.shape[1]))
         report["fixed_mean_policy_action"] = rl.fixed_action_report(seeds, actions.mean(axis=0))
         record["held_out"] = report
-        print(f"held-out tasks: policy feasible {report['policy_feasible_rate']:.0%}, median "
-              f"{report['policy_median_s']} s; BKA median {report['bka_median_s']} s; one fixed action "
-              f"feasible {report['fixed_mean_policy_action']['feasible_rate']:.0%}; warm start saves "
-              f"{report['median_evals_saved']} evaluations (median)")
+        saved = report["median_evals_saved"]
+        saved = "n/a (no task where both runs came within 5%)" if saved is None else f"{saved:,.0f}"
+        print(f"held-out tasks ({report['tasks']}): policy feasible {report['policy_feasible_rate']:.0%}, "
+              f"median {_seconds(report['policy_median_s'])}; BKA median {_seconds(report['bka_median_s'])}; "
+              f"one fixed action feasible {report['fixed_mean_policy_action']['feasible_rate']:.0%}; "
+              f"warm start saves {saved} evaluations (median)")
     atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
     return 0
 
@@ -66,10 +141,11 @@ def _compare(args: argparse.Namespace) -> int:
     from . import compare
 
     every = compare.OPTIMIZER_METHODS + compare.RL_METHODS
-    methods = tuple(args.methods.split(",")) if args.methods else every
+    methods = tuple(m for m in args.methods.split(",") if m) if args.methods else every
     unknown = set(methods) - set(every)
-    if unknown:
-        raise ValueError(f"unknown methods {sorted(unknown)}")
+    if unknown or not methods:
+        raise ValueError(f"--methods: unknown methods {sorted(unknown)}; choose from {', '.join(every)}"
+                         if unknown else f"--methods: name at least one of {', '.join(every)}")
     result = compare.run(args.out, args.budget, args.seeds, args.rl_seeds, args.rl_tasks, args.tasks,
                          methods, progress=not args.quiet)
     print(compare.table(result["summary"], args.budget))
@@ -89,57 +165,92 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="aubo-kite", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    opt = sub.add_parser("optimize", help="plan a trajectory with BKA (or a peer) and write the results")
+    fmt = {"formatter_class": _HelpFormatter}
+    parser = _Parser(prog="aubo-kite", description=DESCRIPTION, **fmt)
+    parser.add_argument("--version", action="version", version=f"aubo-kite {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    opt = sub.add_parser("optimize", help="plan a trajectory (the BKA-based pipeline or a peer), write "
+                         "the results",
+                         description="Plan a collision-free, time-optimal trajectory for a scenario and "
+                         "write result.json, trajectory.csv, trajectory.json and the plots into --out. "
+                         "Exit code 2, with a message, when the input is bad or nothing feasible is found.",
+                         **fmt)
     opt.add_argument("--scenario", type=Path, default=None,
-                     help="scenario file (JSON or YAML); the paper scenario when absent")
-    opt.add_argument("--optimizer", default="bka", choices=sorted(OPTIMIZERS))
-    opt.add_argument("--budget", type=int, default=30_030,
-                     help="episode evaluations (default: the seed's pop 30 x (1 + 2 x 500 iterations))")
-    opt.add_argument("--seed", type=int, default=0)
-    opt.add_argument("--via-points", type=int, default=2)
-    opt.add_argument("--timing", default="min_feasible", choices=("min_feasible", "optimize"))
-    opt.add_argument("--margin", type=float, default=0.0, help="clearance margin (m)")
+                     help="scenario file (JSON or YAML; see README); default: the paper scenario")
+    opt.add_argument("--optimizer", default="pipeline", choices=["pipeline", *sorted(OPTIMIZERS)],
+                     help="pipeline: BKA, then a CMA-ES refinement, on a 6-via-point spline; or one "
+                     "optimiser alone on a 2-via-point spline")
+    opt.add_argument("--budget", type=_whole(1), default=30_030,
+                     help="episode evaluations (30,030: the seed's pop 30 x (1 + 2 x 500 iterations))")
+    opt.add_argument("--seed", type=_whole(0), default=0, help="random seed: same seed, same result")
+    opt.add_argument("--via-points", type=_whole(0), default=None,
+                     help="via points of the spline (default: 6 for the pipeline, 2 for the others)")
+    opt.add_argument("--timing", default="min_feasible", choices=("min_feasible", "optimize"),
+                     help="min_feasible: the least time within the limits for each path shape; optimize: "
+                     "segment times from the optimiser, limit violations penalised")
+    opt.add_argument("--margin", type=_metres, default=None,
+                     help="clearance margin (m) every link must keep (default: 0.001 for the pipeline, "
+                     "0 for the others)")
     opt.add_argument("--retime", choices=("toppra",), default=None,
-                     help="re-time the best path time-optimally with TOPP-RA (no longer cubic)")
-    opt.add_argument("--out", type=Path, default=Path("results"))
+                     help="also re-time the best path time-optimally with TOPP-RA (needs toppra); the "
+                     "files then hold that trajectory, no longer cubic")
+    opt.add_argument("--policy", type=Path, default=None, metavar="PATH.zip",
+                     help="a trained policy (aubo-kite train; needs the rl extra): its one-forward-pass "
+                     "action warm-starts BKA, or is evaluated beside the pipeline and the other optimisers; "
+                     "the faster feasible trajectory is the plan")
+    opt.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     opt.add_argument("--resume", action="store_true",
-                     help="continue from OUT/checkpoint.pkl (written every 20 batches) after a crash")
-    opt.add_argument("--no-plots", action="store_true")
+                     help="continue the same run from OUT/checkpoint.pkl (written every 20 batches, removed "
+                     "when the run finishes) after a crash")
+    opt.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     opt.add_argument("--quiet", action="store_true", help="no progress bar")
     opt.set_defaults(run=_optimize)
-    train = sub.add_parser("train", help="train the Stable-Baselines3 baseline (needs the rl extra)")
-    train.add_argument("--algo", default="sac", choices=("sac", "ppo", "td3"))
+
+    train = sub.add_parser("train", help="train the Stable-Baselines3 baseline (needs the rl extra)",
+                           description="Train SAC, PPO or TD3 on an AuboTrajectory env and save the model "
+                           "as OUT/<algo>_<env>.zip; needs the rl extra.", **fmt)
+    train.add_argument("--algo", default="sac", choices=("sac", "ppo", "td3"), help="the algorithm")
     train.add_argument("--env", default="AuboTrajectory-v0",
-                       choices=("AuboTrajectory-v0", "AuboTrajectoryRandom-v0"))
-    train.add_argument("--steps", type=int, default=None, help="default: the hyperparameter file's")
-    train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--hyperparams", type=Path, default=None, help="a zoo-style YAML file")
-    train.add_argument("--out", type=Path, default=Path("results/rl"))
-    train.add_argument("--eval-tasks", type=int, default=30,
-                       help="held-out random tasks to evaluate a random-scenario policy on")
-    train.add_argument("--bka-budget", type=int, default=30_030, help="BKA's budget on each held-out task")
-    train.add_argument("--quiet", action="store_true")
+                       choices=("AuboTrajectory-v0", "AuboTrajectoryRandom-v0"),
+                       help="the paper task, or a new random task each episode")
+    train.add_argument("--steps", type=_whole(1), default=None,
+                       help="training steps (default: the hyperparameter file's n_timesteps)")
+    train.add_argument("--seed", type=_whole(0), default=0, help="random seed")
+    train.add_argument("--hyperparams", type=Path, default=None,
+                       help="a zoo-style YAML file (default: optimizers/hyperparams/<algo>.yml)")
+    train.add_argument("--out", type=Path, default=Path("results/rl"), help="output folder")
+    train.add_argument("--eval-tasks", type=_whole(0), default=30,
+                       help="held-out random tasks to evaluate a random-scenario policy on (0: none)")
+    train.add_argument("--bka-budget", type=_whole(1), default=30_030,
+                       help="BKA's budget on each held-out task")
+    train.add_argument("--quiet", action="store_true", help="no progress bars")
     train.set_defaults(run=_train)
-    cmp = sub.add_parser("compare", help="every method on equal terms, resumable")
-    cmp.add_argument("--budget", type=int, default=30_000, help="episodes per run, for everyone")
-    cmp.add_argument("--seeds", type=int, default=5)
-    cmp.add_argument("--rl-seeds", type=int, default=2, help="RL costs minutes a run: fewer seeds")
-    cmp.add_argument("--rl-tasks", type=int, default=1, help="how many tasks RL runs on (paper first)")
-    cmp.add_argument("--tasks", type=int, default=None, help="how many suite tasks beside the paper's")
-    cmp.add_argument("--methods", default=None, help="comma-separated subset")
-    cmp.add_argument("--out", type=Path, default=Path("results/compare"))
-    cmp.add_argument("--quiet", action="store_true")
+
+    cmp = sub.add_parser("compare", help="every method on equal terms, resumable",
+                         description="Every method on the paper task and a fixed suite of random tasks, "
+                         "the same budget for all; resumes from OUT/runs.jsonl.", **fmt)
+    cmp.add_argument("--budget", type=_whole(1), default=30_000, help="episodes per run, for everyone")
+    cmp.add_argument("--seeds", type=_whole(1), default=5, help="seeds per optimiser and task")
+    cmp.add_argument("--rl-seeds", type=_whole(0), default=2, help="seeds per RL method (minutes a run)")
+    cmp.add_argument("--rl-tasks", type=_whole(0), default=1, help="how many tasks RL runs on (paper first)")
+    cmp.add_argument("--tasks", type=_whole(0), default=None,
+                     help="how many suite tasks beside the paper's (default: all of them)")
+    cmp.add_argument("--methods", default=None, help="comma-separated subset (default: every method)")
+    cmp.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder")
+    cmp.add_argument("--quiet", action="store_true", help="no progress bar")
     cmp.set_defaults(run=_compare)
-    sweep = sub.add_parser("sweep", help="run a grid of scenarios x optimisers x seeds on Dask")
+
+    sweep = sub.add_parser("sweep", help="run a grid of scenarios x optimisers x seeds on Dask",
+                           description="Run a grid of scenarios x optimisers x seeds on a Dask cluster "
+                           "(the sweep extra) or, with --sequential, in this process.", **fmt)
     sweep.add_argument("grid", type=Path, help="the sweep's YAML file")
     sweep.add_argument("--results", type=Path, default=Path("results/sweep.jsonl"),
                        help="JSON-lines results; a sweep over an existing file runs only what is missing")
     sweep.add_argument("--address", default=None, help="a Dask scheduler address (default: a LocalCluster)")
-    sweep.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
-    sweep.add_argument("--sequential", action="store_true", help="no Dask: run in this process")
-    sweep.add_argument("--quiet", action="store_true")
+    sweep.add_argument("--workers", type=_whole(1), default=2, help="LocalCluster worker processes")
+    sweep.add_argument("--sequential", action="store_true", help="no Dask: run every job in this process")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(run=_sweep)
     return parser
 
@@ -149,11 +260,14 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     args.argv = argv
     tune_allocator()
+    formatwarning, warnings.formatwarning = warnings.formatwarning, _warning_line
     try:
         return args.run(args)
-    except (ValueError, FileNotFoundError, ImportError) as error:  # bad input, a missing extra
+    except (ValueError, OSError, ImportError) as error:  # bad input, a missing file or extra
         print(f"aubo-kite: {error}", file=sys.stderr)
         return 2
+    finally:
+        warnings.formatwarning = formatwarning
 
 
 if __name__ == "__main__":

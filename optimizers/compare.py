@@ -6,12 +6,14 @@ tried).  Everyone gets the same budget of episodes.  Each run is appended to a J
 log as it finishes, so a killed comparison resumes where it stopped, and RL, which costs
 minutes a run here, can be given fewer seeds and scenarios (the table says how many).
 
-The suite: the paper scenario plus :data:`SUITE`, random scenarios picked by measuring
-CMA-ES (best of 2 x 4,000 evaluations) with and without their obstacles: in random_scenario
-seed 2005 avoiding the obstacles costs time (+14%), in seeds 2001, 2002 and 2012 only a
-swerve (+0%, +0%, +1%).  Seed 2012 first measured +24%: CMA-ES had missed the 1.55 s route
-that both the earlier and the current collision check certify (PyBullet: 1.8 mm clear),
-so it is labelled a swerve now.
+The suite: the paper scenario plus :data:`SUITE`.  ``hard-02`` is one of the team's hard
+development tasks (three spheres placed on the forearm and wrist of the direct motion of a
+random start and goal; the peer planner VP-STO's strict median is 28% above its
+obstacle-free time), where CMA-ES on the seed's 2 via points finds nothing feasible in
+2 x 4,000 evaluations.  In ``random_scenario`` seed 2012 the obstacles cost 24% (CMA-ES,
+best of 2 x 4,000 evaluations, with and without them): the 1% "swerve" the first release
+measured there folded the wrist onto the forearm, a self-collision it did not check.  The
+first suite's seeds 2005 and 2001 started folded; the generator no longer draws them.
 """
 
 from __future__ import annotations
@@ -28,19 +30,26 @@ from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import minimize
 from .objective import EpisodeObjective
+from .pipeline import planner_setup
 
+#: hard-02 of the hard development tasks (degrees, metres, 5 cm links).
+HARD_02 = {"name": "hard-02", "start_deg": [33.325, 36.846, 70.127, 41.264, -70.068, 41.208],
+           "goal_deg": [-106.53, 37.488, 145.396, -18.648, 82.511, -53.285],
+           "obstacles": [{"center": [-0.2722, 0.0112, 0.528], "radius": 0.1068},
+                         {"center": [-0.115, -0.0811, 0.4441], "radius": 0.0523},
+                         {"center": [-0.2462, -0.0344, 0.4755], "radius": 0.0828}]}
 # The first two, one of each kind, are what the README's comparison ran (--tasks 2).
-SUITE = {"random 2005 (costs time)": 2005, "random 2001 (swerve)": 2001,
-         "random 2012 (swerve)": 2012, "random 2002 (swerve)": 2002}
-OPTIMIZER_METHODS = ("bka", "bka-corrected", "cmaes", "de", "pso", "random")
+SUITE = {"hard-02 (3 spheres)": HARD_02, "random 2012 (+24%)": 2012}
+OPTIMIZER_METHODS = ("pipeline", "bka", "bka-corrected", "cmaes", "de", "pso", "random")
 RL_METHODS = ("sac", "ppo")
 CURVE_POINTS = 200
 
 
 def suite(count: int | None = None) -> dict[str, Scenario]:
     tasks = {"paper": paper_scenario()}
-    for name, seed in list(SUITE.items())[:count]:
-        tasks[name] = random_scenario(np.random.default_rng(seed))
+    for name, task in list(SUITE.items())[:count]:
+        tasks[name] = (Scenario.from_dict(task) if isinstance(task, dict)
+                       else random_scenario(np.random.default_rng(task)))
     return tasks
 
 
@@ -57,7 +66,10 @@ def _curve(history: list[tuple[int, float]], budget: int, limit: float) -> list[
 
 
 def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) -> dict:
-    objective = EpisodeObjective(scenario=scenario)
+    """One run; each optimiser on its default episode (:func:`~optimizers.pipeline.planner_setup`:
+    the pipeline on 6 via points with a 1 mm margin, the others and RL on the env's default)."""
+    optimizer, env_kwargs = planner_setup(method if method not in RL_METHODS else "rl", scenario)
+    objective = EpisodeObjective(scenario=scenario, **env_kwargs)
     limit = objective.episode.config.time_limit
     start = time.perf_counter()
     if method in RL_METHODS:
@@ -69,7 +81,7 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) 
                                env_kwargs={"scenario": scenario})
         best, history, evaluations = trained.best_time_s, trained.history, trained.steps
     else:
-        result = minimize(objective, objective.bounds, method, budget, seed, progress=False)
+        result = minimize(objective, objective.bounds, optimizer, budget, seed, progress=False)
         best = result.f if result.f <= limit else np.inf
         history = [(e, f if f <= limit else np.inf) for e, f in result.history]
         evaluations = result.evaluations
@@ -87,6 +99,19 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
 
     from aubo_env.files import append_line, read_json_lines
 
+    for name, value, least in (("budget", budget, 1), ("seeds", seeds, 1), ("rl_seeds", rl_seeds, 0),
+                               ("rl_tasks", rl_tasks, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+            raise ValueError(f"{name} must be a whole number >= {least}, got {value!r}")
+    if tasks is not None and (isinstance(tasks, bool) or not isinstance(tasks, (int, np.integer))
+                              or not 0 <= tasks <= len(SUITE)):
+        raise ValueError(f"tasks must be a whole number from 0 to {len(SUITE)} (the suite has {len(SUITE)} "
+                         f"tasks beside the paper's), got {tasks!r}")
+    known = OPTIMIZER_METHODS + RL_METHODS
+    unknown = [m for m in methods if m not in known]
+    if unknown or not methods:
+        raise ValueError(f"unknown methods {unknown}; choose from {', '.join(known)}" if unknown
+                         else f"methods must name at least one of {', '.join(known)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "runs.jsonl"

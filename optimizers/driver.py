@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 from concurrent.futures import Executor
@@ -57,16 +58,45 @@ def _evaluate(fn, x: np.ndarray, executor: Executor | None, workers: int) -> np.
     return np.concatenate([np.asarray(f.result(), dtype=float) for f in futures])
 
 
-def _save_checkpoint(path: Path, opt: AskTell) -> None:
+def _normal_key(run_key) -> dict | None:
+    """``run_key`` as plain JSON data (lists, not arrays or tuples), comparable with ``==``."""
+    if run_key is None:
+        return None
+    return json.loads(json.dumps(run_key, sort_keys=True, default=lambda v: np.asarray(v).tolist()))
+
+
+def _describe(value) -> str:
+    text = json.dumps(value, sort_keys=True)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _save_checkpoint(path: Path, opt: AskTell, run_key: dict | None = None) -> None:
     # pycma draws from numpy's global generator: its state is part of the run's state.
-    state = {"optimizer": opt, "numpy_global": np.random.get_state()}  # noqa: NPY002
+    state = {"optimizer": opt, "numpy_global": np.random.get_state(),  # noqa: NPY002
+             "run_key": run_key}
     atomic_write_bytes(path, pickle.dumps(state))
 
 
-def _load_checkpoint(path: Path, fresh: AskTell) -> AskTell:
-    with open(path, "rb") as fh:
-        state = pickle.load(fh)
-    opt = state["optimizer"]
+def _load_checkpoint(path: Path, fresh: AskTell, run_key: dict | None = None) -> AskTell:
+    try:
+        with open(path, "rb") as fh:
+            state = pickle.load(fh)
+        opt = state["optimizer"]
+    except (OSError, EOFError, pickle.UnpicklingError, KeyError, TypeError, AttributeError,
+            ModuleNotFoundError) as error:
+        raise ValueError(f"checkpoint {path} cannot be read ({type(error).__name__}: {error}); "
+                         "remove it or change --out") from None
+    if run_key is not None:
+        stored = state.get("run_key")
+        if stored is None:
+            raise ValueError(f"checkpoint {path} belongs to another run: it does not record what run "
+                             "wrote it (an older version's); remove it or change --out")
+        if stored != run_key:
+            differ = sorted(k for k in set(stored) | set(run_key) if stored.get(k) != run_key.get(k))
+            what = "; ".join(f"{k}: {_describe(stored.get(k))} there, {_describe(run_key.get(k))} here"
+                             for k in differ)
+            raise ValueError(f"checkpoint {path} belongs to another run ({what}); remove it or change "
+                             "--out")
     same = (opt.name, opt.seed, opt.budget, opt.dim) == (fresh.name, fresh.seed, fresh.budget, fresh.dim)
     if not same or not (np.array_equal(opt.lower, fresh.lower) and np.array_equal(opt.upper, fresh.upper)):
         raise ValueError(f"checkpoint {path} belongs to another run ({opt.name}, seed {opt.seed}, "
@@ -77,8 +107,8 @@ def _load_checkpoint(path: Path, fresh: AskTell) -> AskTell:
 
 def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030, seed: int = 0,
              executor: Executor | None = None, progress: bool = True, checkpoint: str | Path | None = None,
-             checkpoint_every: int = 20, resume: bool = False, x0: np.ndarray | None = None
-             ) -> OptimizeResult:
+             checkpoint_every: int = 20, resume: bool = False, x0: np.ndarray | None = None,
+             callback=None, run_key: dict | None = None) -> OptimizeResult:
     """Minimise ``fn`` over the box ``bounds`` with at most ``budget`` evaluations.
 
     ``fn`` takes a batch (n, d) and returns costs (n,).  With ``executor`` (any
@@ -90,8 +120,16 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     With ``checkpoint`` (a file path) the whole optimiser state is written there
     atomically every ``checkpoint_every`` batches and at the end; ``resume=True`` continues
     from it, so a run killed at any point ends with the result of the uninterrupted run.
-    The file is a pickle: load only your own.  ``x0`` warm-starts the optimisers that
+    The file is a pickle: load only your own.  ``run_key``, a JSON-able mapping of
+    everything that defines the run beyond the optimiser's own state (the task, the env
+    settings, the package version...: :func:`~optimizers.planning.plan` passes one), is
+    stored with it, and resuming from a checkpoint whose key differs (or that has none)
+    raises ``ValueError`` naming what differs.  ``x0`` warm-starts the optimisers that
     support it (see :meth:`AskTell.start`).
+
+    ``callback(opt)``, when given, is called with the optimiser after each told batch (and
+    after that batch's checkpoint, if one is due): to log, plot or watch a run.  Its return
+    value is ignored.
     """
     opt = make_optimizer(optimizer).start(bounds, seed, budget, x0)
     checkpoint = None if checkpoint is None else Path(checkpoint)
@@ -99,8 +137,9 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
         raise ValueError(f"checkpoint_every must be a whole number >= 1, got {checkpoint_every}")
     if resume and checkpoint is None:
         raise ValueError("resume needs a checkpoint path")
+    run_key = _normal_key(run_key)
     if resume and checkpoint.exists():
-        opt = _load_checkpoint(checkpoint, opt)
+        opt = _load_checkpoint(checkpoint, opt, run_key)
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     bar = None
     if progress:
@@ -118,7 +157,9 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
             opt.tell(x, f)
             batches += 1
             if checkpoint is not None and batches % checkpoint_every == 0:
-                _save_checkpoint(checkpoint, opt)
+                _save_checkpoint(checkpoint, opt, run_key)
+            if callback is not None:
+                callback(opt)
             if bar is not None:
                 bar.update(len(x))
                 bar.set_postfix(best=f"{opt.best_f:.4f}")
@@ -126,5 +167,5 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
         if bar is not None:
             bar.close()
     if checkpoint is not None:
-        _save_checkpoint(checkpoint, opt)
+        _save_checkpoint(checkpoint, opt, run_key)
     return OptimizeResult(opt.best_x, opt.best_f, opt.evaluations, list(opt.history), opt.name, seed)

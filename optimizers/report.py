@@ -1,5 +1,8 @@
 """Plots of a plan: the 3D path with the obstacles (seed Fig. 2), joint curves with the
-limits (Fig. 3), and the convergence curve.  Matplotlib, Agg backend, PNG files."""
+limits (Fig. 3), and the convergence curve.  Matplotlib, Agg backend, PNG files.
+
+Every plot shows :attr:`~optimizers.planning.Plan.output`, the trajectory the CSV holds
+(the cubic, or its TOPP-RA re-timing)."""
 
 from __future__ import annotations
 
@@ -11,9 +14,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 from aubo_env.files import atomic_write_bytes  # noqa: E402
 from aubo_env.robot import forward_kinematics  # noqa: E402
+
+#: Instants (fractions of the motion) at which path3d.png draws the arm.
+ARM_INSTANTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+BASE_RADIUS = 0.08  # m, the drawn base plate
 
 
 def save_png(fig, path: Path, dpi: int = 110) -> Path:
@@ -25,55 +34,160 @@ def save_png(fig, path: Path, dpi: int = 110) -> Path:
     return path
 
 
+def _kind(plan) -> str:
+    return "cubic spline" if plan.retimed is None else "TOPP-RA re-timing (not cubic)"
+
+
+def _tube(ax, a: np.ndarray, b: np.ndarray, radius: float, color, alpha: float) -> None:
+    """A capsule of ``radius`` from ``a`` to ``b``: a cylinder and a sphere cap at ``b``."""
+    axis = b - a
+    length = np.linalg.norm(axis)
+    if length < 1e-9:
+        return
+    axis = axis / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    theta = np.linspace(0.0, 2.0 * np.pi, 13)
+    ring = radius * (np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * v)  # (13, 3)
+    along = np.array([0.0, 1.0])[None, :, None] * (b - a)[None, None, :]  # (1, 2, 3)
+    surface = a + ring[:, None, :] + along  # (13, 2, 3)
+    ax.plot_surface(surface[..., 0], surface[..., 1], surface[..., 2], color=color, alpha=alpha,
+                    linewidth=0, shade=True)
+    _sphere(ax, b, radius, color, alpha, resolution=12)
+
+
+def _sphere(ax, center, radius: float, color, alpha: float, resolution: int = 24) -> None:
+    u, v = np.mgrid[0:2 * np.pi:complex(resolution), 0:np.pi:complex(resolution // 2)]
+    c = np.asarray(center, dtype=float)
+    ax.plot_surface(c[0] + radius * np.cos(u) * np.sin(v), c[1] + radius * np.sin(u) * np.sin(v),
+                    c[2] + radius * np.cos(v), color=color, alpha=alpha, linewidth=0)
+
+
 def plot_path(plan, path: Path) -> Path:
-    traj, sc = plan.trajectory, plan.scenario
+    """The flange path in 3D, to scale on every axis: the arm's link capsules (radius
+    ``link_radius``) at five instants with a key, start and goal marked, the obstacles,
+    the floor and the base."""
+    traj, sc = plan.output, plan.scenario
     t = np.linspace(0.0, traj.duration, 300)
     origins = forward_kinematics(traj.sample(t)[0])
-    fig = plt.figure(figsize=(7, 6))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(*origins[:, -1].T, color="tab:blue", lw=2, label="flange path")
-    for k, frac in enumerate(np.linspace(0, 1, 5)):
-        arm = origins[int(frac * (len(t) - 1))]
-        ax.plot(*arm.T, "-o", color=plt.cm.viridis(frac), lw=3, ms=3, alpha=0.8,
-                label="arm at t = 0, T/4, ... T" if k == 0 else None)
-    u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+    fig = plt.figure(figsize=(8, 7))
+    # Drawn in order (floor, obstacles, arms, path, markers): the markers stay visible.
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    # One cube around everything, so that a sphere looks like a sphere.
+    points = [origins.reshape(-1, 3), np.zeros((1, 3))]
+    points += [np.asarray(s.center) + s.radius * np.array([[1, 1, 1], [-1, -1, -1]]) for s in sc.obstacles]
+    points = np.concatenate(points)
+    lo, hi = points.min(axis=0) - 0.1, points.max(axis=0) + 0.1
+    lo[2] = 0.0
+    centre, half = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(0.0, 2 * half)
+    ax.set_box_aspect((1, 1, 1))
+    fx, fy = np.meshgrid([centre[0] - half, centre[0] + half], [centre[1] - half, centre[1] + half])
+    ax.plot_surface(fx, fy, np.zeros_like(fx), color="0.6", alpha=0.15, linewidth=0)
+    angle = np.linspace(0.0, 2 * np.pi, 40)
+    ax.plot(BASE_RADIUS * np.cos(angle), BASE_RADIUS * np.sin(angle), 0.0, color="k", lw=2)
     for sphere in sc.obstacles:
-        c, r = np.asarray(sphere.center), sphere.radius
-        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
-                        c[2] + r * np.cos(v), color="tab:red", alpha=0.35, linewidth=0)
+        _sphere(ax, sphere.center, sphere.radius, "tab:red", 0.35)
+    handles = []
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(ARM_INSTANTS)))
+    for frac, color in zip(ARM_INSTANTS, colors, strict=True):
+        instant = frac * traj.duration
+        arm = forward_kinematics(traj.sample([instant])[0])[0]
+        for k in range(len(arm) - 1):
+            _tube(ax, arm[k], arm[k + 1], sc.link_radius, color, 0.3)
+        ax.plot(*arm.T, "-", color=color, lw=1)
+        name = " (start)" if frac == 0.0 else " (goal)" if frac == 1.0 else ""
+        handles.append(Line2D([], [], color=color, lw=6, alpha=0.6,
+                              label=f"arm at t = {instant:.3f} s{name}"))
+    ax.plot(*origins[:, -1].T, color="tab:blue", lw=2)
+    ax.scatter(*origins[0, -1], color="tab:green", edgecolor="k", marker="o", s=70, depthshade=False)
+    ax.scatter(*origins[-1, -1], color="tab:red", edgecolor="k", marker="*", s=180, depthshade=False)
+    handles = [Line2D([], [], color="tab:blue", lw=2, label="flange path"), *handles,
+               Line2D([], [], color="tab:green", marker="o", mec="k", ls="", label="flange at the start"),
+               Line2D([], [], color="tab:red", marker="*", mec="k", ms=11, ls="", label="flange at the goal")]
+    if sc.obstacles:
+        handles.append(Patch(color="tab:red", alpha=0.35, label="obstacle"))
+    handles += [Patch(color="0.6", alpha=0.3, label="floor (z = 0)"),
+                Line2D([], [], color="k", lw=2, label="base")]
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    ax.set_box_aspect((1, 1, 0.8))
-    ax.set_title(f"Flange path, {traj.duration:.3f} s; obstacles in red")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(f"Flange path, {_kind(plan)}, {traj.duration:.3f} s\n"
+                 f"links drawn as their {sc.link_radius * 100:g} cm-radius collision capsules; "
+                 "equal axis scales")
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     return save_png(fig, path)
 
 
+def _limit_groups(bound: np.ndarray) -> list[tuple[float, list[int]]]:
+    """The distinct values of a per-joint limit, each with the joints (1-based) that share it."""
+    groups: dict[float, list[int]] = {}
+    for j, value in enumerate(bound):
+        groups.setdefault(round(float(value), 9), []).append(j + 1)
+    return sorted(groups.items())
+
+
+def _joints_label(joints: list[int]) -> str:
+    if len(joints) == 6:
+        return "all joints"
+    if joints == list(range(joints[0], joints[-1] + 1)) and len(joints) > 1:
+        return f"joints {joints[0]}-{joints[-1]}"
+    return "joint" + ("s " if len(joints) > 1 else " ") + ", ".join(map(str, joints))
+
+
 def plot_joints(plan, path: Path) -> Path:
+    """Angle, velocity and acceleration of every joint against time, with every limit drawn
+    and labelled (position limits as lines when the motion comes near them, else as a note)."""
     traj, limits = plan.output, plan.scenario.limits
     t = np.linspace(0.0, traj.duration, 600)
     curves = traj.sample(t)
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     names = ("angle (rad)", "velocity (rad/s)", "acceleration (rad/s^2)")
+    units = ("rad", "rad/s", "rad/s^2")
     bounds = (limits.position, limits.velocity, limits.acceleration)
-    for ax, values, name, bound in zip(axes, curves, names, bounds, strict=True):
+    for row, (ax, values, name, unit, bound) in enumerate(zip(axes, curves, names, units, bounds,
+                                                                strict=True)):
         for j in range(6):
-            color = f"C{j}"
-            ax.plot(t, values[:, j], color=color, label=f"joint {j + 1}")
-            if name != "angle (rad)":
-                ax.axhline(bound[j], color=color, ls=":", lw=0.8)
-                ax.axhline(-bound[j], color=color, ls=":", lw=0.8)
+            ax.plot(t, values[:, j], color=f"C{j}", label=f"joint {j + 1}")
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
-    for tb in getattr(traj, "breakpoints", [0.0, 0.0])[1:-1]:
-        for ax in axes:
-            ax.axvline(tb, color="grey", lw=0.6, ls="--")
-    axes[0].legend(ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 1.25))
-    kind = "cubic spline" if getattr(traj, "cubic", True) else "TOPP-RA re-timing, not cubic"
-    axes[0].set_title(f"{kind}, {traj.duration:.3f} s", pad=28)
-    axes[-1].set_xlabel("time (s); dashed: via points; dotted: velocity and acceleration limits "
-                       "(the +-175 deg position limits lie off the plot)")
+        peak = np.abs(values).max()
+        groups = _limit_groups(bound)
+        if row == 0 and peak < 0.6 * min(bound):
+            # Drawing +-175 deg would squash the curves: say where the limits are instead.
+            ratio = np.abs(values).max(axis=0) / bound
+            text = "\n".join(f"+-{value:.3f} rad ({np.rad2deg(value):.0f} deg),\n{_joints_label(joints)}"
+                              for value, joints in groups)
+            ax.text(1.01, 0.5, f"position limits:\n{text}\n(off the plot)\nclosest: "
+                    f"{ratio.max():.2f}\nof the limit, joint {int(ratio.argmax()) + 1}",
+                    transform=ax.transAxes, fontsize=7, va="center")
+            continue
+        for value, joints in groups:
+            for sign in (1, -1):
+                ax.axhline(sign * value, color="k", ls=":", lw=1)
+            ax.annotate(f"+-{value:.3f} {unit}, {_joints_label(joints)}", (1.0, value),
+                        xycoords=("axes fraction", "data"), xytext=(4, 0), textcoords="offset points",
+                        va="center", fontsize=7)
+            ax.annotate(f"-{value:.3f}", (1.0, -value), xycoords=("axes fraction", "data"),
+                        xytext=(4, 0), textcoords="offset points", va="center", fontsize=7)
+        top = max(bound.max(), peak) * 1.08
+        ax.set_ylim(-top, top)
+    breaks = getattr(traj, "breakpoints", None) if plan.retimed is None else None
+    caption = "time (s); dotted: the joint limits (labelled on the right)"
+    if breaks is not None and len(breaks) > 2:
+        for tb in breaks[1:-1]:
+            for ax in axes:
+                ax.axvline(tb, color="grey", lw=0.6, ls="--")
+        caption += "; dashed: the times of the via points"
+    axes[-1].set_xlabel(caption)
+    axes[0].set_title(f"{_kind(plan)}, {traj.duration:.3f} s")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, ncol=6, fontsize=8, loc="lower center", bbox_to_anchor=(0.5, -0.01))
+    fig.subplots_adjust(bottom=0.1)
     return save_png(fig, path)
 
 
@@ -82,16 +196,21 @@ def plot_convergence(plan, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 4))
     # Costs above the time limit belong to infeasible trajectories: not motion times.
     feasible = best <= plan.settings["time_limit_s"]
-    ax.plot(evals[feasible], best[feasible], color="tab:blue", label="best feasible motion time")
-    if not feasible.all():
+    ax.plot(evals[feasible], best[feasible], color="tab:blue", label="best feasible motion time (cubic)")
+    if feasible.any() and not feasible.all():
         ax.axvline(evals[feasible][0], color="tab:orange", lw=0.8, ls=":", label="first feasible")
     ax.axhline(plan.bound_s, color="k", ls="--", lw=1, label="bang-bang lower bound")
     ax.set_xlabel("evaluations")
     ax.set_ylabel("best motion time (s)")
-    ax.set_yscale("log")
-    ax.set_title(f"{plan.settings['optimizer']}: {plan.result.f:.4f} s after "
-                 f"{plan.result.evaluations} evaluations")
-    ax.grid(alpha=0.3, which="both")
+    ax.set_ylim(bottom=0.0)
+    ax.ticklabel_format(axis="y", style="plain", useOffset=False)
+    title = f"{plan.settings['optimizer']}: {plan.result.f:.4f} s after {plan.result.evaluations} evaluations"
+    if plan.retimed is not None:
+        title += f"\nre-timed by TOPP-RA to {plan.retimed.duration:.4f} s"
+    if getattr(plan, "source", "optimizer") == "policy":
+        title += f"\nthe policy's {plan.trajectory.duration:.4f} s is the plan"
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
     ax.legend()
     return save_png(fig, path)
 

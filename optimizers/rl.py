@@ -238,3 +238,15 @@ def fixed_action_report(scenario_seeds, action: np.ndarray) -> dict:
     feasible = [d for f, d in rows if f]
     return {"feasible_rate": len(feasible) / max(1, len(rows)),
             "median_s": float(np.median(feasible)) if feasible else None}
+
+
+def held_out_report(model, scenario_seeds, bka_budget: int = 30_030, progress: bool = True) -> dict:
+    """Everything the README reports of a random-scenario policy on held-out tasks: the
+    policy against BKA and as its warm start (:func:`policy_report`), and the two fixed
+    actions it must beat (all zeros, and the mean of its own actions)."""
+    seeds = list(scenario_seeds)
+    report = policy_report(model, seeds, bka_budget, progress=progress)
+    actions = np.array([r["action"] for r in evaluate_policy(model, seeds)])
+    report["fixed_zero_action"] = fixed_action_report(seeds, np.zeros(actions.shape[1]))
+    report["fixed_mean_policy_action"] = fixed_action_report(seeds, actions.mean(axis=0))
+    return report

@@ -3,7 +3,7 @@
 The grid comes from a YAML file::
 
     scenarios: [paper, random:4, my_task.yaml]   # random:N = random_scenario seeds 0..N-1
-    optimizers: [bka, bka-corrected, cmaes]
+    optimizers: [pipeline, bka, bka-corrected, cmaes]
     seeds: [0, 1, 2]
     budget: 30030
     num_via_points: 2                             # optional, and timing, clearance_margin
@@ -27,6 +27,7 @@ from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize
 from .objective import EpisodeObjective
+from .pipeline import planner_setup
 
 KNOWN_KEYS = {"scenarios", "optimizers", "seeds", "budget", "num_via_points", "timing", "clearance_margin"}
 
@@ -36,7 +37,21 @@ def load_grid(path: str | Path) -> dict:
     import yaml
 
     path = Path(path)
-    grid = yaml.safe_load(path.read_text())
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a sweep file (YAML)")
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such sweep file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: cannot read the sweep file ({error})") from None
+    try:
+        grid = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
     if not isinstance(grid, dict):
         raise ValueError(f"{path}: a sweep file must hold a mapping")
     unknown = set(grid) - KNOWN_KEYS
@@ -45,13 +60,13 @@ def load_grid(path: str | Path) -> dict:
     for key in ("scenarios", "optimizers", "seeds"):
         if not isinstance(grid.get(key), list) or not grid[key]:
             raise ValueError(f"{path}: {key} must be a non-empty list")
-    bad = [o for o in grid["optimizers"] if o not in OPTIMIZERS]
+    bad = [o for o in grid["optimizers"] if o not in ("pipeline", *OPTIMIZERS)]
     if bad:
-        raise ValueError(f"{path}: unknown optimizers {bad}; choose from {sorted(OPTIMIZERS)}")
-    if any(not isinstance(s, int) for s in grid["seeds"]):
-        raise ValueError(f"{path}: seeds must be whole numbers, got {grid['seeds']}")
+        raise ValueError(f"{path}: unknown optimizers {bad}; choose from {['pipeline', *sorted(OPTIMIZERS)]}")
+    if any(not isinstance(s, int) or isinstance(s, bool) or s < 0 for s in grid["seeds"]):
+        raise ValueError(f"{path}: seeds must be whole numbers >= 0, got {grid['seeds']}")
     budget = grid.get("budget", 30_030)
-    if not isinstance(budget, int) or budget < 1:
+    if not isinstance(budget, int) or isinstance(budget, bool) or budget < 1:
         raise ValueError(f"{path}: budget must be a whole number >= 1, got {budget!r}")
     grid["budget"] = budget
     grid["base"] = str(path.parent)
@@ -87,8 +102,12 @@ def resolve_scenario(name: str) -> Scenario:
 
 def run_job(task: str, optimizer: str, seed: int, budget: int, env_kwargs: dict) -> dict:
     """One cell of the grid; runs on a worker."""
-    objective = EpisodeObjective("AuboTrajectory-v0", resolve_scenario(task), **env_kwargs)
-    result = minimize(objective, objective.bounds, optimizer, budget, seed, progress=False)
+    scenario = resolve_scenario(task)
+    planner, env_kwargs = planner_setup(optimizer, scenario, env_kwargs.get("num_via_points"),
+                                        env_kwargs.get("timing", "min_feasible"),
+                                        env_kwargs.get("clearance_margin"))
+    objective = EpisodeObjective("AuboTrajectory-v0", scenario, **env_kwargs)
+    result = minimize(objective, objective.bounds, planner, budget, seed, progress=False)
     feasible = bool(result.f <= objective.episode.config.time_limit)
     return {"scenario": task, "optimizer": optimizer, "seed": seed, "budget": budget,
             "best_cost": result.f, "feasible": feasible, "duration_s": result.f if feasible else None,
@@ -127,7 +146,12 @@ def run_sweep(grid: dict, results: str | Path, address: str | None = None, worke
             done[_key(task, opt, seed)] = row
             bar.update()
     elif todo:
-        from dask.distributed import Client, LocalCluster, as_completed
+        try:
+            from dask.distributed import Client, LocalCluster, as_completed
+        except ImportError as error:
+            raise ImportError(f"a sweep on Dask needs dask.distributed ({error}): pip install -e '.[sweep]' "
+                              "(or pip install 'dask[distributed]'), or run it in this process with "
+                              "--sequential") from None
 
         cluster = None if address else LocalCluster(n_workers=workers, threads_per_worker=1,
                                                     processes=True, dashboard_address=None)

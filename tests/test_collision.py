@@ -54,16 +54,56 @@ def test_link_middle_in_the_obstacle_is_caught_by_capsules_and_missed_by_joint_p
     assert scene.clearances()[0] == pytest.approx(-0.02, abs=1e-4)
 
 
-def test_left_out_self_pairs_cannot_meet():
-    """Base vs upper arm, forearm, first wrist link: >= 12.15 cm apart at every pose;
-    forearm end to frame 5 is always 10.25 cm, one capsule diameter."""
-    q = np.random.default_rng(5).uniform(-np.pi, np.pi, (20000, 6))
-    o = np.moveaxis(forward_kinematics(q), 0, -1)  # (7, 3, M)
-    for seg in (2, 3, 4):
-        d = segment_segment_distance(o[0], o[1], o[seg], o[seg + 1], 0.0985,
-                                     np.linalg.norm(o[seg + 1] - o[seg], axis=0)[0])
-        assert d.min() >= 0.1215 - 1e-9
-    np.testing.assert_allclose(np.linalg.norm(o[5] - o[4], axis=0), 0.1025, atol=1e-12)
+def test_self_pairs_are_every_non_adjacent_pair_that_can_meet_over_the_joint_range():
+    """The derivation of SELF_PAIRS, by measurement: the smallest distance of every pair of
+    non-adjacent segments over 200,000 random poses within the joint limits, polished by a
+    local search.  A pair is checked when it comes within two of the largest link radii
+    allowed; the pairs left out (the base column against links 2..4) never come closer
+    than the 12.15 cm between the base axis and the arm's plane."""
+    from scipy.optimize import minimize
+
+    from aubo_env.collision import MAX_LINK_RADIUS, SELF_PAIRS
+
+    limit = LIMITS.position
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-limit, limit, (200_000, 6))
+
+    def distances(q, a, b):
+        o = np.moveaxis(forward_kinematics(q), 0, -1)  # (7, 3, M)
+        length = np.linalg.norm(o[1:] - o[:-1], axis=1)[:, 0]
+        return segment_segment_distance(o[a], o[a + 1], o[b], o[b + 1], length[a], length[b])
+
+    measured = {}
+    for a in range(6):
+        for b in range(a + 2, 6):
+            d = distances(q, a, b)
+            best = q[np.argsort(d)[:5]]
+            polished = [minimize(lambda x, a=a, b=b: distances(x[None], a, b)[0], x0, method="Powell",
+                                 bounds=list(zip(-limit, limit, strict=True))).fun for x0 in best]
+            measured[(a, b)] = min(d.min(), *polished)
+    can_meet = {pair for pair, d in measured.items() if d < 2 * MAX_LINK_RADIUS - 1e-9}
+    assert can_meet == set(SELF_PAIRS), measured
+    for pair in set(measured) - set(SELF_PAIRS):
+        assert measured[pair] == pytest.approx(0.1215, abs=1e-9)
+    assert all(measured[pair] < 2 * 0.05 for pair in SELF_PAIRS)  # each can meet at 5 cm
+
+
+def test_the_wrist_folded_onto_the_forearm_is_a_self_collision_for_us_and_for_pybullet(scene):
+    """Joint 4 towards its limit folds the last wrist link back along the forearm: the
+    (3, 5) pair, which PyBullet sees among all its non-adjacent pairs."""
+    scene.set_obstacles([])
+    folded = np.deg2rad([0, 0, 0, 150, 0, 0])
+    ordinary = np.deg2rad([0, 0, 0, 60, 30, 0])
+    for q, inside in ((folded, True), (ordinary, False)):
+        ours = configuration_clearances(q, [], 0.05)[2]
+        scene.set_joint_angles(q)
+        exact = scene.clearances()[2]
+        assert exact == pytest.approx(ours, abs=1e-4)
+        assert (ours < 0) == inside
+    # Frame 5 lies 10.25 cm from the forearm's end: the pair is 2.5 mm clear at ordinary poses.
+    assert configuration_clearances(ordinary, [], 0.05)[2] == pytest.approx(0.0025, abs=1e-9)
+    from aubo_env.sim import NON_ADJACENT_LINK_PAIRS
+    assert len(NON_ADJACENT_LINK_PAIRS) == 10 and (3, 5) in NON_ADJACENT_LINK_PAIRS
 
 
 def brief_contact(depth):
@@ -88,10 +128,10 @@ def pybullet_obstacle_clearances(scene, traj, sphere, samples=20001):
     return np.array(exact)
 
 
-def certified(traj, sphere, model="capsules"):
+def certified(traj, sphere, model="capsules", check=ClearanceCheck()):
     coeffs, durations = traj.coefficients[None], traj.durations[None]
     vel, _ = peak_rates(coeffs, durations)
-    return trajectory_clearances(coeffs, durations, vel, [sphere], 0.05, model)[0]
+    return trajectory_clearances(coeffs, durations, vel, [sphere], 0.05, model, check)[0]
 
 
 def test_brief_contact_between_samples_is_caught(scene):
@@ -109,9 +149,12 @@ def test_free_motion_gets_a_tight_lower_bound_and_contact_a_real_penetration(sce
         traj, sphere = brief_contact(depth=depth)
         lowest = pybullet_obstacle_clearances(scene, traj, sphere).min()
         ours = certified(traj, sphere)[0]
-        if lowest > 0:  # certified: a lower bound, and a tight one
-            assert lowest - ClearanceCheck().spacing <= ours <= lowest + 1e-6
-            assert ours >= 0
+        if lowest > 0:  # certified: a lower bound, as tight as the verdict needs ...
+            assert 0 <= ours <= lowest + 1e-6
+            # ... and within tolerance / 2 of the truth wherever it is below margin + band.
+            check = ClearanceCheck(band=0.05)
+            exact = certified(traj, sphere, check=check)[0]
+            assert lowest - check.tolerance / 2 - 1e-6 <= exact <= lowest + 1e-6
         else:  # in contact: the deepest sampled penetration, which really happens
             assert lowest - 1e-6 <= ours < 0
 
@@ -156,38 +199,72 @@ def test_shipped_urdf_is_the_generated_one_and_other_radii_agree_with_pybullet()
     scene.close()
 
 
-def test_interval_motion_bounds_cover_the_real_motion_of_every_frame_origin():
-    """The bound (s0 + s1) h / 2 + A h^2 / 4, for the whole arm and for the forearm (frames
-    0..4), against the path length that forward kinematics gives for each frame origin,
-    densely sampled, on random intervals."""
-    from aubo_env.collision import _Polynomials, _spheres
-    from aubo_env.robot import FOREARM_LEVER_ARMS, LEVER_ARMS
+def _relative_path(transforms, a, points):
+    """Path length (per step, (S-1, len(points))) of frame origins ``points`` seen from frame ``a``."""
+    inverse = np.linalg.inv(transforms[:, a])
+    seen = np.einsum("sij,skj->ski", inverse, transforms[:, points][..., :, 3])[..., :3]
+    return np.linalg.norm(np.diff(seen, axis=0), axis=2)
+
+
+def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it():
+    """The check's per-kind travel bound D over an interval, as the check computes it
+    (``interval_motion`` with the kind's speed bound), against the motion that the matrix
+    product of Table 1 gives, densely sampled: the largest distance any point that can
+    change the kind's clearance travels (per step, the fastest of its frame origins; a
+    point of a segment moves no faster than the faster of its ends).
+
+    * obstacle, forearm: frames 0..4 in the world; obstacle, wrist: frames 4..6 in the world;
+    * floor: frames 2..6 in the turret frame (joint 1 held, as a turn about the base axis
+      moves no point's height);
+    * self: each pair's second segment seen from the first; the wrist fold: frames 5, 6
+      seen from the forearm (frame 3)."""
+    from aubo_env.collision import (
+        _KINDS,
+        _SPEED_WEIGHTS,
+        NUM_KINDS,
+        SELF_PAIRS,
+        _Polynomials,
+        _spheres,
+        interval_motion,
+    )
+    from aubo_env.robot import frame_transforms
     from aubo_env.trajectory import CubicTrajectory
 
+    assert _KINDS == ("obstacle: forearm", "obstacle: wrist", "floor", "self", "self: wrist fold")
     rng = np.random.default_rng(11)
     spheres = _spheres([Sphere((0.3, 0.7, 0.2), 0.1)])
-    tightest = np.full(2, np.inf)
-    for _ in range(40):
+    tightest = np.full(NUM_KINDS, np.inf)
+    for _ in range(60):
         traj = CubicTrajectory(rng.uniform(-2.5, 2.5, (4, 6)), rng.uniform(0.2, 0.8, 3))
         k = int(rng.integers(0, 3))
         h_seg = traj.durations[k]
         t0, t1 = np.sort(rng.uniform(0, h_seg, 2))
         if rng.random() < 0.3:
             t0, t1 = 0.0, h_seg
-        c = traj.coefficients[k]
-        peak_acc = np.maximum(np.abs(2 * c[2]), np.abs(2 * c[2] + 6 * c[3] * h_seg))
-        speeds = _Polynomials(traj.coefficients[None]).clearances(
-            np.array([k, k]), np.array([t0, t1]), spheres, 0.05, "capsules")[4:]  # (2 bounds, 2 ends)
-        dt = t1 - t0
-        slopes = np.array([peak_acc @ LEVER_ARMS, peak_acc @ FOREARM_LEVER_ARMS])
-        bounds = 0.5 * speeds.sum(axis=1) * dt + 0.25 * slopes * dt**2
+        vel, acc = peak_rates(traj.coefficients[None], traj.durations[None])
+        ends = _Polynomials(traj.coefficients[None]).clearances(
+            np.array([k, k]), np.array([t0, t1]), spheres, 0.05, "capsules")[NUM_KINDS:]
+        bound = interval_motion(ends.sum(axis=1, keepdims=True), np.array([0.5 * (t1 - t0)]),
+                                (_SPEED_WEIGHTS @ vel[0, k])[:, None],
+                                (_SPEED_WEIGHTS @ acc[0, k])[:, None])[:, 0]
         start = traj.durations[:k].sum()
         q = traj.sample(start + np.linspace(t0, t1, 4001))[0]
-        path = np.linalg.norm(np.diff(forward_kinematics(q), axis=0), axis=2).sum(axis=0)  # (7,)
-        real = np.array([path.max(), path[:5].max()])
-        assert np.all(real <= bounds + 1e-12)
-        tightest = np.minimum(tightest, bounds / np.maximum(real, 1e-12))
-    assert np.all(tightest < 2.0)  # bounds, and not loose ones
+        world = frame_transforms(q)
+        held = q.copy()
+        held[:, 0] = q[0, 0]
+        turret = frame_transforms(held)[:, :, :3, 3]
+        step = np.linalg.norm(np.diff(world[:, :, :3, 3], axis=0), axis=2)  # (S-1, 7)
+        self_pairs = [pair for pair in SELF_PAIRS if pair != (3, 5)]
+        real = np.array([
+            step[:, :5].max(axis=1).sum(),
+            step[:, 4:].max(axis=1).sum(),
+            np.linalg.norm(np.diff(turret[:, 2:], axis=0), axis=2).max(axis=1).sum(),
+            max(_relative_path(world, a, [b, b + 1]).max(axis=1).sum() for a, b in self_pairs),
+            _relative_path(world, 3, [5, 6]).max(axis=1).sum(),
+        ])
+        assert np.all(real <= bound + 1e-12), (real, bound)
+        tightest = np.minimum(tightest, bound / np.maximum(real, 1e-12))
+    assert np.all(tightest < 2.0), tightest  # bounds, and not loose ones
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -199,7 +276,7 @@ def test_verdict_is_exact_for_a_sphere_grazing_the_arm(seed):
     from aubo_env.scenario import random_scenario
 
     rng = np.random.default_rng(100 + seed)
-    while True:  # a motion clear of the floor and of itself, so only the sphere decides
+    for _ in range(200):  # a motion clear of the floor and of itself, so only the sphere decides
         task = random_scenario(rng, max_obstacles=1)
         episode = Episode(task, EpisodeConfig(num_via_points=1))
         action = rng.uniform(-0.6, 0.6, (1, episode.config.action_size)).astype(np.float32)
@@ -207,8 +284,12 @@ def test_verdict_is_exact_for_a_sphere_grazing_the_arm(seed):
         dense = traj.sample(np.linspace(0, traj.duration, 20001))[0]
         sphere = task.obstacles[0]
         exact = configuration_clearances(dense, [sphere], 0.05)
-        if exact[:, 1:].min() > 0.01 and sphere.radius + exact[:, 0].min() > 0.02:
+        # The wrist fold rides at 2.5 mm at ordinary poses: "clear of itself" is 1 mm.
+        clear_of_itself = exact[:, 1].min() > 0.01 and exact[:, 2].min() > 0.001
+        if clear_of_itself and sphere.radius + exact[:, 0].min() > 0.02:
             break
+    else:
+        pytest.fail("no motion clear of the floor and of itself in 200 draws")
     lowest = exact[:, 0].min()
     for gap, free in ((-0.001, False), (0.0015, True)):
         grown = Sphere(sphere.center, sphere.radius + lowest - gap)
@@ -232,7 +313,9 @@ def test_joint_point_model_over_a_motion_matches_its_dense_joint_distances():
     sphere = task.obstacles[0]
     rng = np.random.default_rng(21)
     seen = []
-    while len(seen) < 8 or set(seen) != {"free", "contact"}:
+    for _ in range(500):
+        if len(seen) >= 8 and set(seen) == {"free", "contact"}:
+            break
         via = task.start + rng.uniform(-0.8, 0.8, 6)
         traj = CubicTrajectory(np.stack([task.start, via, task.goal]), rng.uniform(0.4, 0.9, 2))
         q = traj.sample(np.linspace(0, traj.duration, 20001))[0]
@@ -247,3 +330,99 @@ def test_joint_point_model_over_a_motion_matches_its_dense_joint_distances():
         elif dense < -0.001:
             assert dense - 1e-9 <= ours < 0
             seen.append("contact")
+    assert len(seen) >= 8 and set(seen) == {"free", "contact"}, seen
+
+
+def _motion(case: str, c: float):
+    """One-parameter families of motions (c in rad) whose closest approach of one kind
+    falls inside a spline segment, driven by the joints that kind's bound must cover."""
+    d = np.deg2rad
+    if case == "self: wrist fold":  # joint 5 swings the last wrist link past the forearm
+        a, b = np.array([0, 0, 0, c, d(-30), 0]), np.array([0, 0, 0, c, d(-150), 0])
+    elif case == "floor":  # forearm level at a height set by c; joint 4 points the wrist down
+        a = np.array([0, c, c - d(90), d(22.5), d(-90), 0])
+        b = np.array([0, c, c - d(90), d(72.5), d(-90), 0])
+    elif case == "self":  # elbow folded by c; joint 5 swings the last link past the upper arm
+        a, b = np.array([0, 0, c, d(-60), d(10), 0]), np.array([0, 0, c, d(-60), d(150), 0])
+    else:  # obstacle, wrist: the forearm stands still, joint 5 swings the flange round
+        a, b = np.array([0.3, 0.2, d(-60), 0, d(-150), 0]), np.array([0.3, 0.2, d(-60), 0, d(150), 0])
+    return direct_cubic(a, b, LIMITS.velocity, LIMITS.acceleration)
+
+
+GRAZING = {"self: wrist fold": (2, (85, 100)), "floor": (1, (60, 89)), "self": (2, (125, 150))}
+
+
+def _dense(traj, spheres, samples=20001):
+    times = np.linspace(0, traj.duration, samples)
+    return times, configuration_clearances(traj.sample(times)[0], spheres, 0.05)
+
+
+def _first_pass_clearances(traj, spheres):
+    from aubo_env.collision import _SPEED_WEIGHTS, first_pass
+
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    seg, tau, _ = first_pass(traj.durations, (_SPEED_WEIGHTS @ vel[0].T)[0], ClearanceCheck())
+    return configuration_clearances(traj.sample(traj.breakpoints[seg] + tau)[0], spheres, 0.05)
+
+
+def _grazing_case(case, gap, scene):
+    """A motion whose ``case`` clearance comes within ``gap`` (m) of contact, densely
+    measured (20,001 poses), at an instant between two of the check's first-pass samples;
+    the other kinds stay clear.  Returns the trajectory, obstacles and the true minimum of
+    the kind's public clearance (obstacle, floor or self)."""
+    from scipy.optimize import brentq
+
+    if case == "obstacle: wrist":
+        column = 0
+        traj = _motion(case, 0.0)
+        t_near = 0.4375 * traj.duration
+        o = forward_kinematics(traj.sample([t_near])[0][0])
+        outward = (o[6] - o[5]) / np.linalg.norm(o[6] - o[5])
+        center = tuple(o[6] + 0.08 * outward)
+        lowest = _dense(traj, [Sphere(center, 0.01)])[1][:, 0].min()
+        spheres = [Sphere(center, 0.01 + lowest - gap)]
+        # The forearm is never the part near the sphere.
+        forearm = forward_kinematics(traj.sample(np.linspace(0, traj.duration, 500))[0])[:, :5]
+        assert (np.linalg.norm(forearm - np.array(center), axis=2).min() - spheres[0].radius - 0.05) > 0.02
+    else:
+        column, (lo, hi) = GRAZING[case]
+        spheres = []
+        c = brentq(lambda x: _dense(_motion(case, x), [], 4001)[1][:, column].min() - gap,
+                   *np.deg2rad([lo, hi]), xtol=1e-12)
+        traj = _motion(case, c)
+    times, dense = _dense(traj, spheres)
+    truth = dense[:, column].min()
+    assert truth == pytest.approx(gap, abs=2e-5)
+    assert 0.02 < times[np.argmin(dense[:, column])] / traj.duration < 0.98  # inside the motion
+    others = np.delete(dense, column, axis=1)
+    assert others.min() > gap + 0.0005  # only this kind is near contact (the fold rides at 2.5 mm)
+    # Between first-pass samples: those alone would call 1 mm of contact free.
+    assert _first_pass_clearances(traj, spheres)[:, column].min() > truth + (0.0015 if gap < 0 else 1e-5)
+    # PyBullet's own geometry agrees with the dense truth near the minimum.
+    scene.set_obstacles(spheres)
+    window = times[max(0, np.argmin(dense[:, column]) - 200): np.argmin(dense[:, column]) + 200]
+    exact = []
+    for pose in traj.sample(window)[0]:
+        scene.set_joint_angles(pose)
+        exact.append(scene.clearances()[column])
+    assert min(exact) == pytest.approx(truth, abs=1e-4)
+    return traj, spheres, truth, column
+
+
+@pytest.mark.parametrize("case", ["obstacle: wrist", "floor", "self", "self: wrist fold"])
+def test_near_contact_of_every_kind_between_first_pass_samples(case, scene):
+    """1 mm of contact is always caught; 1.5 mm clear is certified, with a lower bound that
+    is a lower bound, and within tolerance / 2 of the truth when the band asks for it."""
+    tolerance = ClearanceCheck().tolerance
+    for gap in (-0.001, 0.0015):
+        traj, spheres, truth, column = _grazing_case(case, gap, scene)
+        coeffs, durations = traj.coefficients[None], traj.durations[None]
+        vel, _ = peak_rates(coeffs, durations)
+        ours = trajectory_clearances(coeffs, durations, vel, spheres, 0.05)[0, column]
+        exact = trajectory_clearances(coeffs, durations, vel, spheres, 0.05,
+                                      check=ClearanceCheck(band=0.01))[0, column]
+        if gap < 0:  # caught, and reported as a penetration that really happens
+            assert truth - 1e-9 <= ours < 0 and truth - 1e-9 <= exact < 0
+        else:  # certified free: a lower bound; at the margin, exact to tolerance / 2
+            assert 0 <= ours <= truth + 1e-9
+            assert truth - tolerance / 2 - 1e-9 <= exact <= truth + 1e-9

@@ -32,7 +32,8 @@ def test_gymnasium_check_env_passes_without_warnings():
 
 
 def test_sb3_check_env_passes_without_warnings():
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+    # Stable-Baselines3 is in the rl extra, not in dev: skip where it is not installed.
+    sb3_check_env = pytest.importorskip("stable_baselines3.common.env_checker").check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -207,4 +208,18 @@ def test_env_pickles_without_its_pybullet_client():
     assert clone.step(LIFT)[1] == env.step(LIFT)[1]
     assert clone.render().shape == (360, 480, 3)
     clone.close()
+    env.close()
+
+
+def test_a_plan_that_folds_the_wrist_onto_the_forearm_is_a_collision():
+    """The README's detour with joint 4 pushed towards 168 deg at both via points: the last
+    wrist link folds 78 mm into the forearm.  The first release called it feasible."""
+    env = gym.make("AuboTrajectory-v0").unwrapped
+    env.reset(seed=0)
+    folded = LIFT.copy()
+    folded[[3, 9]] = 1.0
+    _, reward, _, _, info = env.step(folded)
+    assert info["collision"] and not info["feasible"] and reward < -env.config.time_limit
+    assert info["self_clearance"] < -0.05
+    assert env.exact_clearances(info["trajectory"], dt=0.005)[2] < -0.05  # PyBullet agrees
     env.close()

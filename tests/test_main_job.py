@@ -3,11 +3,9 @@ finds collision-free and within the limits, and clean failures."""
 
 import csv
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -34,14 +32,15 @@ def outputs(tmp_path_factory):
 
 def test_writes_every_file(outputs):
     out, stdout = outputs
-    for name in ("result.json", "trajectory.csv", "path3d.png", "joints.png", "convergence.png"):
+    for name in ("result.json", "trajectory.csv", "trajectory.json", "path3d.png", "joints.png",
+                 "convergence.png"):
         assert (out / name).stat().st_size > 0, name
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
     result = json.loads((out / "result.json").read_text())
     for key in ("optimizer", "seed", "budget", "evaluations", "duration_s", "feasible", "min_clearance_m",
                 "via_points_rad", "segment_durations_s", "history"):
         assert key in result, key
-    assert result["feasible"] and result["optimizer"] == "bka" and result["evaluations"] <= 3030
+    assert result["feasible"] and result["optimizer"] == "pipeline" and result["evaluations"] <= 3030
     assert result["duration_s"] >= result["bang_bang_bound_s"]
     assert "collision-free" in stdout and "lower bound" in stdout and "collides" in stdout
 
@@ -66,7 +65,8 @@ def check_csv(out):
         reader = csv.reader(fh)
         header = next(reader)
         rows = np.array([[float(v) for v in row] for row in reader])
-    assert header == ["t"] + [f"{k}{j}" for k in ("q", "qd", "qdd") for j in range(1, 7)]
+    units = (("q", "rad"), ("qd", "rad_s"), ("qdd", "rad_s2"))
+    assert header == ["t_s"] + [f"{k}{j}_{unit}" for k, unit in units for j in range(1, 7)]
     sc = paper_scenario()
     t, q, qd, qdd = rows[:, 0], rows[:, 1:7], rows[:, 7:13], rows[:, 13:19]
     np.testing.assert_allclose(np.diff(t)[:-1], 1 / 250, atol=1e-9)
@@ -79,7 +79,10 @@ def check_csv(out):
     assert np.all(np.abs(q) <= sc.limits.position)
     # Velocity integrates to position: the file is self-consistent for a controller.
     trapezoid = 0.5 * (qd[1:] + qd[:-1]) * (1 / 250)
-    np.testing.assert_allclose(np.diff(q, axis=0)[:-1], trapezoid[:-1], atol=2e-5)
+    # The trapezoid rule's error over a 4 ms step is at most dt^2 / 4 times the largest
+    # acceleration (TOPP-RA's jumps between its limits inside a step).
+    step_error = (1 / 250) ** 2 / 4 * sc.limits.acceleration.max()
+    np.testing.assert_allclose(np.diff(q, axis=0)[:-1], trapezoid[:-1], atol=step_error)
     scene = BulletScene(sc.link_radius)
     scene.set_obstacles(sc.obstacles)
     for pose in q:
@@ -90,7 +93,8 @@ def check_csv(out):
 
 def test_unplannable_scenario_fails_cleanly(tmp_path):
     # With no via point the only trajectory is the direct cubic, which hits the obstacle.
-    done = run("--budget", "60", "--via-points", "0", "--out", str(tmp_path / "x"), "--quiet")
+    done = run("--optimizer", "bka", "--budget", "60", "--via-points", "0", "--out", str(tmp_path / "x"),
+               "--quiet")
     assert done.returncode == 2
     assert "no feasible trajectory" in done.stderr
     assert not (tmp_path / "x" / "result.json").exists() and not (tmp_path / "x" / "trajectory.csv").exists()
@@ -104,29 +108,92 @@ def test_invalid_scenario_file_fails_cleanly(tmp_path):
     assert "goal[5] = 9.0000 rad is outside the joint limit" in done.stderr
 
 
-def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
-    args = ["--budget", "9030", "--seed", "4", "--quiet", "--no-plots"]
-    whole = run(*args, "--out", str(tmp_path / "whole"))
-    assert whole.returncode == 0, whole.stderr
+# A run of the main job as the command line makes it (budget 3030, seed 1: the `outputs`
+# fixture), with a callback.  "kill" SIGKILLs its own process right after batch KILL_AT;
+# "resume" continues from the checkpoint, writes the files and prints how many batches ran.
+PLAN_SCRIPT = """
+import os, signal, sys
+from pathlib import Path
+from aubo_env.allocator import tune_allocator
+from optimizers.planning import plan, write_outputs
+
+mode, out, kill_at = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3])
+out.mkdir(parents=True, exist_ok=True)
+batches = 0
+
+def callback(opt):
+    global batches
+    batches += 1
+    if mode == "kill" and batches == kill_at:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+tune_allocator()
+p = plan(None, "pipeline", 3030, 1, progress=False, checkpoint=out / "checkpoint.pkl",
+         resume=mode == "resume", callback=callback)
+write_outputs(p, out, plots=False)
+print(batches)
+"""
+KILL_AT = 25  # the checkpoint before it is the one after batch 20 (one every 20 batches)
+
+
+def run_plan_script(mode, out):
+    return subprocess.run([sys.executable, "-c", PLAN_SCRIPT, mode, str(out), str(KILL_AT)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+
+
+def test_killed_run_resumes_from_its_checkpoint_to_the_uninterrupted_result(outputs, tmp_path):
     out = tmp_path / "killed"
-    command = [sys.executable, str(ROOT / "examples" / "bka_optimize.py"), *args, "--out", str(out)]
-    child = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while not (out / "checkpoint.pkl").exists() and time.time() < deadline:
-        time.sleep(0.02)
-    time.sleep(0.3)
-    os.kill(child.pid, signal.SIGKILL)
-    child.wait()
-    assert not (out / "result.json").exists(), "the run finished before it could be killed"
-    resumed = run(*args, "--out", str(out), "--resume")
+    killed = run_plan_script("kill", out)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    assert (out / "checkpoint.pkl").exists() and not (out / "result.json").exists()
+    resumed = run_plan_script("resume", out)
     assert resumed.returncode == 0, resumed.stderr
-    a = json.loads((tmp_path / "whole" / "result.json").read_text())
+    whole = outputs[0]
+    a = json.loads((whole / "result.json").read_text())
     b = json.loads((out / "result.json").read_text())
+    total_batches = len(a["history"])  # the uninterrupted run's: one entry a batch
+    assert total_batches > KILL_AT
+    # Only the batches after the checkpoint ran: a restart from scratch would run them all.
+    assert int(resumed.stdout.split()[-1]) == total_batches - 20
+    assert a["evaluations"] == b["evaluations"]
     assert a["history"] == b["history"] and a["action"] == b["action"] and a["duration_s"] == b["duration_s"]
-    assert (tmp_path / "whole" / "trajectory.csv").read_text() == (out / "trajectory.csv").read_text()
+    assert (whole / "trajectory.csv").read_text() == (out / "trajectory.csv").read_text()
+
+
+def leave_checkpoint(out, scenario=None, budget=630):
+    """A checkpoint as a crash leaves it: plan() writes it and, unlike the command line,
+    never removes it."""
+    from optimizers.planning import plan
+
+    plan(scenario, "bka", budget, 0, progress=False, checkpoint=out / "checkpoint.pkl")
+    assert (out / "checkpoint.pkl").exists()
 
 
 def test_resume_refuses_a_checkpoint_of_another_run(tmp_path):
-    assert run("--budget", "630", "--quiet", "--no-plots", "--out", str(tmp_path)).returncode == 0
-    done = run("--budget", "930", "--quiet", "--no-plots", "--out", str(tmp_path), "--resume")
+    leave_checkpoint(tmp_path)
+    done = run("--optimizer", "bka", "--budget", "930", "--quiet", "--no-plots", "--out", str(tmp_path),
+               "--resume")
     assert done.returncode == 2 and "belongs to another run" in done.stderr
+
+
+def test_resume_refuses_another_scenario_with_the_same_optimiser_seed_and_budget(tmp_path, capsys):
+    from optimizers.cli import main
+
+    leave_checkpoint(tmp_path)  # the paper scenario
+    other = tmp_path / "free.yaml"
+    other.write_text("start_deg: [45, -90, -15, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n")
+    code = main(["optimize", "--scenario", str(other), "--optimizer", "bka", "--budget", "630", "--seed", "0",
+                 "--quiet", "--no-plots", "--out", str(tmp_path), "--resume"])
+    err = capsys.readouterr().err
+    assert code == 2 and "belongs to another run" in err and "scenario" in err, err
+    assert not (tmp_path / "result.json").exists()
+
+
+def test_a_finished_run_leaves_no_checkpoint_and_resume_of_the_same_run_continues(tmp_path, capsys):
+    from optimizers.cli import main
+
+    leave_checkpoint(tmp_path)
+    code = main(["optimize", "--optimizer", "bka", "--budget", "630", "--seed", "0", "--quiet", "--no-plots",
+                 "--out", str(tmp_path), "--resume"])
+    assert code == 0, capsys.readouterr().err
+    assert (tmp_path / "result.json").exists() and not (tmp_path / "checkpoint.pkl").exists()

@@ -24,9 +24,12 @@ def rastrigin(shift):
     return f
 
 
-# Tolerances on f - f* = f (the optima are 0), for a shifted 5-D sphere, 6000 evaluations.
-SPHERE_TOLERANCE = {"bka": 1.0, "bka-corrected": 5.0, "cmaes": 1e-8, "de": 1e-2, "pso": 50.0,
-                    "random": 2e3}
+# Tolerances on f - f* = f (the optima are 0), for a shifted 5-D sphere, 6000 evaluations,
+# seed 1.  Measured with exactly this seed and budget (the runs are deterministic): bka
+# 1.5e-3, bka-corrected 2.3e-2, cmaes 5.7e-27 (the float64 floor at |x| ~ 80), de 7.2e-5,
+# pso 1.1e-15, random 101.  Each tolerance is 10-100x its measured value.
+SPHERE_TOLERANCE = {"bka": 3e-2, "bka-corrected": 0.5, "cmaes": 1e-25, "de": 1e-3, "pso": 1e-13,
+                    "random": 1e3}
 
 
 @pytest.mark.parametrize("name", sorted(SPHERE_TOLERANCE))
@@ -40,11 +43,20 @@ def test_reaches_the_shifted_sphere_optimum(name):
         assert result.f < floor
 
 
-def test_cmaes_and_de_find_the_shifted_rastrigin_basin():
-    for name in ("cmaes", "de"):
-        result = minimize(rastrigin(SHIFT), BOUNDS, name, 20000, seed=0, progress=False)
-        assert result.f < 15.0  # random search gets ~1e4 here
-        assert np.abs(result.x - SHIFT).max() < 3.0
+# Shifted 5-D Rastrigin, 20000 evaluations, seed 0.  Its local minima sit near the integer
+# offsets z from the optimum, at f ~ 0.995 |z|^2, so f comes in levels.  Measured: cmaes
+# f = 4.975 at max |x - x*| = 1.99 (the level-5 minimum two units off in one coordinate,
+# one in another), de f = 0.138 at 0.0246 (in the global basin).  Random search: f = 554.
+RASTRIGIN_TOLERANCE = {"cmaes": (6.0, 2.5),  # no worse than the measured level: below level 6
+                       "de": (1.0, 0.25)}  # below level 1, 10x the measured distance
+
+
+@pytest.mark.parametrize("name", sorted(RASTRIGIN_TOLERANCE))
+def test_cmaes_and_de_find_a_low_shifted_rastrigin_minimum(name):
+    result = minimize(rastrigin(SHIFT), BOUNDS, name, 20000, seed=0, progress=False)
+    f_tolerance, x_tolerance = RASTRIGIN_TOLERANCE[name]
+    assert result.f < f_tolerance
+    assert np.abs(result.x - SHIFT).max() < x_tolerance
 
 
 def test_reference_bka_is_drawn_to_the_origin_and_the_corrected_form_is_not():
@@ -139,9 +151,19 @@ def test_instances_pass_through_make_optimizer():
         BlackWingedKite(variant="fast")
 
 
+def counting(fn):
+    """``fn`` with a count of its calls (one call per batch) in ``.calls``."""
+    def wrapped(x):
+        wrapped.calls += 1
+        return fn(x)
+    wrapped.calls = 0
+    return wrapped
+
+
 @pytest.mark.parametrize("name", ["bka", "bka-corrected", "cmaes", "de", "pso", "random"])
-def test_a_run_that_crashes_resumes_to_the_same_result(name, tmp_path):
-    whole = minimize(rastrigin(SHIFT), BOUNDS, name, 3000, seed=2, progress=False)
+def test_a_run_that_crashes_resumes_from_its_checkpoint_to_the_same_result(name, tmp_path):
+    plain = counting(rastrigin(SHIFT))
+    whole = minimize(plain, BOUNDS, name, 3000, seed=2, progress=False)
     calls = {"n": 0}
 
     def crashing(x):
@@ -154,7 +176,31 @@ def test_a_run_that_crashes_resumes_to_the_same_result(name, tmp_path):
     with pytest.raises(KeyboardInterrupt):
         minimize(crashing, BOUNDS, name, 3000, seed=2, progress=False, checkpoint=path, checkpoint_every=5)
     np.random.seed(12345)  # noqa: NPY002  (whatever the global generator did meanwhile)
-    resumed = minimize(rastrigin(SHIFT), BOUNDS, name, 3000, seed=2, progress=False, checkpoint=path,
-                       resume=True)
+    after = counting(rastrigin(SHIFT))
+    resumed = minimize(after, BOUNDS, name, 3000, seed=2, progress=False, checkpoint=path, resume=True)
+    # 16 batches ran before the crash, the last checkpoint holds 15: only the rest runs again
+    # (a restart from scratch reaches the same result, but calls the objective for every batch).
+    assert plain.calls > 17
+    assert after.calls == plain.calls - 15
     np.testing.assert_array_equal(resumed.x, whole.x)
     assert resumed.history == whole.history
+
+
+def test_callback_sees_the_optimiser_after_every_batch():
+    seen = []
+    fn = counting(sphere(SHIFT))
+    result = minimize(fn, BOUNDS, "bka", 630, seed=0, progress=False,
+                      callback=lambda opt: seen.append((opt.evaluations, opt.best_f)))
+    # BKA, pop 30: the initial population, then (630 - 30) // 60 = 10 iterations of two batches.
+    assert fn.calls == 21 and [e for e, _ in seen] == list(range(30, 631, 30))
+    assert seen == result.history
+
+
+@pytest.mark.parametrize("name", ["bka", "bka-corrected"])
+def test_bka_warm_start_puts_x0_in_the_initial_population(name):
+    # The optimum itself as x0: it maps to the unit box and back exactly for this SHIFT, so
+    # the first batch holds a point of cost exactly 0; no random draw of 30 comes close.
+    warm = minimize(sphere(SHIFT), BOUNDS, name, 600, seed=1, progress=False, x0=SHIFT)
+    cold = minimize(sphere(SHIFT), BOUNDS, name, 600, seed=1, progress=False)
+    assert warm.history[0] == (30, 0.0)
+    assert cold.history[0][0] == 30 and cold.history[0][1] > 1.0

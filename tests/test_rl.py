@@ -1,5 +1,5 @@
 """The RL baseline and the comparison, on tiny budgets: they run, save, load, evaluate,
-write their files, and repeat themselves exactly."""
+write their files, and repeat themselves exactly with their seed (and not with another)."""
 
 import json
 
@@ -19,23 +19,58 @@ def test_hyperparams_files_have_every_algorithm_and_env():
         rl.load_hyperparams("dqn", "AuboTrajectory-v0")
 
 
+ENV = "AuboTrajectoryRandom-v0"
+# The shipped hyperparameters, shrunk so that 200 steps include gradient updates: SAC and
+# TD3 learn from step 100 on, PPO updates after every 100 steps.
+SMALL = {"sac": {"learning_starts": 100, "batch_size": 64},
+         "td3": {"learning_starts": 100, "batch_size": 64},
+         "ppo": {"n_steps": 100, "batch_size": 50, "n_epochs": 2}}
+
+
+def small_hyperparams(algo, folder):
+    import yaml
+
+    params = {**rl.load_hyperparams(algo, ENV), **SMALL[algo], "policy_kwargs": "dict(net_arch=[64, 64])"}
+    path = folder / f"{algo}.yml"
+    path.write_text(yaml.safe_dump({ENV: params}))
+    return path
+
+
+def train_small(algo, seed, out, steps=200):
+    return rl.train(algo, ENV, steps=steps, seed=seed, out=out, eval_freq=100, n_eval_episodes=2,
+                    progress=False, hyperparams=small_hyperparams(algo, out.parent))
+
+
+def parameters(model):
+    return {k: v.detach().numpy().copy() for k, v in model.policy.state_dict().items()}
+
+
 @pytest.mark.parametrize("algo", ["sac", "ppo", "td3"])
-def test_short_training_runs_saves_loads_and_evaluates(algo, tmp_path):
-    result = rl.train(algo, "AuboTrajectoryRandom-v0", steps=300, seed=0, out=tmp_path, eval_freq=150,
-                      n_eval_episodes=2, progress=False)
-    assert result.model_path.exists() and (tmp_path / "progress.csv").exists()
-    assert (tmp_path / "evaluations.npz").exists() and (tmp_path / "train.monitor.csv").exists()
-    assert len(result.history) == 300
-    model = rl.load(result.model_path)
-    rows = rl.evaluate_policy(model, [100_000, 100_001])
-    assert len(rows) == 2 and all(r["action"].shape == (15,) for r in rows)
-    again = rl.evaluate_policy(rl.load(result.model_path), [100_000, 100_001])
-    np.testing.assert_array_equal(rows[0]["action"], again[0]["action"])
+def test_training_repeats_bit_for_bit_with_its_seed_and_not_with_another(algo, tmp_path):
+    result = train_small(algo, 0, tmp_path / "a")
+    out = tmp_path / "a"
+    assert result.model_path.exists() and (out / "progress.csv").exists()
+    assert (out / "evaluations.npz").exists() and (out / "train.monitor.csv").exists()
+    assert len(result.history) == 200
+    first = rl.load(result.model_path)
+    again = rl.load(train_small(algo, 0, tmp_path / "b").model_path)
+    other = rl.load(train_small(algo, 1, tmp_path / "c").model_path)
+    a, b, c = parameters(first), parameters(again), parameters(other)
+    assert a.keys() == b.keys() == c.keys()
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert any(not np.array_equal(a[key], c[key]) for key in a)
+    seeds = [100_000, 100_001, 100_002]
+    rows, rows_again, rows_other = (rl.evaluate_policy(m, seeds) for m in (first, again, other))
+    assert all(r["action"].shape == (15,) for r in rows)
+    for x, y, z in zip(rows, rows_again, rows_other, strict=True):
+        np.testing.assert_array_equal(x["action"], y["action"])
+        assert not np.array_equal(x["action"], z["action"])
 
 
-def test_warm_start_report_runs():
-    model = rl.load(rl.train("ppo", "AuboTrajectoryRandom-v0", steps=200, seed=0, out="/tmp/aubo_ppo_test",
-                             eval_freq=200, n_eval_episodes=1, progress=False).model_path)
+def test_warm_start_report_runs(tmp_path):
+    model = rl.load(rl.train("ppo", ENV, steps=200, seed=0, out=tmp_path, eval_freq=200, n_eval_episodes=1,
+                             progress=False).model_path)
     report = rl.policy_report(model, [100_000], bka_budget=330, progress=False)
     assert report["tasks"] == 1 and 0 <= report["policy_feasible_rate"] <= 1
     assert report["rows"][0]["bka_feasible"] in (True, False)

@@ -50,6 +50,8 @@ def test_paper_motion_is_set_by_the_base_joint_that_the_obstacle_blocks():
     ({"obstacles": ({"center": (0.3, 0.7, 0.2), "radius": -1},)}, "radius"),
     ({"obstacles": (Sphere((0.0, -0.2, 0.9), 0.1),)}, r"start .* is in collision \(obstacle"),
     ({"start": [0, 2.0, 0, 0, 0, 0]}, r"in collision \(floor"),
+    ({"goal": [0, 0, 0, 2.6, 0, 0]}, r"goal .* is in collision \(self"),  # the wrist folded onto the forearm
+    ({"link_radius": 0.061}, "link_radius must be below 0.06075"),
 ])
 def test_bad_values_are_named(change, message):
     args = {"start": np.zeros(6), "goal": np.full(6, 0.1), "obstacles": ()}
@@ -97,3 +99,85 @@ def test_random_scenarios_are_valid_varied_and_reproducible():
     for s in a:
         ends = configuration_clearances(np.stack([s.start, s.goal]), s.obstacles, s.link_radius)
         assert ends.min() >= 0
+
+
+def test_random_scenarios_never_start_or_end_in_self_contact_for_pybullet():
+    """Every non-adjacent link pair, as PyBullet sees it, is clear at both ends of 40 random
+    tasks (the wrist fold included: it would otherwise put 4 in 10 poses in contact)."""
+    scene = BulletScene(0.05)
+    for seed in range(40):
+        task = random_scenario(np.random.default_rng(seed))
+        for q in (task.start, task.goal):
+            scene.set_joint_angles(q)
+            assert scene.clearances()[2] >= -1e-6
+    scene.close()
+
+
+PAPER_ENDS = "start_deg: [45, -90, -15, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n"
+
+
+@pytest.mark.parametrize("name, text, says", [
+    ("centre.yaml", PAPER_ENDS + "obstacles:\n  - {centre: [0.3, 0.7, 0.2], radius: 0.1}\n",
+     ["obstacles[0]", "'centre'", "did you mean 'center'"]),
+    ("velocty.yaml", PAPER_ENDS + "limits: {velocty: [1, 1, 1, 1, 1, 1]}\n",
+     ["limits", "'velocty'", "did you mean 'velocity'"]),
+    ("broken.yaml", "start_deg: [45, -90, -15, 50, 60, 15\ngoal_deg: [90, -90, 0, 60, 70, 20]\n",
+     ["not valid YAML", "line 2"]),
+    ("broken.json", '{"start_deg": [45, -90, -15, 50, 60, 15], }', ["not valid JSON", "line 1"]),
+    ("letters.yaml", "start_deg: [45, -90, x, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n",
+     ["start_deg", "'x'"]),
+    ("nan.yaml", "start_deg: [45, -90, .nan, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n",
+     ["start_deg", "finite", "nan"]),
+    ("nan.json", '{"start": [0.1, 0, 0, 0, 0, 0], "goal": [0, 0, NaN, 0, 0, 0]}', ["goal", "nan"]),
+    ("null.yaml", PAPER_ENDS + "obstacles:\n  - {center: [0.3, 0.7, 0.2], radius: null}\n",
+     ["obstacles[0].radius", "None"]),
+    ("word.yaml", PAPER_ENDS + "obstacles:\n  - {center: [0.3, 0.7, 0.2], radius: big}\n",
+     ["obstacles[0].radius", "'big'"]),
+    ("flag.yaml", PAPER_ENDS + "link_radius: true\n", ["link_radius", "True"]),
+    ("number.yaml", PAPER_ENDS + "obstacles: [5]\n", ["obstacles[0]", "5"]),
+    ("limits.yaml", PAPER_ENDS + "limits: 5\n", ["limits", "5"]),
+    ("velocity.yaml", PAPER_ENDS + "limits: {velocity: fast}\n", ["limits.velocity", "'fast'"]),
+    ("centre3.yaml", PAPER_ENDS + "obstacles:\n  - {center: [0.3, 0.7, inf], radius: 0.1}\n",
+     ["obstacles[0].center", "inf"]),
+    ("deg.yaml", "start_deg: [400, -90, -15, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n",
+     ["start_deg[0] = 400 deg", "outside the joint limit"]),
+])
+def test_bad_files_get_one_line_naming_the_file_the_key_and_the_value(tmp_path, name, text, says):
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(ValueError) as caught:
+        Scenario.load(path)
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(f"{path}: ")
+    for part in says:
+        assert part in message, (part, message)
+
+
+def test_a_directory_or_a_missing_file_is_not_a_scenario(tmp_path):
+    with pytest.raises(ValueError, match="is a directory, not a scenario file"):
+        Scenario.load(tmp_path)
+    with pytest.raises(FileNotFoundError, match="no such scenario file"):
+        Scenario.load(tmp_path / "absent.yaml")
+
+
+def test_radians_under_start_deg_warn_and_degrees_under_start_hint(tmp_path):
+    path = tmp_path / "radians.yaml"
+    path.write_text("start_deg: [0.78, -1.57, -0.26, 0.87, 1.05, 0.26]\n"
+                    "goal_deg: [1.57, -1.57, 0, 1.05, 1.22, 0.35]\n")
+    with pytest.warns(UserWarning) as caught:
+        Scenario.load(path)
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 2 and all(m.startswith(f"{path}: ") and "within +-pi" in m for m in messages)
+    assert "start_deg = [0.78" in messages[0] and "goal_deg = [1.57" in messages[1]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # degrees as degrees: no warning
+        Scenario.from_dict({"start_deg": [45, -90, -15, 50, 60, 15], "goal_deg": [0, 0, 0, 0, 0, 0]})
+    with pytest.raises(ValueError, match=r"start\[0\] = 45.0000 rad is outside .*give them as start_deg"):
+        Scenario.from_dict({"start": [45, -90, -15, 50, 60, 15], "goal": [90, -90, 0, 60, 70, 20]})
+
+
+def test_start_equal_to_goal_is_nothing_to_plan():
+    with pytest.raises(ValueError, match="start equals goal: nothing to plan"):
+        Scenario.from_dict({"start_deg": [10, -20, 30, 0, 0, 0], "goal_deg": [10, -20, 30, 0, 0, 0]})

@@ -5,7 +5,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from aubo_env.robot import JointLimits
-from aubo_env.trajectory import CubicTrajectory, bang_bang_time, direct_cubic
+from aubo_env.trajectory import CubicTrajectory, bang_bang_time, direct_cubic, peak_positions
 
 LIMITS = JointLimits()
 
@@ -77,6 +77,40 @@ def test_exact_peaks_bound_dense_samples_and_beat_100_samples():
         _, qd100, _ = traj.sample(np.linspace(0, traj.duration, 100))
         gaps.append((vel / np.abs(qd100).max(0)).max())
     assert max(gaps) > 1.0  # 100 samples underestimate the peak somewhere
+
+
+def test_exact_position_peaks_bound_dense_samples_where_the_spline_overshoots_its_knots():
+    overshooting = 0
+    for seed in range(20):
+        traj = random_trajectory(seed)
+        peak = peak_positions(traj.coefficients[None], traj.durations[None])[0].max(axis=0)
+        dense = np.abs(traj.sample(np.linspace(0, traj.duration, 200_001))[0]).max(axis=0)
+        # These cases overshoot: some joint's largest |q| lies between knots, well above them.
+        interior = dense > np.abs(traj.knots).max(axis=0) + 1e-3
+        assert interior.any(), seed
+        overshooting += interior.sum()
+        assert np.all(peak >= dense - 1e-12)
+        np.testing.assert_allclose(peak, dense, rtol=1e-6)  # the grid misses a smooth extremum by qdd dt^2
+    assert overshooting >= 40  # of 120 joint paths
+
+
+def test_env_position_ratio_is_the_peak_of_the_sampled_trajectory():
+    import gymnasium as gym
+
+    import aubo_env  # noqa: F401  (registers the ids)
+
+    env = gym.make("AuboTrajectory-v0")
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1, 1, (3, 15)).astype(np.float32)
+    for action in actions:
+        info = env.step(action)[4]
+        env.reset()
+        traj = info["trajectory"]
+        limit = env.unwrapped.scenario.limits.position
+        dense = (np.abs(traj.sample(np.linspace(0, traj.duration, 200_001))[0]).max(axis=0) / limit).max()
+        assert dense > (np.abs(traj.knots).max(axis=0) / limit).max() + 1e-3  # the peak is interior
+        assert info["position_ratio"] >= dense - 1e-12
+        assert info["position_ratio"] == pytest.approx(dense, rel=1e-6)
 
 
 def test_time_scaling_reaches_the_limits_exactly():

@@ -37,11 +37,15 @@ default; ``"optimize"``: durations come from the action, limit violations are
 penalised), ``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
 ``clearance_margin`` (m), ``collision_penalty``, ``penetration_weight``,
 ``limit_penalty``, ``limit_weight``, ``via_range`` (rad), ``segment_time_range`` (s),
-``max_duration`` (s), ``render_mode`` (``"rgb_array"`` or ``"human"``).
+``max_duration`` (s), ``render_mode`` (``"rgb_array"`` or ``"human"``; ``"human"`` opens
+PyBullet's GUI window, which needs an X display: without one, on Linux, construction raises
+:class:`NoDisplayError` instead of letting PyBullet end the process).
 """
 
 from __future__ import annotations
 
+import os
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -79,6 +83,23 @@ def observe(scenario: Scenario, max_obstacles: int) -> np.ndarray:
     return np.clip(obs, -1.0, 1.0).astype(np.float32)
 
 
+class NoDisplayError(RuntimeError):
+    """``render_mode="human"`` on a machine without a display."""
+
+
+def display_problem() -> str | None:
+    """Why PyBullet's GUI cannot open here, or None.  On Linux its window is an X11 one:
+    without ``DISPLAY`` its client prints "cannot connect to X server" and exits the whole
+    process (under Wayland it needs XWayland, which sets ``DISPLAY``)."""
+    if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+        wayland = " (WAYLAND_DISPLAY is set, but PyBullet's window needs X11: XWayland's DISPLAY)" \
+            if os.environ.get("WAYLAND_DISPLAY") else ""
+        return ("render_mode='human' opens PyBullet's GUI window, which needs an X display, and "
+                f"DISPLAY is not set{wayland}. On a headless machine use render_mode='rgb_array' "
+                "(images from env.render()), or run under a virtual display (xvfb-run)")
+    return None
+
+
 class AuboTrajectoryEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
 
@@ -87,6 +108,8 @@ class AuboTrajectoryEnv(gym.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
+        if render_mode == "human" and (problem := display_problem()) is not None:
+            raise NoDisplayError(problem)
         if int(max_obstacles) != max_obstacles or max_obstacles < 1:
             raise ValueError(f"max_obstacles must be a whole number >= 1, got {max_obstacles}")
         self.config = episode_config(**config)
@@ -144,7 +167,10 @@ class AuboTrajectoryEnv(gym.Env):
     def scene(self) -> BulletScene:
         """The env's own PyBullet client, created on first use."""
         if self._scene is None:
-            self._scene = BulletScene(self.scenario.link_radius, gui=self.render_mode == "human")
+            gui = self.render_mode == "human"
+            if gui and (problem := display_problem()) is not None:  # the display went away since
+                raise NoDisplayError(problem)
+            self._scene = BulletScene(self.scenario.link_radius, gui=gui)
             self._scene.set_obstacles(self.scenario.obstacles)
         return self._scene
 

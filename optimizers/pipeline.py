@@ -1,0 +1,283 @@
+"""The planning pipeline: BKA over a few smooth detours, then CMA-ES over the whole spline.
+
+What it does
+------------
+The pipeline is one ask/tell optimiser (:class:`PlanPipeline`, a subclass of
+:class:`~optimizers.base.AskTell`, so :func:`~optimizers.driver.minimize`, executors,
+checkpoints, seeds and :func:`~optimizers.planning.plan` work unchanged) over the action
+box of a FIXED fine episode: K = 6 via points (default), ``timing="min_feasible"`` with
+every timing value held at 0 (equal segment times; the env scales the whole motion to
+the least time within the velocity and acceleration limits), a 1 mm clearance margin.
+:func:`pipeline_env_kwargs` gives those env settings; the pipeline only asks actions whose
+timing entries are 0.
+
+Representation.  Via point k (k = 1..K) sits at phase ``s_k = k / (K+1)`` of the motion
+(uniform segments, so phase = time / duration).  Its joint angles are
+
+    q_k = start + rr(s_k) (goal - start) + sum_b B[k, b] c[b, :]          (rad)
+
+* ``rr(s)`` is the rest-to-rest bang-bang progress (2 s^2, then 1 - 2 (1-s)^2).  The
+  plain straight line at uniform phases would make the clamped spline cruise at constant
+  speed and brake hard at both ends: 1.68 s on the paper task without any obstacle at
+  K = 8, against 0.656 s with ``rr`` (bound 0.603 s).  That base alone is most of the gain.
+* ``B`` is a basis of smooth deformations, each a column of K values, ``c`` its (b, 6)
+  coefficients (rad).  Stage 1 uses *detours*: ``bump(s, p)``, out and back rest to rest
+  with its peak (1) at phase p, p in (0.35, 0.5, 0.65), each half the ``rr`` profile, so a
+  detour of any size keeps the time-optimal shape.  (Sine modes sin(m pi s) were measured
+  worse: the optimum needs a precise mix of modes 1 and 3 per joint to keep a bang-bang
+  profile; BKA over 2 sine modes ends at 1.38-1.63 s, over one bump per joint at 0.806 s.)
+  Stage 2 uses the full sine basis, m = 1..K, scaled 1/m^2 (a smoothness prior: the
+  acceleration energy of mode m grows as m^4): K x 6 coefficients, the raw via points
+  rotated and scaled, centred on the best so far.
+* The action is ``(q_k - line_k) / via_range``, clipped to [-1, 1], timing values 0.  The
+  map is affine and deterministic.
+
+Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
+
+1. **BKA** (the reference, pop 30) over the 18 bump coefficients, box +-0.5 rad around
+   the base: the global search, which picks the way around the obstacle.  The reference
+   is drawn to the origin of its coordinates, here the base motion: a sensible prior.
+2. **CMA-ES** (pycma, default popsize, sigma0 = 0.3 of the box) over the K x 6 sine
+   coefficients, box +-1 rad / m^2 around stage 1's best, stage 1's best as its mean: the
+   refinement.  BKA as the refinement (reference or translation-invariant, over sines or
+   finer bumps, in shrinking boxes with restarts, with a DE term, with a learned
+   covariance: 16 variants measured) ends 6-10% slower on the paper task (0.746-0.79 s
+   against 0.705 s): the refinement must follow a long, narrow, curved valley (CMA-ES's
+   step size falls from 0.3 to 5e-5 and its axis ratio grows to about 100), which BKA's
+   greedy moves along lines to the leader cannot.  A box of +-0.2 rad / m^2 was measured
+   first: about as fast on the paper task (0.1-0.4% slower), but it planned only 3 of 5
+   seeds of hard-01, where +-1 plans the two others too.
+
+What BKA contributes, plainly: the global stage picks the way round the obstacles and
+starts the refinement there.  CMA-ES alone over the same representation, started from the
+base motion (``cmaes@fine`` in ``benchmarks/plan_quality.py``), is about as fast on the
+paper task; ``benchmarks/results/plan_quality.md`` compares the two on every task.
+
+Everything is deterministic given the seed (stage seeds come from the pipeline's own
+generator; pycma's global-generator draws are checkpointed by ``minimize``), and the
+object pickles (the checkpoint pickles it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import AskTell
+from .bka import BlackWingedKite
+from .peers import CMAES
+
+#: Fine via points of the default episode.
+NUM_VIA_POINTS = 6
+#: Clearance margin (m) of the default episode: the optimum touches the obstacle.
+CLEARANCE_MARGIN = 0.001
+#: Peaks (phases) of the stage-1 detours.
+BUMP_PEAKS = (0.35, 0.5, 0.65)
+
+
+def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
+                        clearance_margin: float = CLEARANCE_MARGIN) -> dict:
+    """The env / :class:`~optimizers.objective.EpisodeObjective` keyword arguments the
+    pipeline needs: K via points, ``timing="min_feasible"``, the margin (m)."""
+    return {"num_via_points": int(num_via_points), "timing": "min_feasible",
+            "clearance_margin": float(clearance_margin)}
+
+
+def rest_to_rest(s: np.ndarray) -> np.ndarray:
+    """Bang-bang progress 0 -> 1 over phase s in [0, 1]: 2 s^2, then 1 - 2 (1 - s)^2."""
+    s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    return np.where(s < 0.5, 2.0 * s**2, 1.0 - 2.0 * (1.0 - s) ** 2)
+
+
+def bump(s: np.ndarray, peak: float) -> np.ndarray:
+    """Out and back, rest to rest: 0 at s = 0 and 1, 1 at s = ``peak`` (0 < peak < 1)."""
+    s = np.asarray(s, dtype=float)
+    return np.where(s <= peak, rest_to_rest(s / peak), 1.0 - rest_to_rest((s - peak) / (1.0 - peak)))
+
+
+def phases(num_via_points: int) -> np.ndarray:
+    """Phases k / (K+1), k = 1..K, of the via points (uniform segments)."""
+    return np.arange(1, num_via_points + 1) / (num_via_points + 1)
+
+
+def bump_basis(num_via_points: int, peaks=BUMP_PEAKS) -> np.ndarray:
+    """(K, len(peaks)): column b is ``bump(s_k, peaks[b])``."""
+    s = phases(num_via_points)
+    return np.stack([bump(s, p) for p in peaks], axis=1)
+
+
+def sine_basis(num_via_points: int, modes: int | None = None) -> np.ndarray:
+    """(K, M): column m-1 is ``sin(m pi s_k) / m^2``, m = 1..M (default M = K)."""
+    s = phases(num_via_points)
+    m = np.arange(1, (modes or num_via_points) + 1)
+    return np.sin(np.pi * s[:, None] * m[None]) / m[None] ** 2
+
+
+def base_offsets(start: np.ndarray, goal: np.ndarray, num_via_points: int) -> np.ndarray:
+    """(K, 6) rad: the rest-to-rest base motion minus the straight line at the same phases."""
+    s = phases(num_via_points)
+    return (rest_to_rest(s) - s)[:, None] * (np.asarray(goal, float) - np.asarray(start, float))[None]
+
+
+class PlanPipeline(AskTell):
+    """BKA over smooth detours, then CMA-ES over all sine modes (see the module docstring).
+
+    ``start``, ``goal`` (6,) rad: the task's, for the base motion.  ``stages``: a tuple of
+    (kind, fraction, half-width) with kind ``"bka-bumps"`` or ``"cmaes-sines"``,
+    ``fraction`` of the budget, ``half-width`` (rad) of the coefficient box.
+    ``via_range`` (rad) must be the env's (default pi/2).  The caller's bounds must be the
+    env's action box, (7K+1) x [-1, 1].
+    """
+
+    name = "pipeline"
+
+    def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
+                 stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
+                 via_range: float = np.pi / 2, pop: int = 30) -> None:
+        self.start_q = np.asarray(start, dtype=float).copy()
+        self.goal_q = np.asarray(goal, dtype=float).copy()
+        if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
+            raise ValueError("start and goal must have shape (6,)")
+        if int(num_via_points) != num_via_points or num_via_points < 1:
+            raise ValueError(f"num_via_points must be a whole number >= 1, got {num_via_points}")
+        for kind, fraction, width in stages:
+            if kind not in ("bka-bumps", "cmaes-sines"):
+                raise ValueError(f"unknown stage kind {kind!r}")
+            if not (0 < fraction <= 1 and width > 0):
+                raise ValueError(f"stage {kind}: fraction must be in (0, 1], half-width > 0")
+        self.num_via = int(num_via_points)
+        self.stages = tuple((str(k), float(f), float(w)) for k, f, w in stages)
+        self.via_range, self.pop = float(via_range), int(pop)
+
+    # -- the map from stage coordinates to actions ---------------------------------------
+    def stage_basis(self, kind: str) -> np.ndarray:
+        """(K, b) basis of a stage kind."""
+        return bump_basis(self.num_via) if kind == "bka-bumps" else sine_basis(self.num_via)
+
+    def actions(self, offsets: np.ndarray) -> np.ndarray:
+        """Via-point offsets from the straight line (n, K, 6) rad -> actions (n, 7K+1)."""
+        n = offsets.shape[0]
+        a = np.zeros((n, 7 * self.num_via + 1))
+        a[:, : 6 * self.num_via] = np.clip(offsets.reshape(n, -1) / self.via_range, -1.0, 1.0)
+        return a
+
+    def _offsets(self, z: np.ndarray) -> np.ndarray:
+        """Stage coordinates z (n, b*6) in [-1, 1] -> offsets (n, K, 6) rad."""
+        coef = z.reshape(len(z), -1, 6) * self._width
+        return self._center[None] + np.einsum("kb,nbj->nkj", self._basis, coef)
+
+    # -- AskTell -------------------------------------------------------------------------
+    def _setup(self) -> None:
+        if self.dim != 7 * self.num_via + 1:
+            raise ValueError(f"the pipeline plans {self.num_via} via points: the action box has "
+                             f"{7 * self.num_via + 1} dimensions, got {self.dim}")
+        if not (np.all(self.lower == -1.0) and np.all(self.upper == 1.0)):
+            raise ValueError("the pipeline's bounds must be the env's action box [-1, 1]")
+        fractions = np.array([f for _, f, _ in self.stages])
+        budgets = np.floor(self.budget * fractions / fractions.sum()).astype(int)
+        budgets[-1] = self.budget - budgets[:-1].sum()
+        self._budgets = [int(b) for b in budgets]
+        self._stage = -1
+        self._stage_evals = 0
+        self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
+        self._best_offsets = self._center.copy()
+        self._own_best_f = np.inf
+        self._z = None
+        self._next_stage()
+        if self._sub is None:
+            raise ValueError(f"budget {self.budget} is too small for the pipeline's stages")
+
+    def _make_sub(self, kind: str) -> AskTell:
+        return BlackWingedKite(pop=self.pop) if kind == "bka-bumps" else CMAES()
+
+    def _next_stage(self) -> None:
+        """Start the next stage that fits its budget, centred on the best so far."""
+        self._sub = None
+        while self._stage + 1 < len(self.stages):
+            self._stage += 1
+            kind, _, width = self.stages[self._stage]
+            self._center = self._best_offsets.copy()
+            self._basis = self.stage_basis(kind)
+            self._width = width
+            dim = self._basis.shape[1] * 6
+            sub = self._make_sub(kind)
+            seed = int(self.rng.integers(2**31))
+            budget = self._budgets[self._stage]
+            x0 = None if self._stage == 0 else np.zeros(dim)
+            try:
+                sub.start(np.tile([-1.0, 1.0], (dim, 1)), seed, budget, x0)
+            except ValueError:  # the stage's budget is below one population: skip it
+                continue
+            self._sub = sub
+            self.batch_size = sub.batch_size
+            return
+        self.batch_size = self.budget + 1  # nothing left: minimize stops
+
+    def _ask_unit(self) -> np.ndarray:
+        self._z = self._sub.ask()
+        return (self.actions(self._offsets(self._z)) + 1.0) / 2.0
+
+    def _tell_unit(self, unit: np.ndarray, f: np.ndarray) -> None:
+        i = int(np.argmin(f))
+        if f[i] < self._own_best_f:  # the same rule as the base class's best_x
+            self._own_best_f = float(f[i])
+            self._best_offsets = self._offsets(self._z[i : i + 1])[0]
+        self._sub.tell(self._z, f)
+        self._z = None
+        sub = self._sub
+        if sub.evaluations + sub.batch_size > sub.budget:
+            self._next_stage()
+
+    @property
+    def stage(self) -> int:
+        """Index of the running stage (len(stages) when done)."""
+        return self._stage if self._sub is not None else len(self.stages)
+
+
+#: Episode settings of the planners when the caller gives none: the pipeline plans its
+#: fine spline with a 1 mm margin; every other optimiser the seed's 2 via points, margin 0.
+PLANNER_DEFAULTS = {"pipeline": {"num_via_points": NUM_VIA_POINTS, "clearance_margin": CLEARANCE_MARGIN}}
+OTHER_DEFAULTS = {"num_via_points": 2, "clearance_margin": 0.0}
+
+
+def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing: str = "min_feasible",
+                  clearance_margin: float | None = None) -> tuple:
+    """(optimiser, env keyword arguments) for a planner name or :class:`AskTell` instance on
+    ``scenario``: ``"pipeline"`` becomes :func:`make_pipeline` for its start and goal; the
+    via points and the margin (m) default per planner (:data:`PLANNER_DEFAULTS`).  A default
+    margin larger than the start's or the goal's own clearance shrinks to it; a margin
+    given that way raises ``ValueError``: no motion could keep it."""
+    name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
+    defaults = PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)
+    k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
+    margin = defaults["clearance_margin"] if clearance_margin is None else float(clearance_margin)
+    if margin > 0:
+        # A start or goal closer than the margin (the wrist fold rides at 2.5 mm, and
+        # can be under 1 mm at a valid pose) would make every motion infeasible.
+        from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
+
+        ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.obstacles,
+                                        scenario.link_radius)
+        closest = float(ends.min())
+        if closest < margin:
+            if clearance_margin is not None:  # asked for: say why it cannot be kept
+                where = ("start", "goal")[int(np.argmin(ends.min(axis=1)))]
+                kind = CLEARANCE_KINDS[int(np.argmin(ends.min(axis=0)))]
+                raise ValueError(f"clearance margin {margin} m is more than the {where}'s own {kind} "
+                                 f"clearance {closest:.4f} m: no motion can keep it")
+            margin = closest  # the default margin: as much of it as the task allows
+    if optimizer == "pipeline":
+        if timing != "min_feasible":
+            raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
+        optimizer = make_pipeline(scenario, k)
+    return optimizer, {"num_via_points": k, "timing": timing, "clearance_margin": margin}
+
+
+def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs) -> PlanPipeline:
+    """The default pipeline for a scenario (object, file, mapping or None for the paper's).
+
+    Use it with the env settings of :func:`pipeline_env_kwargs`, e.g.
+    ``plan(sc, make_pipeline(sc), 30_030, seed, **pipeline_env_kwargs())``."""
+    from aubo_env.scenario import as_scenario
+
+    sc = as_scenario(scenario)
+    return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

@@ -1,0 +1,148 @@
+"""The planning pipeline (optimizers/pipeline.py): its map to actions, determinism, budget,
+checkpoint/resume through minimize, and a short run on the paper task within the limits."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+from aubo_env.scenario import paper_scenario
+from optimizers import EpisodeObjective, minimize
+from optimizers.pipeline import (
+    PlanPipeline,
+    base_offsets,
+    bump,
+    make_pipeline,
+    pipeline_env_kwargs,
+    rest_to_rest,
+    sine_basis,
+)
+
+K = 6
+
+
+@pytest.fixture(scope="module")
+def objective():
+    return EpisodeObjective("AuboTrajectory-v0", paper_scenario(), **pipeline_env_kwargs())
+
+
+def started(budget=600, seed=0, stages=(("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0))):
+    sc = paper_scenario()
+    return PlanPipeline(sc.start, sc.goal, K, stages).start(np.tile([-1.0, 1.0], (7 * K + 1, 1)),
+                                                            seed, budget)
+
+
+def test_profiles_by_hand():
+    assert rest_to_rest(np.array([0.0, 0.25, 0.5, 0.75, 1.0])).tolist() == [0.0, 0.125, 0.5, 0.875, 1.0]
+    # Peak 0.5: up over [0, 0.5] and down over [0.5, 1], each a rest-to-rest profile.
+    s = np.array([0.0, 0.125, 0.25, 0.5, 0.75, 1.0])
+    assert bump(s, 0.5).tolist() == [0.0, 0.125, 0.5, 1.0, 0.5, 0.0]
+
+
+def test_zero_coefficients_give_the_rest_to_rest_base():
+    sc = paper_scenario()
+    opt = started()
+    opt._center, opt._width = base_offsets(sc.start, sc.goal, K), 0.5
+    action = opt.actions(opt._offsets(np.zeros((1, 18))))[0]
+    s = np.arange(1, K + 1) / (K + 1)
+    progress = np.where(s < 0.5, 2 * s**2, 1 - 2 * (1 - s) ** 2)
+    via = sc.start + progress[:, None] * (sc.goal - sc.start)
+    line = sc.start + s[:, None] * (sc.goal - sc.start)
+    np.testing.assert_allclose(action[: 6 * K].reshape(K, 6) * (np.pi / 2), via - line, atol=1e-15)
+    assert np.all(action[6 * K :] == 0.0)  # equal segment times
+
+
+def test_a_sine_coefficient_gives_the_expected_offsets():
+    opt = started()
+    opt._center, opt._basis, opt._width = np.zeros((K, 6)), sine_basis(K), 0.2
+    z = np.zeros((1, K * 6))
+    z[0, 2 * 6 + 1] = 1.0  # mode 3, joint 2, at the box edge: 0.2 rad / 9 of sin(3 pi s)
+    offsets = opt._offsets(z)[0]
+    expected = np.zeros((K, 6))
+    for k in range(K):
+        expected[k, 1] = 0.2 / 9 * np.sin(3 * np.pi * (k + 1) / 7)
+    np.testing.assert_allclose(offsets, expected, atol=1e-15)
+
+
+def test_deterministic_bit_for_bit_and_within_budget(objective):
+    a = minimize(objective, objective.bounds, make_pipeline(), 1000, seed=3, progress=False)
+    b = minimize(objective, objective.bounds, make_pipeline(), 1000, seed=3, progress=False)
+    assert a.f == b.f and np.array_equal(a.x, b.x) and a.history == b.history
+    assert a.evaluations <= 1000
+    # Every asked action keeps the timing values at 0.
+    assert np.all(a.x[6 * K :] == 0.0)
+
+
+def test_checkpoint_resume_equals_the_uninterrupted_run(objective, tmp_path):
+    whole = minimize(objective, objective.bounds, make_pipeline(), 900, seed=1, progress=False)
+    path = tmp_path / "ck.pkl"
+
+    class Stop(Exception):
+        pass
+
+    def stop_after(opt):
+        if opt.evaluations >= 400:  # inside stage 2 (CMA-ES): both stages cross the checkpoint
+            raise Stop
+
+    with pytest.raises(Stop):
+        minimize(objective, objective.bounds, make_pipeline(), 900, seed=1, progress=False,
+                 checkpoint=path, checkpoint_every=1, callback=stop_after)
+    resumed = minimize(objective, objective.bounds, make_pipeline(), 900, seed=1, progress=False,
+                       checkpoint=path, resume=True)
+    assert resumed.f == whole.f and np.array_equal(resumed.x, whole.x)
+    assert pickle.loads(pickle.dumps(make_pipeline())).num_via == K
+
+
+def test_rejects_a_box_of_another_episode():
+    sc = paper_scenario()
+    with pytest.raises(ValueError, match="dimensions"):
+        PlanPipeline(sc.start, sc.goal, K).start(np.tile([-1.0, 1.0], (15, 1)), 0, 600)
+
+
+def test_short_run_is_feasible_and_within_the_limits(objective):
+    result = minimize(objective, objective.bounds, make_pipeline(), 3000, seed=0, progress=False)
+    episode = objective.episode
+    out = episode.evaluate(result.x.astype(np.float32)[None])
+    assert out["feasible"][0] and out["min_clearance"][0] >= 0.001
+    traj = episode.trajectory(out)
+    from aubo_env.trajectory import bang_bang_time
+
+    sc = paper_scenario()
+    bound = bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
+    assert bound < traj.duration < 2 * bound  # a real plan after a tenth of the budget, not a crawl
+    t = np.append(np.arange(0.0, traj.duration, 1 / 250), traj.duration)
+    q, qd, qdd = traj.sample(t)
+    limits = paper_scenario().limits
+    assert np.all(np.abs(qd) <= limits.velocity * (1 + 1e-9))
+    assert np.all(np.abs(qdd) <= limits.acceleration * (1 + 1e-9))
+    assert np.all(np.abs(q) <= limits.position)
+
+
+def test_planner_setup_defaults_per_planner_and_refuses_free_timing():
+    from optimizers.pipeline import planner_setup
+
+    sc = paper_scenario()
+    opt, kwargs = planner_setup("pipeline", sc)
+    assert isinstance(opt, PlanPipeline) and opt.num_via == 6
+    assert kwargs == {"num_via_points": 6, "timing": "min_feasible", "clearance_margin": 0.001}
+    assert planner_setup("bka", sc) == ("bka", {"num_via_points": 2, "timing": "min_feasible",
+                                                "clearance_margin": 0.0})
+    assert planner_setup("pipeline", sc, 4, clearance_margin=0.0)[1]["num_via_points"] == 4
+    with pytest.raises(ValueError, match="min_feasible"):
+        planner_setup("pipeline", sc, timing="optimize")
+
+
+def test_the_margin_never_exceeds_the_tasks_own_clearance():
+    """A goal 0.7 mm from the wrist fold (q4 = 100, q5 = -161 deg, a valid pose): the default
+    1 mm margin shrinks to what the goal allows; asking for 1 mm is refused, naming why."""
+    from aubo_env.collision import configuration_clearances
+    from aubo_env.scenario import Scenario
+    from optimizers.pipeline import planner_setup
+
+    goal = np.deg2rad([-60, 47, 56, 100, -161, -80])
+    sc = Scenario(np.deg2rad([17, 93, 83, 0, -26, 110]), goal)
+    own = configuration_clearances(goal, [], 0.05).min()
+    assert 0 < own < 0.001
+    assert planner_setup("pipeline", sc)[1]["clearance_margin"] == own
+    with pytest.raises(ValueError, match=r"goal's own self clearance"):
+        planner_setup("pipeline", sc, clearance_margin=0.001)

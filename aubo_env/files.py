@@ -47,3 +47,41 @@ def read_json_lines(path: str | Path) -> list[dict]:
         except json.JSONDecodeError:
             continue
     return records
+
+
+def read_mapping(path: str | Path, what: str = "scenario", yaml_file: bool | None = None) -> dict:
+    """The mapping a JSON or YAML file holds (YAML when ``yaml_file``, or by default when
+    the suffix is ``.yaml``/``.yml``; else JSON).
+
+    Every problem raises one line naming the file: ``FileNotFoundError`` for a missing
+    file, ``ValueError`` for a directory, an unreadable file, malformed JSON or YAML (with
+    its line and column) or a file that holds no mapping; ``what`` names the kind of file.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a {what} file (JSON or YAML)")
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such {what} file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: cannot read the {what} file ({error})") from None
+    if yaml_file or (yaml_file is None and path.suffix.lower() in (".yaml", ".yml")):
+        import yaml
+
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as error:
+            mark = getattr(error, "problem_mark", None)
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+            problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+            raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
+    else:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{path}: not valid JSON at line {error.lineno}, column {error.colno}: "
+                             f"{error.msg}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: a {what} file must hold a mapping, got {type(data).__name__}")
+    return data

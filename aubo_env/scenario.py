@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, Sphere, configuration_clearances
-from .files import atomic_write_text
+from .files import atomic_write_text, read_mapping
 from .robot import JointLimits, forward_kinematics
 from .trajectory import direct_cubic
 
@@ -221,32 +221,7 @@ class Scenario:
         missing or unreadable file, malformed JSON or YAML, a bad key or value) raises a
         one-line ``ValueError`` (``FileNotFoundError`` for a missing file) naming the file."""
         path = Path(path)
-        if path.is_dir():
-            raise ValueError(f"{path} is a directory, not a scenario file (JSON or YAML)")
-        try:
-            text = path.read_text()
-        except FileNotFoundError:
-            raise FileNotFoundError(f"{path}: no such scenario file") from None
-        except (OSError, UnicodeDecodeError) as error:
-            raise ValueError(f"{path}: cannot read the scenario file ({error})") from None
-        if path.suffix.lower() in (".yaml", ".yml"):
-            import yaml
-
-            try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError as error:
-                mark = getattr(error, "problem_mark", None)
-                where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-                problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-                raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
-        else:
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError as error:
-                raise ValueError(f"{path}: not valid JSON at line {error.lineno}, column {error.colno}: "
-                                 f"{error.msg}") from None
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: a scenario file must hold a mapping, got {type(data).__name__}")
+        data = read_mapping(path, "scenario")
         data.setdefault("name", path.stem)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

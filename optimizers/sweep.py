@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aubo_env.files import append_line, read_json_lines
+from aubo_env.files import append_line, read_json_lines, read_mapping
 from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize
@@ -33,27 +33,9 @@ KNOWN_KEYS = {"scenarios", "optimizers", "seeds", "budget", "num_via_points", "t
 
 
 def load_grid(path: str | Path) -> dict:
-    """Read and validate a sweep file; errors name the bad value."""
-    import yaml
-
+    """Read and validate a sweep file (YAML); errors name the bad value."""
     path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path} is a directory, not a sweep file (YAML)")
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no such sweep file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path}: cannot read the sweep file ({error})") from None
-    try:
-        grid = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-        raise ValueError(f"{path}: not valid YAML{where}: {problem}") from None
-    if not isinstance(grid, dict):
-        raise ValueError(f"{path}: a sweep file must hold a mapping")
+    grid = read_mapping(path, "sweep", yaml_file=True)
     unknown = set(grid) - KNOWN_KEYS
     if unknown:
         raise ValueError(f"{path}: unknown sweep keys {sorted(unknown)}")

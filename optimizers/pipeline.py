@@ -244,8 +244,10 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
     """(optimiser, env keyword arguments) for a planner name or :class:`AskTell` instance on
     ``scenario``: ``"pipeline"`` becomes :func:`make_pipeline` for its start and goal; the
     via points and the margin (m) default per planner (:data:`PLANNER_DEFAULTS`).  A default
-    margin larger than the start's or the goal's own clearance shrinks to it; a margin
-    given that way raises ``ValueError``: no motion could keep it."""
+    margin larger than the start's or the goal's own clearance shrinks below it (by half the
+    check's tolerance, to 0 at least); a margin given that way raises ``ValueError``: no
+    motion could keep it.  The margin holds for every kind, self pairs included, and the
+    wrist fold rides at 2.5 mm at ordinary poses: no margin above that can be kept."""
     name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
     defaults = PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)
     k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
@@ -253,7 +255,7 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
     if margin > 0:
         # A start or goal closer than the margin (the wrist fold rides at 2.5 mm, and
         # can be under 1 mm at a valid pose) would make every motion infeasible.
-        from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
+        from aubo_env.collision import CLEARANCE_KINDS, ClearanceCheck, configuration_clearances
 
         ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.obstacles,
                                         scenario.link_radius)
@@ -264,7 +266,10 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
                 kind = CLEARANCE_KINDS[int(np.argmin(ends.min(axis=0)))]
                 raise ValueError(f"clearance margin {margin} m is more than the {where}'s own {kind} "
                                  f"clearance {closest:.4f} m: no motion can keep it")
-            margin = closest  # the default margin: as much of it as the task allows
+            # The default margin: as much of it as the task allows.  The certified bound
+            # can sit up to half the check's tolerance below the truth, so a margin equal
+            # to the ends' own clearance could not be certified there.
+            margin = max(0.0, closest - 0.5 * ClearanceCheck().tolerance)
     if optimizer == "pipeline":
         if timing != "min_feasible":
             raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")

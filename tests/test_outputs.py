@@ -168,7 +168,14 @@ def test_summary_without_obstacles_says_so(tmp_path):
 
 
 def test_a_clearance_under_the_margin_is_not_called_a_collision():
+    # The wrist fold rides at 2.5 mm at the paper task's ends: a 2 mm margin can be kept,
+    # and 630 episodes of BKA end 1.5 mm from it, clear but under the margin.
     with pytest.raises(PlanningError) as caught:
-        plan(None, "bka", 630, 0, progress=False, clearance_margin=0.5)
+        plan(None, "bka", 630, 0, progress=False, clearance_margin=0.002)
     message = str(caught.value)
-    assert "below the 0.5 m margin" in message and "collides" not in message
+    assert "below the 0.002 m margin" in message and "collides" not in message
+
+
+def test_a_margin_the_tasks_own_ends_cannot_keep_is_refused_up_front():
+    with pytest.raises(ValueError, match=r"margin 0.5 m is more than the start.s own self clearance"):
+        plan(None, "bka", 630, 0, progress=False, clearance_margin=0.5)

@@ -134,7 +134,8 @@ def test_planner_setup_defaults_per_planner_and_refuses_free_timing():
 
 def test_the_margin_never_exceeds_the_tasks_own_clearance():
     """A goal 0.7 mm from the wrist fold (q4 = 100, q5 = -161 deg, a valid pose): the default
-    1 mm margin shrinks to what the goal allows; asking for 1 mm is refused, naming why."""
+    1 mm margin shrinks to what the goal allows less half the check's 2 mm tolerance (0 here);
+    asking for 1 mm is refused, naming why."""
     from aubo_env.collision import configuration_clearances
     from aubo_env.scenario import Scenario
     from optimizers.pipeline import planner_setup
@@ -143,6 +144,6 @@ def test_the_margin_never_exceeds_the_tasks_own_clearance():
     sc = Scenario(np.deg2rad([17, 93, 83, 0, -26, 110]), goal)
     own = configuration_clearances(goal, [], 0.05).min()
     assert 0 < own < 0.001
-    assert planner_setup("pipeline", sc)[1]["clearance_margin"] == own
+    assert planner_setup("pipeline", sc)[1]["clearance_margin"] == max(0.0, own - 0.001)
     with pytest.raises(ValueError, match=r"goal's own self clearance"):
         planner_setup("pipeline", sc, clearance_margin=0.001)

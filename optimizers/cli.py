@@ -122,10 +122,7 @@ def _train(args: argparse.Namespace) -> int:
     if args.env == "AuboTrajectoryRandom-v0" and args.eval_tasks:
         model = rl.load(result.model_path)
         seeds = range(100_000, 100_000 + args.eval_tasks)  # never drawn in training
-        report = rl.policy_report(model, seeds, args.bka_budget, progress=not args.quiet)
-        actions = np.array([r["action"] for r in rl.evaluate_policy(model, seeds)])
-        report["fixed_zero_action"] = rl.fixed_action_report(seeds, np.zeros(actions.shape[1]))
-        report["fixed_mean_policy_action"] = rl.fixed_action_report(seeds, actions.mean(axis=0))
+        report = rl.held_out_report(model, seeds, args.bka_budget, progress=not args.quiet)
         record["held_out"] = report
         saved = report["median_evals_saved"]
         saved = "n/a (no task where both runs came within 5%)" if saved is None else f"{saved:,.0f}"

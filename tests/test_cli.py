@@ -165,7 +165,8 @@ def test_pybullet_prints_nothing_into_the_output():
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the X11 check is Linux's")
-def test_human_render_without_a_display_raises_and_the_interpreter_survives():
+@pytest.mark.parametrize("display", [None, ":97"])  # unset; set, but no X server there
+def test_human_render_without_a_display_raises_and_the_interpreter_survives(display):
     script = """
 import gymnasium as gym
 import aubo_env
@@ -182,6 +183,8 @@ except NoDisplayError:
 print("alive")
 """
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    if display is not None:
+        env["DISPLAY"] = display
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=ROOT,
                           timeout=120, env=env)
     assert done.returncode == 0, done.stderr

@@ -97,7 +97,39 @@ def display_problem() -> str | None:
         return ("render_mode='human' opens PyBullet's GUI window, which needs an X display, and "
                 f"DISPLAY is not set{wayland}. On a headless machine use render_mode='rgb_array' "
                 "(images from env.render()), or run under a virtual display (xvfb-run)")
+    display = os.environ.get("DISPLAY", "")
+    if sys.platform.startswith("linux") and not _x_server_answers(display):
+        return (f"render_mode='human' opens PyBullet's GUI window, but no X server answers at "
+                f"DISPLAY={display!r} (PyBullet would end the process). Use render_mode='rgb_array', "
+                "start the X server, or run under a virtual display (xvfb-run)")
     return None
+
+
+def _x_server_answers(display: str, timeout: float = 1.0) -> bool:
+    """Whether something listens where ``display`` (``[host]:n[.screen]``) points: the
+    local socket ``/tmp/.X11-unix/Xn`` (or its abstract twin), or TCP port 6000 + n.  A
+    bare connect, no X protocol: PyBullet's client exits the process when it cannot."""
+    import socket
+
+    host, _, rest = display.rpartition(":")
+    number = rest.split(".")[0]
+    if not number.isdigit():
+        return False
+    if host in ("", "unix"):
+        for address in (f"/tmp/.X11-unix/X{number}", f"\0/tmp/.X11-unix/X{number}"):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(timeout)
+                try:
+                    sock.connect(address)
+                    return True
+                except OSError:
+                    continue
+        return False
+    try:
+        with socket.create_connection((host, 6000 + int(number)), timeout=timeout):
+            return True
+    except OSError:
+        return False
 
 
 class AuboTrajectoryEnv(gym.Env):

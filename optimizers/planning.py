@@ -267,13 +267,18 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     direct = direct_cubic(scenario.start, scenario.goal, limits.velocity, limits.acceleration)
     direct_info = EpisodeObjective("AuboTrajectory-v0", scenario, num_via_points=0).episode.evaluate(
         np.zeros(1, np.float32))
-    direct_clearances = [float(direct_info[f"{k}_clearance" if k != "obstacle" else "min_clearance"][0])
-                         for k in CLEARANCE_KINDS]
+    direct_clearances = [float(v[0]) for v in _by_kind(direct_info).values()]
     kind = int(np.argmin(direct_clearances))
     return Plan(scenario, result, action, info, trajectory, exact,
                 bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
                 direct.duration, direct_clearances[kind], settings, retimed, retimed_exact,
                 CLEARANCE_KINDS[kind], policy_record, source)
+
+
+def _by_kind(info: dict) -> dict:
+    """An episode's (or info's) clearances by kind of :data:`CLEARANCE_KINDS`; the obstacle
+    one is stored as ``min_clearance``."""
+    return {k: info["min_clearance" if k == "obstacle" else f"{k}_clearance"] for k in CLEARANCE_KINDS}
 
 
 def _infeasible_reason(info: dict, env_kwargs: dict) -> str:
@@ -282,7 +287,7 @@ def _infeasible_reason(info: dict, env_kwargs: dict) -> str:
     margin = env_kwargs["clearance_margin"]
     if not info["collision"]:
         return f"breaks the joint limits (limit ratio {info['limit_ratio']:.3f})"
-    clearances = {k: info[f"{k}_clearance" if k != "obstacle" else "min_clearance"] for k in CLEARANCE_KINDS}
+    clearances = _by_kind(info)
     kind = min(clearances, key=clearances.get)
     if clearances[kind] < 0:
         return f"collides ({kind} clearance {clearances[kind]:.4f} m)"

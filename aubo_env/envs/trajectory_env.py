@@ -91,14 +91,16 @@ def display_problem() -> str | None:
     """Why PyBullet's GUI cannot open here, or None.  On Linux its window is an X11 one:
     without ``DISPLAY`` its client prints "cannot connect to X server" and exits the whole
     process (under Wayland it needs XWayland, which sets ``DISPLAY``)."""
-    if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+    if not sys.platform.startswith("linux"):
+        return None
+    display = os.environ.get("DISPLAY", "")
+    if not display:
         wayland = " (WAYLAND_DISPLAY is set, but PyBullet's window needs X11: XWayland's DISPLAY)" \
             if os.environ.get("WAYLAND_DISPLAY") else ""
         return ("render_mode='human' opens PyBullet's GUI window, which needs an X display, and "
                 f"DISPLAY is not set{wayland}. On a headless machine use render_mode='rgb_array' "
                 "(images from env.render()), or run under a virtual display (xvfb-run)")
-    display = os.environ.get("DISPLAY", "")
-    if sys.platform.startswith("linux") and not _x_server_answers(display):
+    if not _x_server_answers(display):
         return (f"render_mode='human' opens PyBullet's GUI window, but no X server answers at "
                 f"DISPLAY={display!r} (PyBullet would end the process). Use render_mode='rgb_array', "
                 "start the X server, or run under a virtual display (xvfb-run)")

@@ -2,13 +2,15 @@
 
 Data flows one way: robot model -> trajectory -> collision/limits -> episode -> env.
 ``import aubo_env`` registers ``AuboTrajectory-v0`` (the paper scenario) and
-``AuboTrajectoryRandom-v0`` (a new random scenario at each reset).
+``AuboTrajectoryRandom-v0`` (a new random scenario of spheres at each reset) and
+``AuboTrajectoryRandomCell-v0`` (a new random work cell: a table, boxes, cylinders, walls).
 """
 
 from gymnasium.envs.registration import register
 
-from .collision import ClearanceCheck, Sphere
+from .collision import ClearanceCheck
 from .episode import Episode, EpisodeConfig
+from .obstacles import Box, Cylinder, HalfSpace, Sphere
 from .robot import JointLimits, flange_pose, forward_kinematics
 from .scenario import Scenario, paper_scenario, random_scenario
 from .trajectory import CubicTrajectory, bang_bang_time, direct_cubic
@@ -26,9 +28,16 @@ register(
     vector_entry_point="aubo_env.envs:AuboTrajectoryVectorEnv",
     kwargs={"random_scenarios": True},
 )
+register(
+    id="AuboTrajectoryRandomCell-v0",
+    entry_point="aubo_env.envs:AuboTrajectoryEnv",
+    vector_entry_point="aubo_env.envs:AuboTrajectoryVectorEnv",
+    kwargs={"random_scenarios": True, "obstacle_kinds": "all", "max_obstacles": 6},
+)
 
 __all__ = [
-    "ClearanceCheck", "CubicTrajectory", "Episode", "EpisodeConfig", "JointLimits", "Scenario",
+    "Box", "ClearanceCheck", "CubicTrajectory", "Cylinder", "Episode", "EpisodeConfig", "HalfSpace",
+    "JointLimits", "Scenario",
     "Sphere", "bang_bang_time", "direct_cubic", "flange_pose", "forward_kinematics",
     "paper_scenario", "random_scenario",
 ]

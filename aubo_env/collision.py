@@ -61,6 +61,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .obstacles import Sphere
 from .robot import (
     ARM_PLANE_Y,
     DH_D,
@@ -86,29 +87,6 @@ MODELS = ("capsules", "joint_points")
 _BASE_TOP = np.array([[0.0], [0.0], [DH_D[0]]])
 _SHOULDER = np.array([[0.0], [ARM_PLANE_Y], [DH_D[0]]])
 _ORIGIN = np.zeros((3, 1))
-
-
-@dataclass(frozen=True)
-class Sphere:
-    """A spherical obstacle: ``center`` (3,) in metres, ``radius`` in metres (> 0)."""
-
-    center: tuple[float, float, float]
-    radius: float
-
-    def __post_init__(self) -> None:
-        center = np.asarray(self.center, dtype=float)
-        if center.shape != (3,):
-            raise ValueError(f"obstacle center must have shape (3,), got {center.shape}")
-        if not np.all(np.isfinite(center)):
-            raise ValueError(f"obstacle center must be finite, got {center.tolist()}")
-        radius = float(self.radius)
-        if not np.isfinite(radius) or radius <= 0.0:
-            raise ValueError(f"obstacle radius must be a positive number of metres, got {self.radius}")
-        object.__setattr__(self, "center", tuple(float(c) for c in center))
-        object.__setattr__(self, "radius", radius)
-
-    def to_dict(self) -> dict:
-        return {"center": list(self.center), "radius": self.radius}
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -142,21 +120,56 @@ def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2:
 
 
 class _Spheres(NamedTuple):
-    """Obstacles as columns: world centre coordinates and radii, each (O, 1), and each
-    sphere's clearance to the base column (segment 0), which no joint moves."""
+    """Obstacles as columns: world centre coordinates and radii of the spheres, each (O, 1),
+    and each sphere's clearance to the base column (segment 0), which no joint moves; the
+    other shapes as they are, with their least distance to the base column (m)."""
 
     x: np.ndarray
     y: np.ndarray
     z: np.ndarray
     radius: np.ndarray
     base: np.ndarray
+    shapes: tuple = ()
+    shapes_base: float = _FAR
 
 
 def _spheres(obstacles) -> _Spheres:
-    centers = np.array([o.center for o in obstacles], dtype=float).reshape(-1, 3)
-    radii = np.array([o.radius for o in obstacles], dtype=float).reshape(-1, 1)
+    obstacles = tuple(obstacles)
+    spheres = [o for o in obstacles if isinstance(o, Sphere)]
+    shapes = tuple(o for o in obstacles if not isinstance(o, Sphere))
+    centers = np.array([o.center for o in spheres], dtype=float).reshape(-1, 3)
+    radii = np.array([o.radius for o in spheres], dtype=float).reshape(-1, 1)
     base = point_segment_distance(centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - radii
-    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base)
+    shapes_base = min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0])) for s in shapes),
+                      default=_FAR)
+    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base)
+
+
+def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str,
+                     part: str) -> np.ndarray:
+    """Smallest clearance (M,) of one part of the arm (as in :func:`_obstacle_clearance`) to
+    the obstacles that are not spheres, before the link radius: their exact segment
+    distances, on the world frame origins, which are turret origins o turned by joint 1
+    (cos, sin of its angle)."""
+    frames = range(1, 5) if part == "forearm" else range(4, 7)
+    if model == "joint_points":
+        frames = range(1, 5) if part == "forearm" else (5, 6)
+    rows = np.array(frames)
+    local = o[rows]  # (F, 3, M)
+    world = np.empty((3,) + (len(rows),) + local.shape[2:])
+    world[0] = cos * local[:, 0] - sin * local[:, 1]
+    world[1] = sin * local[:, 0] + cos * local[:, 1]
+    world[2] = local[:, 2]
+    nearest = np.full(o.shape[2:], _FAR)
+    for shape in spheres.shapes:
+        if model == "joint_points":
+            distance = shape.point_distance(world)
+        else:
+            distance = shape.segment_distance(world[:, :-1], world[:, 1:])
+        nearest = np.minimum(nearest, distance.min(axis=0))
+    if part == "forearm" and model == "capsules":
+        nearest = np.minimum(nearest, spheres.shapes_base)
+    return nearest
 
 
 def _obstacle_clearance(o: np.ndarray, px: np.ndarray, py: np.ndarray, spheres: _Spheres, model: str,
@@ -261,7 +274,11 @@ def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, mod
         if kind < 2:
             part = "forearm" if kind == 0 else "wrist"
             xs, ys = (px, py) if full else (px[:, cols], py[:, cols])
-            out[kind, cols] = _obstacle_clearance(oo, xs, ys, spheres, model, part) - link_radius
+            value = _obstacle_clearance(oo, xs, ys, spheres, model, part)
+            if spheres.shapes:
+                turn = (cos, sin) if full else (cos[cols], sin[cols])
+                value = np.minimum(value, _shape_clearance(oo, *turn, spheres, model, part))
+            out[kind, cols] = value - link_radius
         elif kind == 2:
             out[2, cols] = oo[3:, 2].min(axis=0) - link_radius
         elif kind == 3:

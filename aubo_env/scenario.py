@@ -16,6 +16,7 @@ most likely) raise a :class:`UserWarning`.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import json
 import numbers
@@ -25,8 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, Sphere, configuration_clearances
+from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, configuration_clearances
 from .files import atomic_write_text, read_mapping
+from .obstacles import Box, Cylinder, HalfSpace, Sphere, obstacle_from_dict
+from .pose_goals import ENDS, PoseEnd, candidates, combinations, parse_pose
 from .robot import JointLimits, forward_kinematics
 from .trajectory import direct_cubic
 
@@ -38,9 +41,11 @@ PAPER_START_DEG = (45.0, -90.0, -15.0, 50.0, 60.0, 15.0)
 PAPER_GOAL_DEG = (90.0, -90.0, 0.0, 60.0, 70.0, 20.0)
 
 #: The keys a scenario mapping may hold, at each level.
-SCENARIO_KEYS = ("name", "start", "goal", "start_deg", "goal_deg", "obstacles", "link_radius", "limits")
-OBSTACLE_KEYS = ("center", "radius")
+SCENARIO_KEYS = ("name", "start", "goal", "start_deg", "goal_deg", "start_pose", "goal_pose", "ik_branch",
+                 "obstacles", "link_radius", "limits")
 LIMIT_KEYS = ("position", "velocity", "acceleration")
+#: The obstacle kinds a scenario may hold.
+OBSTACLE_TYPES = (Sphere, Box, Cylinder, HalfSpace)
 
 
 def _check_keys(data: dict, known: tuple[str, ...], where: str) -> None:
@@ -88,13 +93,16 @@ class Scenario:
 
     start: np.ndarray
     goal: np.ndarray
-    obstacles: tuple[Sphere, ...] = ()
+    obstacles: tuple = ()
     link_radius: float = 0.05
     limits: JointLimits = field(default_factory=JointLimits)
     name: str = "custom"
+    #: The ends given as flange poses: name ("start"/"goal") -> :class:`PoseEnd`.
+    poses: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
-        obstacles = tuple(o if isinstance(o, Sphere) else Sphere(**o) for o in self.obstacles)
+        obstacles = tuple(o if isinstance(o, OBSTACLE_TYPES) else obstacle_from_dict(o, f"obstacles[{i}]")
+                          for i, o in enumerate(self.obstacles))
         object.__setattr__(self, "obstacles", obstacles)
         if not isinstance(self.limits, JointLimits):
             object.__setattr__(self, "limits", JointLimits(**self.limits))
@@ -123,6 +131,10 @@ class Scenario:
             clearance = configuration_clearances(q, obstacles, radius)
             if clearance.min() < 0:
                 kind = CLEARANCE_KINDS[int(np.argmin(clearance))]
+                if kind == "obstacle":  # name the obstacle
+                    each = [configuration_clearances(q, (o,), radius)[0] for o in obstacles]
+                    i = int(np.argmin(each))
+                    kind = f"obstacles[{i}] ({obstacles[i].kind})"
                 raise ValueError(
                     f"{name} {np.round(q, 4).tolist()} is in collision ({kind} clearance "
                     f"{clearance.min():.4f} m)"
@@ -134,14 +146,40 @@ class Scenario:
                              f"{np.round(self.start, 4).tolist()} rad)")
 
     def to_dict(self) -> dict:
-        return {
-            "name": self.name,
-            "start": self.start.tolist(),
-            "goal": self.goal.tolist(),
-            "obstacles": [o.to_dict() for o in self.obstacles],
-            "link_radius": self.link_radius,
-            "limits": self.limits.to_dict(),
-        }
+        """The file form; an end given as a pose is written as that pose (and its branch,
+        if the user named it), so that loading it again chooses the same way."""
+        data = {"name": self.name}
+        for end in ENDS:
+            if end in self.poses:
+                data[f"{end}_pose"] = dict(self.poses[end].form)
+            else:
+                data[end] = getattr(self, end).tolist()
+        named = {end: p.branch for end, p in self.poses.items() if p.named}
+        if named:
+            data["ik_branch"] = named
+        data.update({"obstacles": [o.to_dict() for o in self.obstacles], "link_radius": self.link_radius,
+                     "limits": self.limits.to_dict()})
+        return data
+
+    def branch_choices(self) -> list[tuple[float, dict]]:
+        """For ends given as poses without a named branch: every feasible choice of branches,
+        (bang-bang bound s, {end: (branch, q)}), least bound first; [] when there is none
+        to make."""
+        free = {end: (p.options, None) for end, p in self.poses.items() if not p.named}
+        if not free:
+            return []
+        fixed = {end: getattr(self, end) for end in ENDS}
+        return combinations(free, fixed, self.limits)
+
+    def with_branches(self, pick: dict, reason: str) -> Scenario:
+        """This task with the pose ends of ``pick`` ({end: (branch, q)}) at those branches,
+        recorded as chosen for ``reason`` (and then no longer free to choose)."""
+        poses = dict(self.poses)
+        joints = {}
+        for end, (branch, q) in pick.items():
+            poses[end] = dataclasses.replace(poses[end], branch=int(branch), named=True, reason=reason)
+            joints[end] = np.asarray(q, dtype=float)
+        return dataclasses.replace(self, poses=poses, **joints)
 
     @classmethod
     def from_dict(cls, data: dict) -> Scenario:
@@ -159,7 +197,18 @@ class Scenario:
         else:
             raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
         data["limits"] = limits
-        for name in ("start", "goal"):
+        pose_ends = {}
+        for name in ENDS:
+            if f"{name}_pose" in data:
+                given = [k for k in (name, f"{name}_deg") if k in data]
+                if given:
+                    raise ValueError(f"give one of {name}, {name}_deg, {name}_pose, not {given[0]} and "
+                                     f"{name}_pose")
+                pose_ends[name] = parse_pose(data.pop(f"{name}_pose"), f"{name}_pose", _numbers)
+        branches = _ik_branches(data.pop("ik_branch", None), pose_ends)
+        for name in ENDS:
+            if name in pose_ends:
+                continue
             if f"{name}_deg" in data:
                 if name in data:
                     raise ValueError(f"give {name} or {name}_deg, not both")
@@ -179,7 +228,8 @@ class Scenario:
             elif name in data:
                 data[name] = _numbers(data[name], name)
             else:
-                raise ValueError(f"scenario needs {name!r} (radians) or {name + '_deg'!r}")
+                raise ValueError(f"scenario needs {name!r} (radians), {name + '_deg'!r} or "
+                                 f"{name + '_pose'!r}")
         if "link_radius" in data:
             radius = _numbers(data["link_radius"], "link_radius")
             if radius.shape != ():
@@ -191,28 +241,13 @@ class Scenario:
         if obstacles is None:
             obstacles = []
         if not isinstance(obstacles, (list, tuple)):
-            raise ValueError(f"obstacles must be a list of {{center, radius}}, got {obstacles!r}")
-        spheres = []
-        for i, o in enumerate(obstacles):
-            if isinstance(o, Sphere):
-                spheres.append(o)
-                continue
-            where = f"obstacles[{i}]"
-            if not isinstance(o, dict):
-                raise ValueError(f"{where} must be a mapping {{center: [x, y, z], radius: r}}, got {o!r}")
-            _check_keys(o, OBSTACLE_KEYS, where)
-            missing = [k for k in OBSTACLE_KEYS if k not in o]
-            if missing:
-                raise ValueError(f"{where} needs {' and '.join(missing)} (m), got {o!r}")
-            center = _numbers(o["center"], f"{where}.center")
-            radius = _numbers(o["radius"], f"{where}.radius")
-            if radius.shape != ():
-                raise ValueError(f"{where}.radius must be one number (m), got {o['radius']!r}")
-            try:
-                spheres.append(Sphere(tuple(center) if center.ndim == 1 else center, float(radius)))
-            except ValueError as error:
-                raise ValueError(f"{where}: {error}") from None
+            raise ValueError(f"obstacles must be a list of mappings such as {{center, radius}}, "
+                             f"got {obstacles!r}")
+        spheres = [o if isinstance(o, OBSTACLE_TYPES) else obstacle_from_dict(o, f"obstacles[{i}]")
+                   for i, o in enumerate(obstacles)]
         data["obstacles"] = tuple(spheres)
+        if pose_ends:
+            _resolve_poses(data, pose_ends, branches)
         return cls(**data)
 
     @classmethod
@@ -245,6 +280,61 @@ class Scenario:
         atomic_write_text(path, text)
 
 
+def _ik_branches(value, pose_ends: dict) -> dict:
+    """``ik_branch`` of a scenario file: one branch (0..7) for every end given as a pose, or
+    a mapping {start: b, goal: b}; {} when absent."""
+    if value is None:
+        return {}
+    if not pose_ends:
+        raise ValueError("ik_branch names an inverse kinematics branch, for a start_pose or goal_pose; "
+                         "this scenario gives joint angles")
+    mapping = value if isinstance(value, dict) else {end: value for end in pose_ends}
+    out = {}
+    for end, branch in mapping.items():
+        if end not in pose_ends:
+            raise ValueError(f"ik_branch.{end}: the {end} is not given as a pose (ends given as poses: "
+                             f"{', '.join(pose_ends)})")
+        if not (_is_number(branch) and float(branch).is_integer() and 0 <= branch <= 7):
+            raise ValueError(f"ik_branch must be a branch number 0..7, got {branch!r}")
+        out[end] = int(branch)
+    return out
+
+
+def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
+    """Joint angles for the ends given as poses, into ``data``: the branch named, or the
+    feasible one with the least bang-bang bound (see :mod:`aubo_env.pose_goals`)."""
+    from .ik import BRANCH_NAMES
+
+    limits, radius = data["limits"], float(data.get("link_radius", 0.05))
+    ends = {}
+    for end, (pose, _) in pose_ends.items():
+        options, rejected = candidates(pose, f"{end}_pose", limits, data["obstacles"], radius)
+        named = branches.get(end)
+        if named is not None and named not in [b for b, _ in options]:
+            why = dict(rejected).get(named, "not a solution")
+            feasible = ", ".join(str(b) for b, _ in options)
+            raise ValueError(f"{end}_pose: ik_branch {named} ({BRANCH_NAMES[named]}) cannot serve: {why}; "
+                             f"the feasible branches are {feasible}")
+        ends[end] = (options, named, rejected)
+    fixed = {end: data[end] for end in ENDS if end not in pose_ends}
+    combos = combinations({e: v[:2] for e, v in ends.items()}, fixed, limits)
+    if not combos:
+        raise ValueError("start equals goal on every feasible branch: nothing to plan")
+    bound, pick = combos[0]
+    poses = {}
+    for end, (pose, form) in pose_ends.items():
+        options, named, rejected = ends[end]
+        branch, q = pick[end]
+        if named is not None:
+            reason = "named by the user (ik_branch)"
+        else:
+            reason = (f"the least bang-bang bound ({bound:.4f} s) of {len(combos)} feasible choice"
+                      f"{'' if len(combos) == 1 else 's'}")
+        poses[end] = PoseEnd(pose, form, options, rejected, branch, named is not None, reason)
+        data[end] = q
+    data["poses"] = poses
+
+
 def as_scenario(scenario: Scenario | str | Path | dict | None) -> Scenario:
     """A scenario object from an object, a file path, a mapping, or ``None`` (the paper's)."""
     if scenario is None:
@@ -274,31 +364,77 @@ def paper_scenario() -> Scenario:
 
 
 def random_scenario(rng: np.random.Generator, max_obstacles: int = 3,
-                    start_clearance: float = 0.05) -> Scenario:
+                    start_clearance: float = 0.05, cell: bool = False) -> Scenario:
     """A valid random task: 1 to ``max_obstacles`` spheres, start and goal clear of them by
     ``start_clearance`` (m) and clear of the floor and themselves.
 
     Half of the obstacles are placed on the direct motion's path (so that avoidance is
-    exercised), the others anywhere in the arm's reach.
+    exercised), the others anywhere in the arm's reach.  With ``cell=True`` a work cell
+    instead (:func:`_random_cell`): a side table, a wall half the time, and boxes,
+    cylinders and spheres, the first of them on the direct path.
     """
     limits = JointLimits()
     span = np.deg2rad([170.0, 100.0, 150.0, 170.0, 170.0, 170.0])
     while True:
         start = rng.uniform(-span, span)
         goal = rng.uniform(-span, span)
-        count = int(rng.integers(1, max_obstacles + 1))
         path = direct_cubic(start, goal, limits.velocity, limits.acceleration)
-        spheres = []
-        for i in range(count):
-            radius = float(rng.uniform(0.05, 0.15))
-            if i % 2 == 0:
-                q, _, _ = path.sample([rng.uniform(0.3, 0.7) * path.duration])
-                points = forward_kinematics(q[0])[2:]
-                k = int(rng.integers(0, len(points) - 1))
-                center = points[k] + rng.uniform(0.2, 0.8) * (points[k + 1] - points[k])
-            else:
-                center = np.array([*rng.uniform(-0.8, 0.8, 2), rng.uniform(0.1, 0.9)])
-            spheres.append(Sphere(tuple(center), radius))
-        ends = configuration_clearances(np.stack([start, goal]), spheres, 0.05)
+        if cell:
+            obstacles = _random_cell(rng, path, max_obstacles)
+        else:
+            obstacles = _random_spheres(rng, path, max_obstacles)
+        ends = configuration_clearances(np.stack([start, goal]), obstacles, 0.05)
         if ends[:, 0].min() >= start_clearance and ends[:, 1:].min() >= 0.0:
-            return Scenario(start, goal, tuple(spheres), 0.05, limits, name="random")
+            name = "random cell" if cell else "random"
+            return Scenario(start, goal, tuple(obstacles), 0.05, limits, name=name)
+
+
+def _on_path(rng: np.random.Generator, path) -> np.ndarray:
+    """A point (3,) on the arm's links midway through the direct motion ``path``."""
+    q, _, _ = path.sample([rng.uniform(0.3, 0.7) * path.duration])
+    points = forward_kinematics(q[0])[2:]
+    k = int(rng.integers(0, len(points) - 1))
+    return points[k] + rng.uniform(0.2, 0.8) * (points[k + 1] - points[k])
+
+
+def _random_spheres(rng: np.random.Generator, path, max_obstacles: int) -> list:
+    count = int(rng.integers(1, max_obstacles + 1))
+    spheres = []
+    for i in range(count):
+        radius = float(rng.uniform(0.05, 0.15))
+        if i % 2 == 0:
+            center = _on_path(rng, path)
+        else:
+            center = np.array([*rng.uniform(-0.8, 0.8, 2), rng.uniform(0.1, 0.9)])
+        spheres.append(Sphere(tuple(center), radius))
+    return spheres
+
+
+def _random_cell(rng: np.random.Generator, path, max_obstacles: int) -> list:
+    """A side table (a box standing on the floor 0.45-0.75 m from the base, 10-50 cm
+    high), a vertical wall 0.6-0.9 m from the base half the time, then boxes, cylinders
+    and spheres up to 1..``max_obstacles`` obstacles in all, the first on the direct path."""
+    count = int(rng.integers(1, max_obstacles + 1))
+    bearing = rng.uniform(-np.pi, np.pi)
+    height = rng.uniform(0.1, 0.5)
+    where = rng.uniform(0.45, 0.75) * np.array([np.cos(bearing), np.sin(bearing)])
+    obstacles = [Box((*where, 0.5 * height), (*rng.uniform(0.3, 0.6, 2), height), (0.0, 0.0, bearing))]
+    if count > 1 and rng.uniform() < 0.5:
+        facing = rng.uniform(-np.pi, np.pi)
+        normal = -np.array([np.cos(facing), np.sin(facing), 0.0])
+        obstacles.append(HalfSpace(tuple(-rng.uniform(0.6, 0.9) * normal), tuple(normal)))
+    for i in range(count - len(obstacles)):
+        if i == 0:
+            center = _on_path(rng, path)
+        else:
+            center = np.array([*rng.uniform(-0.8, 0.8, 2), rng.uniform(0.1, 0.9)])
+        rpy = tuple(rng.uniform(-np.pi, np.pi, 3))
+        kind = rng.integers(3)
+        if kind == 0:
+            obstacles.append(Box(tuple(center), tuple(rng.uniform(0.05, 0.25, 3)), rpy))
+        elif kind == 1:
+            obstacles.append(Cylinder(tuple(center), float(rng.uniform(0.03, 0.1)),
+                                      float(rng.uniform(0.1, 0.5)), rpy))
+        else:
+            obstacles.append(Sphere(tuple(center), float(rng.uniform(0.05, 0.15))))
+    return obstacles

@@ -68,8 +68,19 @@ FLOOR = "floor"
 NON_ADJACENT_LINK_PAIRS = tuple((i, j) for i in range(NUM_JOINTS) for j in range(i + 2, NUM_JOINTS))
 
 
+def _quaternion_z_to(direction) -> tuple[float, float, float, float]:
+    """The quaternion (x, y, z, w) of the shortest rotation taking the z axis to the unit
+    vector ``direction`` (a half turn about x for -z)."""
+    x, y, z = (float(c) for c in direction)
+    if z < -1.0 + 1e-12:
+        return (1.0, 0.0, 0.0, 0.0)
+    q = np.array([-y, x, 0.0, 1.0 + z])  # (z cross n, 1 + z.n), normalised
+    return tuple(float(c) for c in q / np.linalg.norm(q))
+
+
 class BulletScene:
-    """A PyBullet world holding the AUBO-i5, a floor plane and named spherical obstacles."""
+    """A PyBullet world holding the AUBO-i5, a floor plane and named obstacles (spheres,
+    boxes, cylinders, half-spaces)."""
 
     def __init__(self, link_radius: float = 0.05, gui: bool = False) -> None:
         # "argv[0]=" on stdout at every connection; a GUI's errors still reach stderr.
@@ -85,22 +96,103 @@ class BulletScene:
         self.obstacles: list[str] = []
 
     # -- scene content -------------------------------------------------------------------
+    def _add_static(self, name: str, shape: int, visual: int, position, orientation=(0.0, 0.0, 0.0, 1.0),
+                    sharp: bool = False, obstacle: bool = True) -> None:
+        """A static body called ``name`` from a collision and a visual shape.  ``sharp``:
+        collision margin 0, so that Bullet's box and cylinder keep their edges (by default
+        it rounds them by a margin of up to 4 cm, 0.1 of the smallest half size: 0.7 mm
+        at the corner of a 20 cm cube)."""
+        if name in self.bodies:
+            raise ValueError(f"a body named {name!r} already exists")
+        body = self.client.createMultiBody(0.0, shape, visual, basePosition=[float(x) for x in position],
+                                           baseOrientation=[float(x) for x in orientation])
+        if sharp:
+            self.client.changeDynamics(body, -1, collisionMargin=0.0)
+        self.bodies[name] = body
+        if obstacle:
+            self.obstacles.append(name)
+
     def add_sphere(self, name: str, center, radius: float, rgba=(0.85, 0.2, 0.2, 0.7)) -> None:
         """A static sphere obstacle (metres)."""
         if name in self.bodies:
             raise ValueError(f"a body named {name!r} already exists")
         shape = self.client.createCollisionShape(pybullet.GEOM_SPHERE, radius=float(radius))
         visual = self.client.createVisualShape(pybullet.GEOM_SPHERE, radius=float(radius), rgbaColor=rgba)
-        self.bodies[name] = self.client.createMultiBody(0.0, shape, visual, basePosition=list(center))
-        self.obstacles.append(name)
+        self._add_static(name, shape, visual, center)
 
-    def set_obstacles(self, spheres) -> None:
-        """Replace every obstacle by the given :class:`~aubo_env.collision.Sphere` sequence."""
+    def add_box(self, name: str, center, size, rpy=(0.0, 0.0, 0.0), rgba=(0.85, 0.2, 0.2, 0.7)) -> None:
+        """A static box obstacle: centre and full edge lengths (m), roll, pitch, yaw (rad,
+        R = Rz Ry Rx, which is PyBullet's getQuaternionFromEuler convention)."""
+        half = [0.5 * float(s) for s in size]
+        shape = self.client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half)
+        visual = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=rgba)
+        orientation = self.client.getQuaternionFromEuler([float(a) for a in rpy])
+        self._add_static(name, shape, visual, center, orientation, sharp=True)
+
+    def add_cylinder(self, name: str, center, radius: float, length: float, rpy=(0.0, 0.0, 0.0),
+                     rgba=(0.85, 0.2, 0.2, 0.7)) -> None:
+        """A static cylinder obstacle: centre, radius and full length (m), axis along its
+        local z, roll, pitch, yaw (rad) as for :meth:`add_box`."""
+        radius, length = float(radius), float(length)
+        shape = self.client.createCollisionShape(pybullet.GEOM_CYLINDER, radius=radius, height=length)
+        visual = self.client.createVisualShape(pybullet.GEOM_CYLINDER, radius=radius, length=length,
+                                               rgbaColor=rgba)
+        orientation = self.client.getQuaternionFromEuler([float(a) for a in rpy])
+        self._add_static(name, shape, visual, center, orientation, sharp=True)
+
+    def add_plane(self, name: str, point, normal, rgba=(0.85, 0.2, 0.2, 0.35), extent: float = 2.0) -> None:
+        """A static half-space obstacle: the solid behind the plane through ``point`` (m)
+        whose ``normal`` points to the free side.  Shown as a thin square of half width
+        ``extent`` (m) on the free side of the plane."""
+        n = np.asarray(normal, dtype=float)
+        if n.shape != (3,) or not np.all(np.isfinite(n)) or not np.any(n):
+            raise ValueError(f"plane normal must be a nonzero 3-vector, got {normal!r}")
+        n = n / np.linalg.norm(n)
+        shape = self.client.createCollisionShape(pybullet.GEOM_PLANE, planeNormal=n.tolist())
+        # The visual, a box of local z along n: rotated from z to n, its top on the plane.
+        visual = self.client.createVisualShape(pybullet.GEOM_BOX, halfExtents=[extent, extent, 0.002],
+                                               rgbaColor=rgba, visualFramePosition=(-0.002 * n).tolist(),
+                                               visualFrameOrientation=_quaternion_z_to(n))
+        self._add_static(name, shape, visual, point)
+
+    def add_capsule(self, name: str, a, b, radius: float, rgba=(0.2, 0.4, 0.85, 0.7)) -> None:
+        """A static capsule of ``radius`` (m) around the segment a-b (world, m): a probe for
+        tests, not an obstacle (:meth:`clearances` ignores it).  Remove it with
+        :meth:`remove_body`."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        axis = b - a
+        length = float(np.linalg.norm(axis))
+        shape = self.client.createCollisionShape(pybullet.GEOM_CAPSULE, radius=float(radius), height=length)
+        visual = self.client.createVisualShape(pybullet.GEOM_CAPSULE, radius=float(radius), length=length,
+                                               rgbaColor=rgba)
+        orientation = _quaternion_z_to(axis / length) if length > 0.0 else (0.0, 0.0, 0.0, 1.0)
+        self._add_static(name, shape, visual, 0.5 * (a + b), orientation, obstacle=False)
+
+    def remove_body(self, name: str) -> None:
+        """Remove the body called ``name`` (an obstacle or a probe)."""
+        self.client.removeBody(self.bodies.pop(name))
+        if name in self.obstacles:
+            self.obstacles.remove(name)
+
+    def set_obstacles(self, obstacles) -> None:
+        """Replace every obstacle by the given sequence of :mod:`aubo_env.obstacles` shapes
+        (Sphere, Box, Cylinder, HalfSpace, in any mix), named ``obstacle0``, ``obstacle1``..."""
         for name in self.obstacles:
             self.client.removeBody(self.bodies.pop(name))
         self.obstacles = []
-        for i, sphere in enumerate(spheres):
-            self.add_sphere(f"obstacle{i}", sphere.center, sphere.radius)
+        for i, o in enumerate(obstacles):
+            name = f"obstacle{i}"
+            kind = getattr(o, "kind", "sphere")
+            if kind == "sphere":
+                self.add_sphere(name, o.center, o.radius)
+            elif kind == "box":
+                self.add_box(name, o.center, o.size, o.rpy)
+            elif kind == "cylinder":
+                self.add_cylinder(name, o.center, o.radius, o.length, o.rpy)
+            elif kind == "plane":
+                self.add_plane(name, o.point, o.normal)
+            else:
+                raise ValueError(f"obstacles[{i}] is not an obstacle shape: {o!r}")
 
     def set_joint_angles(self, q) -> None:
         """Put the arm at joint angles ``q`` (rad, shape (6,))."""

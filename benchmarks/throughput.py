@@ -133,19 +133,29 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
     configuration and to PyBullet."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from aubo_env.collision import Sphere
     from aubo_env.episode import EpisodeConfig
+    from aubo_env.obstacles import Box, Cylinder, HalfSpace, Sphere
     from aubo_env.scenario import Scenario
     from optimizers import EpisodeObjective
     from optimizers.driver import _evaluate
 
     base = paper_scenario()
     extra = (Sphere((-0.35, 0.45, 0.55), 0.12), Sphere((0.5, -0.3, 0.3), 0.1))
+    box = Box((0.5, -0.3, 0.15), (0.3, 0.25, 0.3), (0.0, 0.0, 0.4))
+    cylinder = Cylinder((-0.35, 0.45, 0.55), 0.06, 0.4, (1.2, 0.0, 0.3))
+    wall = HalfSpace((-0.7, 0.0, 0.0), (1.0, 0.0, 0.0))
     variants = [
         ("default: 2 via points, 1 obstacle, 10 cm first pass", base, EpisodeConfig()),
         ("1 via point", base, EpisodeConfig(num_via_points=1)),
         ("4 via points", base, EpisodeConfig(num_via_points=4)),
         ("3 obstacles", Scenario(base.start, base.goal, base.obstacles + extra), EpisodeConfig()),
+        # The work-cell kinds: each beside the paper's sphere (the issue's bar: a box and a
+        # sphere within 2x of the sphere alone).
+        ("1 sphere + 1 box", Scenario(base.start, base.goal, base.obstacles + (box,)), EpisodeConfig()),
+        ("1 sphere + 1 cylinder", Scenario(base.start, base.goal, base.obstacles + (cylinder,)),
+         EpisodeConfig()),
+        ("1 sphere + 1 wall (half-space)", Scenario(base.start, base.goal, base.obstacles + (wall,)),
+         EpisodeConfig()),
         ("denser first pass: 5 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.05, max_pieces=16))),
         ("sparser first pass: 20 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.2, max_pieces=4))),
         ("finer certificate: 0.5 mm tolerance", base, EpisodeConfig(check=ClearanceCheck(tolerance=0.0005))),

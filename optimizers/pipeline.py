@@ -37,7 +37,8 @@ Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
 1. **BKA** (the reference, pop 30) over the 18 bump coefficients, box +-0.5 rad around
    the base: the global search, which picks the way around the obstacle.  The reference
    is drawn to the origin of its coordinates, here the base motion: a sensible prior.
-2. **CMA-ES** (pycma, default popsize, sigma0 = 0.3 of the box) over the K x 6 sine
+2. **CMA-ES** (pycma, twice its default popsize: 28 for 36 coefficients; sigma0 = 0.3 of
+   the box) over the K x 6 sine
    coefficients, box +-1 rad / m^2 around stage 1's best, stage 1's best as its mean: the
    refinement.  BKA as the refinement (reference or translation-invariant, over sines or
    finer bumps, in shrinking boxes with restarts, with a DE term, with a learned
@@ -46,7 +47,10 @@ Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
    step size falls from 0.3 to 5e-5 and its axis ratio grows to about 100), which BKA's
    greedy moves along lines to the leader cannot.  A box of +-0.2 rad / m^2 was measured
    first: about as fast on the paper task (0.1-0.4% slower), but it planned only 3 of 5
-   seeds of hard-01, where +-1 plans the two others too.
+   seeds of hard-01, where +-1 plans the two others too.  Twice the default popsize halves
+   the generations, and pycma's per-generation cost with them (the main job ran 35-40%
+   faster), and ended no slower on the paper task's seeds 0-9 (median 0.7036 s against
+   0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median).
 
 What BKA contributes, plainly: the global stage picks the way round the obstacles and
 starts the refinement there.  CMA-ES alone over the same representation, started from the
@@ -187,7 +191,10 @@ class PlanPipeline(AskTell):
             raise ValueError(f"budget {self.budget} is too small for the pipeline's stages")
 
     def _make_sub(self, kind: str) -> AskTell:
-        return BlackWingedKite(pop=self.pop) if kind == "bka-bumps" else CMAES()
+        if kind == "bka-bumps":
+            return BlackWingedKite(pop=self.pop)
+        dim = self.stage_basis(kind).shape[1] * 6
+        return CMAES(popsize=2 * (4 + int(3 * np.log(dim))))  # twice pycma's default
 
     def _next_stage(self) -> None:
         """Start the next stage that fits its budget, centred on the best so far."""

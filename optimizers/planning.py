@@ -66,6 +66,7 @@ class Plan:
     direct_clearance_kind: str = "obstacle"
     policy: dict | None = None  # what a policy proposed (``plan(policy=...)``), and whether it won
     source: str = "optimizer"  # whose action the plan is: "optimizer" or "policy"
+    ik: dict | None = None  # which inverse kinematics branches the pose ends took, and why
 
     @property
     def output(self):
@@ -129,7 +130,7 @@ def _policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.n
     """A policy's deterministic action for ``scenario`` (one forward pass), its episode
     settings and a record of it.  ``policy``: a ``.zip`` path (:func:`optimizers.rl.load`,
     needs the rl extra) or a loaded model (anything with ``predict`` and the two spaces)."""
-    from aubo_env.envs.trajectory_env import observe
+    from aubo_env.envs.trajectory_env import SLOT_SIZES, observe, obstacle_kinds_of
 
     name = None
     if isinstance(policy, (str, Path)):
@@ -141,14 +142,20 @@ def _policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.n
         policy = rl.load(policy)
     obs_size = int(np.prod(policy.observation_space.shape))
     act_size = int(np.prod(policy.action_space.shape))
-    if (obs_size - 12) % 5 or obs_size < 17 or (act_size - 1) % 7:
+    # The layout is read off the size: spheres-only (5 a slot) where the scenario fits it.
+    layouts = [k for k, width in SLOT_SIZES.items()
+               if (obs_size - 12) % width == 0 and obs_size >= 12 + width
+               and (k == "all" or obstacle_kinds_of(scenario) == "spheres")]
+    if not layouts or (act_size - 1) % 7:
         raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
-                         "AuboTrajectory env's (12 + 5 x obstacles, 7 x via points + 1)")
-    max_obstacles, num_via = (obs_size - 12) // 5, (act_size - 1) // 7
+                         "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "
+                         "7 x via points + 1) for this scenario")
+    kinds = layouts[0]
+    max_obstacles, num_via = (obs_size - 12) // SLOT_SIZES[kinds], (act_size - 1) // 7
     if len(scenario.obstacles) > max_obstacles:
         raise ValueError(f"the policy observes at most {max_obstacles} obstacles; the scenario has "
                          f"{len(scenario.obstacles)}")
-    action, _ = policy.predict(observe(scenario, max_obstacles), deterministic=True)
+    action, _ = policy.predict(observe(scenario, max_obstacles, kinds), deterministic=True)
     action = np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)
     # The policy plans its own episode: its via points, the timing it was trained with
     # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.
@@ -197,6 +204,11 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     if retime == "toppra":
         require_toppra()  # now, not after the optimisation
     scenario = as_scenario(scenario)
+    ik_record = None
+    choices = scenario.branch_choices()
+    if choices:
+        scenario, ik_record = choose_branches(scenario, choices, optimizer, budget, seed, num_via_points,
+                                              timing, clearance_margin)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin)
     clearance_margin = env_kwargs["clearance_margin"]
     settings = {"optimizer": make_optimizer(optimizer).name, "budget": int(budget), "seed": int(seed),
@@ -272,7 +284,49 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     return Plan(scenario, result, action, info, trajectory, exact,
                 bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
                 direct.duration, direct_clearances[kind], settings, retimed, retimed_exact,
-                CLEARANCE_KINDS[kind], policy_record, source)
+                CLEARANCE_KINDS[kind], policy_record, source, ik_record)
+
+
+#: The probe budget of each inverse kinematics branch when none is named: a tenth of the
+#: run's, at least this many episodes (the pipeline's stages need about 3,000).
+PROBE_BUDGET = 3_030
+
+
+def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, seed: int,
+                    num_via_points: int | None, timing: str, clearance_margin: float | None
+                    ) -> tuple[Scenario, dict]:
+    """The branches of the ends given as poses that plan the fastest motion: each feasible
+    choice (``Scenario.branch_choices``: least bang-bang bound first) is planned with a
+    short budget; a choice whose bound is above the best time found cannot win and is
+    skipped.  Returns the task at the winning branches and the record of why."""
+    import copy
+
+    probe_budget = min(int(budget), max(PROBE_BUDGET, int(budget) // 10))
+    probes, best = [], None
+    for bound, pick in choices:
+        row = {"branches": {end: int(b) for end, (b, _) in pick.items()}, "bound_s": bound}
+        if best is not None and bound >= best[0]:
+            row["probe_s"], row["skipped"] = None, f"its bound {bound:.4f} s is above the best probe"
+            probes.append(row)
+            continue
+        variant = scenario.with_branches(pick, "probe")
+        opt = optimizer if isinstance(optimizer, str) else copy.deepcopy(optimizer)
+        opt, env_kwargs = planner_setup(opt, variant, num_via_points, timing, clearance_margin)
+        objective = EpisodeObjective("AuboTrajectory-v0", variant, **env_kwargs)
+        result = minimize(objective, objective.bounds, opt, probe_budget, seed, progress=False)
+        found = result.f if result.f <= objective.episode.config.time_limit else None
+        row["probe_s"] = found
+        probes.append(row)
+        if found is not None and (best is None or found < best[0]):
+            best = (found, pick)
+    if best is None:
+        raise PlanningError(f"no inverse kinematics branch planned a feasible motion in {probe_budget} "
+                            f"episodes ({len(choices)} tried); name one with ik_branch and a larger budget")
+    fastest, pick = best
+    tried = sum(r["probe_s"] is not None or "skipped" not in r for r in probes)
+    why = (f"fastest in a {probe_budget}-episode probe ({fastest:.4f} s) of {len(choices)} feasible "
+           f"choice{'' if len(choices) == 1 else 's'} ({tried} planned, the others' bounds above it)")
+    return scenario.with_branches(pick, why), {"probe_budget": probe_budget, "probes": probes}
 
 
 def _by_kind(info: dict) -> dict:
@@ -299,6 +353,17 @@ def _clearance_text(clearance: float, scenario: Scenario) -> str:
     return "no obstacles" if not scenario.obstacles else f"obstacle {clearance:.4f} m"
 
 
+def _kinds(sc: Scenario) -> str:
+    """" (2 boxes, 1 sphere)" for a scenario with more than spheres; "" otherwise."""
+    counts: dict[str, int] = {}
+    for o in sc.obstacles:
+        counts[o.kind] = counts.get(o.kind, 0) + 1
+    if set(counts) <= {"sphere"}:
+        return ""
+    return " (" + ", ".join(f"{n} {k}{'es' if k == 'box' and n > 1 else 's' if n > 1 else ''}"
+                            for k, n in counts.items()) + ")"
+
+
 def summary(p: Plan) -> str:
     """The human-readable report of a plan (its figures are the output trajectory's, the one
     the files hold)."""
@@ -312,10 +377,12 @@ def summary(p: Plan) -> str:
     kind = "cubic spline" if p.retimed is None else "TOPP-RA re-timing of the cubic's path: no longer cubic"
     lines = [
         f"scenario            {sc.name}: {len(sc.obstacles) or 'no'} obstacle"
-        f"{'' if len(sc.obstacles) == 1 else 's'}",
+        f"{'' if len(sc.obstacles) == 1 else 's'}{_kinds(sc)}",
         f"optimiser           {p.settings['optimizer']}, {p.result.evaluations} evaluations, "
         f"seed {p.settings['seed']}",
     ]
+    for end, e in sc.poses.items():
+        lines.append(f"{end + ' pose':<20}{e.describe()}: {e.reason}")
     if p.policy is not None:
         pol = p.policy
         verdict = (f"{pol['duration_s']:.4f} s, feasible" if pol["feasible"]
@@ -406,6 +473,12 @@ def trajectory_sidecar(p: Plan, times: np.ndarray, qdd: np.ndarray) -> dict:
     }
 
 
+def _branch_name(branch: int) -> str:
+    from aubo_env.ik import BRANCH_NAMES
+
+    return BRANCH_NAMES[branch]
+
+
 def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
     """Write result.json, trajectory.csv, trajectory.json and the PNG plots into ``out``;
     returns the paths.  Every figure in them is of :attr:`Plan.output`, the trajectory the
@@ -453,6 +526,12 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         }
     if p.policy is not None:
         record["policy"] = p.policy
+    if sc.poses:
+        record["ik_branches"] = {
+            "ends": {end: {"branch": e.branch, "name": _branch_name(e.branch), "why": e.reason,
+                           "pose": e.form, "joints_rad": getattr(sc, end).tolist()}
+                     for end, e in sc.poses.items()},
+            **(p.ik or {})}
     record["history"] = [[int(e), float(f)] for e, f in p.result.history]
     paths = [out / "result.json", out / "trajectory.csv", out / "trajectory.json"]
     atomic_write_text(paths[0], json.dumps(record, indent=2) + "\n")

@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from aubo_env.files import atomic_write_bytes  # noqa: E402
 from aubo_env.robot import forward_kinematics  # noqa: E402
@@ -65,6 +66,64 @@ def _sphere(ax, center, radius: float, color, alpha: float, resolution: int = 24
                     c[2] + radius * np.cos(v), color=color, alpha=alpha, linewidth=0)
 
 
+def _extent(obstacle) -> np.ndarray:
+    """Two opposite corners (2, 3) of a cube holding a bounded obstacle (none for a plane)."""
+    if obstacle.kind == "plane":
+        return np.empty((0, 3))
+    reach = {"sphere": lambda o: o.radius, "box": lambda o: 0.5 * np.linalg.norm(o.size),
+             "cylinder": lambda o: np.hypot(o.radius, 0.5 * o.length)}[obstacle.kind](obstacle)
+    return np.asarray(obstacle.center) + reach * np.array([[1, 1, 1], [-1, -1, -1]])
+
+
+def _box(ax, center, half: np.ndarray, rotation: np.ndarray, color, alpha: float) -> None:
+    """A box of half sizes ``half`` (m) turned by ``rotation``: its six faces."""
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    corners = np.asarray(center) + (signs * half) @ rotation.T
+    faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
+    ax.add_collection3d(Poly3DCollection([corners[f] for f in faces], color=color, alpha=alpha,
+                                         linewidth=0.3, edgecolor="0.3"))
+
+
+def _cylinder(ax, obstacle, color, alpha: float) -> None:
+    theta, along = np.meshgrid(np.linspace(0.0, 2 * np.pi, 25), [-0.5, 0.5])
+    local = np.stack([obstacle.radius * np.cos(theta), obstacle.radius * np.sin(theta),
+                      obstacle.length * along], axis=-1)
+    world = np.asarray(obstacle.center) + local @ obstacle.rotation.T
+    ax.plot_surface(world[..., 0], world[..., 1], world[..., 2], color=color, alpha=alpha, linewidth=0)
+    for cap in (-0.5, 0.5):
+        ring = np.stack([obstacle.radius * np.cos(theta[0]), obstacle.radius * np.sin(theta[0]),
+                         np.full(theta.shape[1], cap * obstacle.length)], axis=-1)
+        ax.add_collection3d(Poly3DCollection([np.asarray(obstacle.center) + ring @ obstacle.rotation.T],
+                                             color=color, alpha=alpha, linewidth=0))
+
+
+def _plane(ax, obstacle, centre: np.ndarray, half: float, color, alpha: float) -> None:
+    """The part of a half-space's boundary plane inside the drawn cube, as one square."""
+    normal = np.asarray(obstacle.normal)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(normal, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    foot = centre - np.dot(centre - np.asarray(obstacle.point), normal) * normal
+    square = np.array([foot + half * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    square[:, 2] = np.clip(square[:, 2], 0.0, 2 * half)  # not below the floor, nor above the cube
+    ax.add_collection3d(Poly3DCollection([square], color=color, alpha=alpha, linewidth=0))
+
+
+def draw_obstacle(ax, obstacle, centre: np.ndarray, half: float, color="tab:red",
+                  alpha: float = 0.35) -> None:
+    """Any obstacle kind of :mod:`aubo_env.obstacles` as it is, on a 3D axis whose cube has
+    ``centre`` and half side ``half`` (m; a plane is drawn within it)."""
+    if obstacle.kind == "sphere":
+        _sphere(ax, obstacle.center, obstacle.radius, color, alpha)
+    elif obstacle.kind == "box":
+        _box(ax, obstacle.center, 0.5 * np.asarray(obstacle.size), obstacle.rotation, color, alpha)
+    elif obstacle.kind == "cylinder":
+        _cylinder(ax, obstacle, color, alpha)
+    else:
+        _plane(ax, obstacle, centre, half, color, 0.5 * alpha)
+
+
 def plot_path(plan, path: Path) -> Path:
     """The flange path in 3D, to scale on every axis: the arm's link capsules (radius
     ``link_radius``) at five instants with a key, start and goal marked, the obstacles,
@@ -77,7 +136,7 @@ def plot_path(plan, path: Path) -> Path:
     ax = fig.add_subplot(projection="3d", computed_zorder=False)
     # One cube around everything, so that a sphere looks like a sphere.
     points = [origins.reshape(-1, 3), np.zeros((1, 3))]
-    points += [np.asarray(s.center) + s.radius * np.array([[1, 1, 1], [-1, -1, -1]]) for s in sc.obstacles]
+    points += [_extent(o) for o in sc.obstacles]
     points = np.concatenate(points)
     lo, hi = points.min(axis=0) - 0.1, points.max(axis=0) + 0.1
     lo[2] = 0.0
@@ -90,8 +149,8 @@ def plot_path(plan, path: Path) -> Path:
     ax.plot_surface(fx, fy, np.zeros_like(fx), color="0.6", alpha=0.15, linewidth=0)
     angle = np.linspace(0.0, 2 * np.pi, 40)
     ax.plot(BASE_RADIUS * np.cos(angle), BASE_RADIUS * np.sin(angle), 0.0, color="k", lw=2)
-    for sphere in sc.obstacles:
-        _sphere(ax, sphere.center, sphere.radius, "tab:red", 0.35)
+    for obstacle in sc.obstacles:
+        draw_obstacle(ax, obstacle, centre, half)
     handles = []
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(ARM_INSTANTS)))
     for frac, color in zip(ARM_INSTANTS, colors, strict=True):

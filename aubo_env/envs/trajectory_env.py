@@ -2,7 +2,8 @@
 
 ## Description
 The arm must go from ``scenario.start`` to ``scenario.goal`` (rad) without any link
-(a capsule of ``link_radius``) touching a spherical obstacle, the floor or itself, within
+(a capsule of ``link_radius``) touching an obstacle (spheres, boxes, cylinders, half-space
+walls), the floor or itself, within
 the joint limits, in the least time.  One episode is one step: the action is the whole
 trajectory, a clamped cubic spline through K via points.
 
@@ -12,9 +13,18 @@ values; the decoding is in :mod:`aubo_env.episode`.  Values outside [-1, 1], NaN
 wrong shape raise ``ValueError``.
 
 ## Observation space
-``Box(-1, 1, (12 + 5 * max_obstacles,), float32)``, the task: start / pi, goal / pi,
-then per obstacle slot (centre / 2 m, radius / 0.5 m, 1 if present); empty slots are
-zeros.  Coordinates beyond +-2 m (out of the arm's reach) are clipped to the bound.
+``Box(-1, 1, (12 + S * max_obstacles,), float32)``, the task: start / pi, goal / pi, then
+one slot of S numbers per obstacle; empty slots are zeros.  Two layouts
+(``obstacle_kinds``), fixed for the env's life:
+
+* ``"spheres"`` (S = 5): centre / 2 m, radius / 0.5 m, 1 if present.
+* ``"all"`` (S = 16, any kind): the kind one-hot (sphere, box, cylinder, plane), centre
+  / 2 m, half sizes / 0.5 m (sphere: r, r, r; box: its half edges; cylinder: r, r, half
+  length; plane: zeros), then the x and z axes of the obstacle's frame in the world (6;
+  a cylinder's z is its axis, a plane's z its normal and its "centre" the plane's
+  point nearest the base; a sphere's frame is the world's).
+
+Coordinates beyond +-2 m (out of the arm's reach) are clipped to the bound.
 
 ## Rewards
 ``-duration`` (s) for a feasible trajectory; infeasible ones score below every feasible
@@ -31,7 +41,12 @@ Terminated after the one step; never truncated.
 ## Arguments
 ``scenario`` (a :class:`Scenario`, a JSON/YAML path or a mapping; default the paper's),
 ``random_scenarios`` (draw a new :func:`random_scenario` at each reset; that is
-``AuboTrajectoryRandom-v0``), ``max_obstacles`` (3), ``num_via_points`` (2), ``timing``
+``AuboTrajectoryRandom-v0``; with ``obstacle_kinds="all"`` a random work cell of boxes,
+cylinders, walls and spheres, :func:`random_scenario` with ``cell=True``: that is
+``AuboTrajectoryRandomCell-v0``), ``max_obstacles`` (the observation's obstacle slots:
+3 for random tasks, else enough for the scenario, at least 3), ``obstacle_kinds`` (the
+observation layout above; default ``"spheres"`` for random scenarios, else the smallest
+that holds the scenario), ``num_via_points`` (2), ``timing``
 (``"min_feasible"``: the env scales the path to the least time within the limits, the
 default; ``"optimize"``: durations come from the action, limit violations are
 penalised), ``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
@@ -71,15 +86,73 @@ def episode_config(num_via_points: int = 2, timing: str = "min_feasible",
                          check=ClearanceCheck(margin=clearance_margin), **weights)
 
 
-def observe(scenario: Scenario, max_obstacles: int) -> np.ndarray:
+#: Numbers per obstacle slot of each observation layout (see the module docstring).
+SLOT_SIZES = {"spheres": 5, "all": 16}
+#: The one-hot order of the obstacle kinds in the ``"all"`` layout.
+KIND_ORDER = ("sphere", "box", "cylinder", "plane")
+HALF_SIZE_SCALE = 0.5
+
+
+def slot_count(max_obstacles: int | None, scenario: Scenario, random_scenarios: bool) -> int:
+    """The number of obstacle slots: ``max_obstacles``, or by default 3 (random tasks) or
+    enough for the scenario's obstacles, at least 3."""
+    if max_obstacles is None:
+        return 3 if random_scenarios else max(3, len(scenario.obstacles))
+    if int(max_obstacles) != max_obstacles or max_obstacles < 1:
+        raise ValueError(f"max_obstacles must be a whole number >= 1, got {max_obstacles}")
+    return int(max_obstacles)
+
+
+def obstacle_kinds_of(scenario: Scenario) -> str:
+    """The smallest observation layout that holds ``scenario``: ``"spheres"`` or ``"all"``."""
+    return "spheres" if all(o.kind == "sphere" for o in scenario.obstacles) else "all"
+
+
+def observation_size(max_obstacles: int, obstacle_kinds: str = "spheres") -> int:
+    """Length of the observation vector: 12 joint values and the obstacle slots."""
+    if obstacle_kinds not in SLOT_SIZES:
+        raise ValueError(f"obstacle_kinds must be one of {tuple(SLOT_SIZES)}, got {obstacle_kinds!r}")
+    return 12 + SLOT_SIZES[obstacle_kinds] * int(max_obstacles)
+
+
+def _slot(obstacle) -> list[float]:
+    """One obstacle in the ``"all"`` layout: kind one-hot (4), centre / 2 m (3), half sizes
+    / 0.5 m (3), the x and z axes of its frame (6)."""
+    onehot = [float(obstacle.kind == k) for k in KIND_ORDER]
+    if obstacle.kind == "plane":
+        normal = np.asarray(obstacle.normal)
+        centre = np.dot(obstacle.point, normal) * normal  # the plane's point nearest the base
+        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        x_axis = np.cross(helper, normal)
+        x_axis /= np.linalg.norm(x_axis)
+        half, axes = np.zeros(3), np.concatenate([x_axis, normal])
+    else:
+        centre = np.asarray(obstacle.center)
+        rotation = np.eye(3) if obstacle.kind == "sphere" else obstacle.rotation
+        half = {"sphere": lambda o: np.full(3, o.radius), "box": lambda o: 0.5 * np.asarray(o.size),
+                "cylinder": lambda o: np.array([o.radius, o.radius, 0.5 * o.length])}[obstacle.kind](obstacle)
+        axes = np.concatenate([rotation[:, 0], rotation[:, 2]])
+    return [*onehot, *(centre / CENTER_SCALE), *(half / HALF_SIZE_SCALE), *axes]
+
+
+def observe(scenario: Scenario, max_obstacles: int, obstacle_kinds: str = "spheres") -> np.ndarray:
     """The observation vector of a task (see the module docstring)."""
+    size = observation_size(max_obstacles, obstacle_kinds)
     if len(scenario.obstacles) > max_obstacles:
         raise ValueError(f"scenario has {len(scenario.obstacles)} obstacles, more than "
                          f"max_obstacles={max_obstacles}")
-    slots = np.zeros((max_obstacles, 5))
-    for i, sphere in enumerate(scenario.obstacles):
-        slots[i] = [*(np.asarray(sphere.center) / CENTER_SCALE), sphere.radius / RADIUS_SCALE, 1.0]
+    if obstacle_kinds == "spheres" and obstacle_kinds_of(scenario) != "spheres":
+        kinds = sorted({o.kind for o in scenario.obstacles} - {"sphere"})
+        raise ValueError(f"this observation layout holds spheres only, the scenario has {', '.join(kinds)}: "
+                         "make the env with obstacle_kinds='all'")
+    slots = np.zeros((max_obstacles, SLOT_SIZES[obstacle_kinds]))
+    for i, obstacle in enumerate(scenario.obstacles):
+        if obstacle_kinds == "spheres":
+            slots[i] = [*(np.asarray(obstacle.center) / CENTER_SCALE), obstacle.radius / RADIUS_SCALE, 1.0]
+        else:
+            slots[i] = _slot(obstacle)
     obs = np.concatenate([scenario.start / np.pi, scenario.goal / np.pi, slots.ravel()])
+    assert obs.size == size
     return np.clip(obs, -1.0, 1.0).astype(np.float32)
 
 
@@ -138,28 +211,36 @@ class AuboTrajectoryEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
 
     def __init__(self, scenario: Scenario | str | dict | None = None, *, random_scenarios: bool = False,
-                 max_obstacles: int = 3, render_mode: str | None = None, **config: Any) -> None:
+                 max_obstacles: int | None = None, obstacle_kinds: str | None = None,
+                 render_mode: str | None = None,
+                 **config: Any) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
         if render_mode == "human" and (problem := display_problem()) is not None:
             raise NoDisplayError(problem)
-        if int(max_obstacles) != max_obstacles or max_obstacles < 1:
-            raise ValueError(f"max_obstacles must be a whole number >= 1, got {max_obstacles}")
         self.config = episode_config(**config)
         self.random_scenarios = bool(random_scenarios)
-        self.max_obstacles = int(max_obstacles)
         self.render_mode = render_mode
         self.scenario = as_scenario(scenario)
+        self.max_obstacles = slot_count(max_obstacles, self.scenario, self.random_scenarios)
+        if obstacle_kinds is None:
+            obstacle_kinds = "spheres" if self.random_scenarios else obstacle_kinds_of(self.scenario)
+        observation_size(1, obstacle_kinds)  # a bad name raises here
+        self.obstacle_kinds = obstacle_kinds
         self.episode = Episode(self.scenario, self.config)
-        observe(self.scenario, self.max_obstacles)
+        self._observe(self.scenario)
         self.action_space = spaces.Box(-1.0, 1.0, (self.config.action_size,), np.float32)
-        self.observation_space = spaces.Box(-1.0, 1.0, (12 + 5 * self.max_obstacles,), np.float32)
+        self.observation_space = spaces.Box(
+            -1.0, 1.0, (observation_size(self.max_obstacles, obstacle_kinds),), np.float32)
         self._scene: BulletScene | None = None
         self._pose = self.scenario.start
 
+    def _observe(self, scenario: Scenario) -> np.ndarray:
+        return observe(scenario, self.max_obstacles, self.obstacle_kinds)
+
     def _set_scenario(self, scenario: Scenario) -> None:
-        observe(scenario, self.max_obstacles)
+        self._observe(scenario)
         self.scenario = scenario
         self.episode = Episode(scenario, self.config)
         if self._scene is not None and self._scene.link_radius == scenario.link_radius:
@@ -177,11 +258,12 @@ class AuboTrajectoryEnv(gym.Env):
         if "scenario" in options:
             self._set_scenario(as_scenario(options["scenario"]))
         elif self.random_scenarios:
-            self._set_scenario(random_scenario(self.np_random, self.max_obstacles))
+            self._set_scenario(random_scenario(self.np_random, self.max_obstacles,
+                                               cell=self.obstacle_kinds == "all"))
         self._pose = self.scenario.start
         if self.render_mode == "human":
             self.render()
-        return observe(self.scenario, self.max_obstacles), {}
+        return self._observe(self.scenario), {}
 
     def step(self, action):
         result = self.episode.evaluate(np.asarray(action)[None] if np.ndim(action) == 1 else action)
@@ -193,7 +275,7 @@ class AuboTrajectoryEnv(gym.Env):
         self._pose = self.scenario.goal
         if self.render_mode == "human":
             self.render()
-        obs = observe(self.scenario, self.max_obstacles)
+        obs = self._observe(self.scenario)
         return obs, float(result["reward"][0]), True, False, info
 
     # -- PyBullet: exact checks and rendering --------------------------------------------

@@ -17,14 +17,23 @@ from gymnasium.vector.utils import batch_space
 
 from ..episode import Episode
 from ..scenario import as_scenario, random_scenario
-from .trajectory_env import INFO_KEYS, episode_config, observe
+from .trajectory_env import (
+    INFO_KEYS,
+    episode_config,
+    observation_size,
+    observe,
+    obstacle_kinds_of,
+    slot_count,
+)
 
 
 class AuboTrajectoryVectorEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, scenario=None, *, random_scenarios: bool = False,
-                 max_obstacles: int = 3, render_mode: str | None = None, **config: Any) -> None:
+                 max_obstacles: int | None = None, obstacle_kinds: str | None = None,
+                 render_mode: str | None = None,
+                 **config: Any) -> None:
         if int(num_envs) != num_envs or num_envs < 1:
             raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs}")
         if render_mode is not None:
@@ -32,22 +41,28 @@ class AuboTrajectoryVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.config = episode_config(**config)
         self.random_scenarios = bool(random_scenarios)
-        self.max_obstacles = int(max_obstacles)
         base = as_scenario(scenario)
+        self.max_obstacles = slot_count(max_obstacles, base, self.random_scenarios)
+        if obstacle_kinds is None:
+            obstacle_kinds = "spheres" if self.random_scenarios else obstacle_kinds_of(base)
+        self.obstacle_kinds = obstacle_kinds
         self.scenarios = [base] * self.num_envs
         self.episodes = [Episode(base, self.config)] * self.num_envs
         self.single_action_space = spaces.Box(-1.0, 1.0, (self.config.action_size,), np.float32)
-        self.single_observation_space = spaces.Box(-1.0, 1.0, (12 + 5 * self.max_obstacles,), np.float32)
+        self.single_observation_space = spaces.Box(
+            -1.0, 1.0, (observation_size(self.max_obstacles, obstacle_kinds),), np.float32)
+        self._observations()  # a scenario the layout cannot hold raises here
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.render_mode = None
 
     def _observations(self) -> np.ndarray:
-        return np.stack([observe(s, self.max_obstacles) for s in self.scenarios])
+        return np.stack([observe(s, self.max_obstacles, self.obstacle_kinds) for s in self.scenarios])
 
     def _new_tasks(self) -> None:
         if self.random_scenarios:
-            self.scenarios = [random_scenario(self.np_random, self.max_obstacles)
+            self.scenarios = [random_scenario(self.np_random, self.max_obstacles,
+                                              cell=self.obstacle_kinds == "all")
                               for _ in range(self.num_envs)]
             self.episodes = [Episode(s, self.config) for s in self.scenarios]
 

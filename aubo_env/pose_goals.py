@@ -1,0 +1,122 @@
+"""Start and goal given as flange poses: the pose form of a scenario file, the inverse
+kinematics branches that can serve as an end, and which one a scenario takes.
+
+A pose is ``{xyz: [x, y, z], rpy_deg: [r, p, y]}`` (or ``rpy`` in radians, or ``quat:
+[w, x, y, z]``; no orientation = the base frame's), of the flange (frame 6 of Table 1) in
+the base frame, metres; roll, pitch, yaw about the fixed x, y, z axes as in URDF.
+:func:`~aubo_env.ik.inverse_kinematics` gives up to 8 joint solutions; an end can use
+those within the joint limits and clear of the obstacles, the floor and the arm itself.
+
+Which one: a branch the user names (``ik_branch``), or else the one whose rest-to-rest
+bang-bang bound from the other end is least (a valid lower bound of every motion between
+the two, and free to compute).  :func:`optimizers.planning.plan` goes further when no
+branch is named: it plans every candidate briefly, cheapest bound first, skips those whose
+bound exceeds the best time found, and plans the winner in full (``Plan.ik``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from .collision import CLEARANCE_KINDS, configuration_clearances
+from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics, pose_matrix
+from .robot import JointLimits
+from .trajectory import bang_bang_time
+
+POSE_KEYS = ("xyz", "rpy_deg", "rpy", "quat")
+ENDS = ("start", "goal")
+
+
+@dataclass(frozen=True)
+class PoseEnd:
+    """One end of a task given as a pose: the pose (4, 4), the form it was given in, the
+    feasible branches ``options`` ((branch, q (6,) rad), ...), why the others were left
+    out, the branch taken, whether the user named it, and why it was taken."""
+
+    pose: np.ndarray
+    form: dict
+    options: tuple
+    rejected: tuple
+    branch: int
+    named: bool
+    reason: str
+
+    def describe(self) -> str:
+        return f"branch {self.branch} ({BRANCH_NAMES[self.branch]})"
+
+
+def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
+    """The pose (4, 4) of a scenario-file pose mapping, and its normalised form;
+    ``numbers(value, key)`` reads finite numbers (the scenario's reader)."""
+    if not isinstance(value, dict):
+        raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
+    unknown = [k for k in value if k not in POSE_KEYS]
+    if unknown:
+        raise ValueError(f"unknown keys in {where}: {', '.join(map(repr, unknown))}; the known keys are "
+                         f"{', '.join(POSE_KEYS)}")
+    if "xyz" not in value:
+        raise ValueError(f"{where} needs xyz (the flange position, m), got {value!r}")
+    given = [k for k in ("rpy_deg", "rpy", "quat") if k in value]
+    if len(given) > 1:
+        raise ValueError(f"{where}: give one of rpy_deg, rpy, quat, not {' and '.join(given)}")
+    form = {"xyz": numbers(value["xyz"], f"{where}.xyz").tolist()}
+    for key in given:
+        form[key] = numbers(value[key], f"{where}.{key}").tolist()
+    rpy = np.deg2rad(form["rpy_deg"]) if "rpy_deg" in form else form.get("rpy")
+    try:
+        return pose_matrix(form["xyz"], rpy=rpy, quat=form.get("quat")), form
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}") from None
+
+
+def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, link_radius: float
+               ) -> tuple[tuple, tuple]:
+    """The branches that can serve as this end, ((branch, q), ...), and the others with the
+    reason, ((branch, why), ...).  ``ValueError`` naming ``where`` when none can."""
+    try:
+        within = ik_solutions(pose, limits)
+    except UnreachablePoseError as error:
+        raise ValueError(f"{where}: {error}") from None
+    q_all, valid = inverse_kinematics(pose)
+    rejected = [(b, "no solution on this branch") for b in range(len(BRANCH_NAMES)) if not valid[b]]
+    kept_branches = {b for b, _ in within}
+    for b in range(len(BRANCH_NAMES)):
+        if valid[b] and b not in kept_branches:
+            rejected.append((b, "outside the joint limits (or the same joint angles as another branch)"))
+    options = []
+    for b, q in within:
+        clearance = configuration_clearances(q, obstacles, link_radius)
+        if clearance.min() < 0:
+            kind = CLEARANCE_KINDS[int(np.argmin(clearance))]
+            rejected.append((b, f"in collision ({kind} clearance {clearance.min():.4f} m)"))
+        else:
+            options.append((b, np.asarray(q, dtype=float)))
+    if not options:
+        why = "; ".join(f"branch {b}: {reason}" for b, reason in sorted(rejected))
+        raise ValueError(f"{where}: no inverse kinematics solution is within the joint limits and "
+                         f"collision-free ({why})")
+    return tuple(options), tuple(sorted(rejected))
+
+
+def combinations(ends: dict, fixed: dict, limits: JointLimits) -> list[tuple[float, dict]]:
+    """Every way to pick one option per pose end (``ends``: name -> (options, named branch
+    or None)), with the joints of the ``fixed`` ends, as (bang-bang bound s, {name: (branch,
+    q)}), least bound first (ties: lower branch numbers first)."""
+    names = list(ends)
+    choices = []
+    for name in names:
+        options, named = ends[name]
+        choices.append([o for o in options if named is None or o[0] == named])
+    out = []
+    for picked in itertools.product(*choices):
+        pick = dict(zip(names, picked, strict=True))
+        q = {n: pick[n][1] if n in pick else fixed[n] for n in ENDS}
+        if np.array_equal(q["start"], q["goal"]):
+            continue
+        bound = bang_bang_time(q["start"], q["goal"], limits.velocity, limits.acceleration)
+        out.append((bound, pick))
+    out.sort(key=lambda item: (item[0], [item[1][n][0] for n in names]))
+    return out

@@ -1,4 +1,10 @@
-"""Clearance between the arm, spherical obstacles, the floor and itself.
+"""Clearance between the arm, obstacles, the floor and itself.
+
+Obstacles (:mod:`aubo_env.obstacles`): spheres, boxes, cylinders and half-spaces (walls),
+each with an exact signed distance to a segment.  Spheres take the fast path below (in
+the turret frame); the other kinds are measured on the world frame origins, and in the
+continuous check a box or cylinder whose bounding capsule is more than :data:`CULL_SLACK`
+beyond ``margin + band`` reports the capsule's distance, a lower bound, instead.
 
 Arm models (``model=``):
 
@@ -10,7 +16,7 @@ Arm models (``model=``):
 
 Clearance is distance minus radii (m); negative means penetration.  Three kinds:
 
-* obstacles: every segment against every sphere;
+* obstacles: every segment against every obstacle;
 * floor (the plane z = 0): the moving links 2..5 (segments 0 and 1, base and shoulder,
   never change height; segment 2 starts at the fixed shoulder joint, d1 = 9.85 cm up);
 * self: the non-adjacent pairs in :data:`SELF_PAIRS`, found by measurement over the
@@ -33,7 +39,11 @@ at speed at most ``s(t) = sum_j rho_j |qd_j(t)|``; ``|qd_j|`` changes no faster 
 segment's peak ``|qdd_j|``, so over an interval of length h the path of any point is at
 most ``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and
 at most the segment's peak speed times h), and a clearance that changes no faster than
-the point speeds is at least ``(c(t0) + c(t1) - D) / 2`` on the interval.  Each kind of
+the point speeds is at least ``(c(t0) + c(t1) - D) / 2`` on the interval.  Every
+obstacle kind's clearance is such a one: a signed distance to a convex solid is
+1-Lipschitz in the point, so its minimum over a link changes no faster than the link's
+points move (and the bounding-capsule stand-in is a lower bound of it, which keeps the
+bound a bound).  Each kind of
 clearance has the speed bound of the motion that can change it (:data:`_KIND_BOUND`):
 
 * obstacle, forearm (frames 0..4, which joints 4..6 do not move): the forearm's lever
@@ -131,6 +141,9 @@ class _Spheres(NamedTuple):
     base: np.ndarray
     shapes: tuple = ()
     shapes_base: float = _FAR
+    #: Per shape, a capsule holding it: axis ends (3, 1, 1) each, axis length and radius
+    #: (m); None for a plane.
+    shapes_hulls: tuple = ()
 
 
 def _spheres(obstacles) -> _Spheres:
@@ -142,15 +155,38 @@ def _spheres(obstacles) -> _Spheres:
     base = point_segment_distance(centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - radii
     shapes_base = min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0])) for s in shapes),
                       default=_FAR)
-    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base)
+    hulls = tuple(None if s.kind == "plane" else _bounding_capsule(s) for s in shapes)
+    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base, hulls)
+
+
+def _bounding_capsule(shape) -> tuple:
+    """A ball and a capsule holding a box or a cylinder: the ball's centre (3, 1, 1) and
+    radius, the capsule's axis ends (3, 1), length and radius (m).  A cylinder's own axis
+    and radius; a box's longest centre line, with the half diagonal of its cross-section
+    as the radius."""
+    if shape.kind == "cylinder":
+        axis, half, radius = shape.rotation[:, 2], 0.5 * shape.length, shape.radius
+    else:
+        half_sizes = 0.5 * np.asarray(shape.size)
+        k = int(np.argmax(half_sizes))
+        axis, half = shape.rotation[:, k], half_sizes[k]
+        radius = float(np.linalg.norm(np.delete(half_sizes, k)))
+    center = np.asarray(shape.center)
+    ends = [np.reshape(center + sign * half * axis, (3, 1)) for sign in (-1.0, 1.0)]
+    return (center.reshape(3, 1, 1), float(np.hypot(half, radius)), ends[0], ends[1],
+            max(2.0 * half, 1e-9), float(radius))
 
 
 def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str,
-                     part: str) -> np.ndarray:
+                     part: str, cull: float | None = None) -> np.ndarray:
     """Smallest clearance (M,) of one part of the arm (as in :func:`_obstacle_clearance`) to
     the obstacles that are not spheres, before the link radius: their exact segment
     distances, on the world frame origins, which are turret origins o turned by joint 1
-    (cos, sin of its angle)."""
+    (cos, sin of its angle).
+
+    ``cull`` (m): where a box's or cylinder's bounding capsule is farther than this, report
+    the distance to that capsule instead, a lower bound above ``cull``: every value below
+    ``cull`` stays exact, and the exact distance is computed only for the links near it."""
     frames = range(1, 5) if part == "forearm" else range(4, 7)
     if model == "joint_points":
         frames = range(1, 5) if part == "forearm" else (5, 6)
@@ -161,15 +197,45 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
     world[1] = sin * local[:, 0] + cos * local[:, 1]
     world[2] = local[:, 2]
     nearest = np.full(o.shape[2:], _FAR)
-    for shape in spheres.shapes:
-        if model == "joint_points":
-            distance = shape.point_distance(world)
-        else:
-            distance = shape.segment_distance(world[:, :-1], world[:, 1:])
+    a, b = (world, None) if model == "joint_points" else (world[:, :-1], world[:, 1:])
+    for shape, hull in zip(spheres.shapes, spheres.shapes_hulls, strict=True):
+        if cull is None or hull is None:
+            distance = _shape_distance(shape, a, b)
+        else:  # a ball first (cheap), then the capsule (tight), then the shape itself
+            center, ball, p, q, length, radius = hull
+            distance = _capsule_distance(a, b, center, center, 1.0, ball)
+            near = distance < cull
+            if near.any():
+                an, bn = a[:, near], None if b is None else b[:, near]
+                tighter = _capsule_distance(an, bn, p, q, length, radius)
+                exact = tighter < cull
+                if exact.any():
+                    ends = None if bn is None else bn[:, exact]
+                    tighter[exact] = _shape_distance(shape, an[:, exact], ends)
+                distance[near] = tighter
         nearest = np.minimum(nearest, distance.min(axis=0))
     if part == "forearm" and model == "capsules":
         nearest = np.minimum(nearest, spheres.shapes_base)
     return nearest
+
+
+def _shape_distance(shape, a: np.ndarray, b: np.ndarray | None) -> np.ndarray:
+    """Exact signed distance of points ``a`` (b None) or of segments a-b, (3, ...) each."""
+    return shape.point_distance(a) if b is None else shape.segment_distance(a, b)
+
+
+def _capsule_distance(a: np.ndarray, b: np.ndarray | None, p: np.ndarray, q: np.ndarray, length: float,
+                      radius: float) -> np.ndarray:
+    """Distance of points ``a`` (b None) or of segments a-b ((3, F, M) each) to the capsule
+    of ``radius`` round p-q (``length`` long): a lower bound of the distance to anything
+    inside it."""
+    if p is q:  # a ball
+        return (np.sqrt(_dot(a - p, a - p)) if b is None
+                else point_segment_distance(p, a, b, np.sqrt(_dot(b - a, b - a)))) - radius
+    if b is None:
+        return point_segment_distance(a, p, q, length) - radius
+    link = np.sqrt(_dot(b - a, b - a))
+    return segment_segment_distance(a, b, p, q, link, length) - radius
 
 
 def _obstacle_clearance(o: np.ndarray, px: np.ndarray, py: np.ndarray, spheres: _Spheres, model: str,
@@ -247,11 +313,12 @@ NUM_KINDS = len(_KINDS)
 
 
 def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, model: str,
-                       needed: np.ndarray | None = None) -> np.ndarray:
+                       needed: np.ndarray | None = None, cull: float | None = None) -> np.ndarray:
     """Clearances (5, M) of the kinds in :data:`_KINDS` (floor: moving points only) of q (6, M).
 
     ``needed`` (5, M) bool limits the work to some kinds at some poses; the others read as
-    far away (1e6 m).
+    far away (1e6 m).  ``cull`` (m of clearance): boxes and cylinders farther than this may
+    report a lower bound above it (:func:`_shape_clearance`); None: exact everywhere.
     """
     m = q.shape[1]
     # Only the forearm's kind asked for: its frames 0..4 are all it needs.
@@ -277,7 +344,8 @@ def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, mod
             value = _obstacle_clearance(oo, xs, ys, spheres, model, part)
             if spheres.shapes:
                 turn = (cos, sin) if full else (cos[cols], sin[cols])
-                value = np.minimum(value, _shape_clearance(oo, *turn, spheres, model, part))
+                far = None if cull is None else cull + link_radius
+                value = np.minimum(value, _shape_clearance(oo, *turn, spheres, model, part, far))
             out[kind, cols] = value - link_radius
         elif kind == 2:
             out[2, cols] = oo[3:, 2].min(axis=0) - link_radius
@@ -359,7 +427,8 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
     n, num_seg = durations.shape
     spheres = _spheres(obstacles)
     h = durations.ravel()
-    polynomials = _Polynomials(coefficients)
+    # Boxes and cylinders far beyond the threshold need no exact distance: a bound will do.
+    polynomials = _Polynomials(coefficients, check.margin + check.band + CULL_SLACK)
     # Per segment, the speed bounds (4, S): their peaks (m/s) and how fast they change (m/s^2).
     peak_speed = _SPEED_WEIGHTS @ peak_velocity.reshape(-1, 6).T
     if peak_acceleration is None:
@@ -442,6 +511,9 @@ def interval_motion(end_speeds: np.ndarray, half: np.ndarray, peak_speed: np.nda
     return motion[_KIND_BOUND]
 
 
+#: Boxes and cylinders whose bounding capsule is this much beyond ``margin + band`` (m)
+#: report the capsule's distance in the continuous check, a lower bound; nearer ones exact.
+CULL_SLACK = 0.1
 _CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
 
 
@@ -463,7 +535,8 @@ class _Polynomials:
     """Spline segments laid out for sampling: (4, 6, S) position and (3, 5, S) velocity
     coefficients, so that a gather along the last axis gives sample-major rows."""
 
-    def __init__(self, coefficients: np.ndarray) -> None:
+    def __init__(self, coefficients: np.ndarray, cull: float | None = None) -> None:
+        self.cull = cull
         flat = coefficients.reshape(-1, 4, 6)
         self.position = np.ascontiguousarray(flat.transpose(1, 2, 0))
         # Joint 6 moves no frame origin (lever arm 0): the speed bound uses joints 1..5.
@@ -483,5 +556,5 @@ class _Polynomials:
             v = self.velocity[:, :, seg]
             out[NUM_KINDS:, part] = _SPEED_WEIGHTS[:, :5] @ np.abs(v[0] + t * (v[1] + t * v[2]))
             out[:NUM_KINDS, part] = _turret_clearances(q, spheres, link_radius, model,
-                                               None if needed is None else needed[:, part])
+                                                       None if needed is None else needed[:, part], self.cull)
         return out

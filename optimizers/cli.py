@@ -144,7 +144,7 @@ def _compare(args: argparse.Namespace) -> int:
         raise ValueError(f"--methods: unknown methods {sorted(unknown)}; choose from {', '.join(every)}"
                          if unknown else f"--methods: name at least one of {', '.join(every)}")
     result = compare.run(args.out, args.budget, args.seeds, args.rl_seeds, args.rl_tasks, args.tasks,
-                         methods, progress=not args.quiet)
+                         methods, progress=not args.quiet, scenarios=args.scenario)
     print(compare.table(result["summary"], args.budget))
     print(f"wrote {args.out}/table.md, compare.json, convergence.png")
     return 0
@@ -209,8 +209,10 @@ def build_parser() -> argparse.ArgumentParser:
                            "as OUT/<algo>_<env>.zip; needs the rl extra.", **fmt)
     train.add_argument("--algo", default="sac", choices=("sac", "ppo", "td3"), help="the algorithm")
     train.add_argument("--env", default="AuboTrajectory-v0",
-                       choices=("AuboTrajectory-v0", "AuboTrajectoryRandom-v0"),
-                       help="the paper task, or a new random task each episode")
+                       choices=("AuboTrajectory-v0", "AuboTrajectoryRandom-v0",
+                                "AuboTrajectoryRandomCell-v0"),
+                       help="the paper task, a new random task of spheres, or a new random work cell "
+                            "each episode")
     train.add_argument("--steps", type=_whole(1), default=None,
                        help="training steps (default: the hyperparameter file's n_timesteps)")
     train.add_argument("--seed", type=_whole(0), default=0, help="random seed")
@@ -234,6 +236,8 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--tasks", type=_whole(0), default=None,
                      help="how many suite tasks beside the paper's (default: all of them)")
     cmp.add_argument("--methods", default=None, help="comma-separated subset (default: every method)")
+    cmp.add_argument("--scenario", type=Path, action="append", default=[], metavar="FILE",
+                     help="a task of your own after the suite's, under its file's stem (repeatable)")
     cmp.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder")
     cmp.add_argument("--quiet", action="store_true", help="no progress bar")
     cmp.set_defaults(run=_compare)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from aubo_env.files import atomic_write_text
-from aubo_env.scenario import Scenario, paper_scenario, random_scenario
+from aubo_env.scenario import Scenario, as_scenario, paper_scenario, random_scenario
 
 from .driver import minimize
 from .objective import EpisodeObjective
@@ -92,9 +92,12 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) 
 
 def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 5, rl_seeds: int = 2,
         rl_tasks: int = 1, tasks: int | None = None, methods=OPTIMIZER_METHODS + RL_METHODS,
-        progress: bool = True) -> dict:
+        progress: bool = True, scenarios=()) -> dict:
     """Run what is missing from ``out/runs.jsonl``, then write ``table.md``, ``compare.json``
-    and ``convergence.png`` there."""
+    and ``convergence.png`` there.  ``scenarios``: tasks of your own (files, mappings or
+    :class:`Scenario` objects, any obstacle kinds, poses as ends) after the suite's, each
+    under its name (a file's stem): the log keys runs by task name, so give a changed task
+    a new name."""
     from tqdm.auto import tqdm
 
     from aubo_env.files import append_line, read_json_lines
@@ -116,7 +119,12 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     out.mkdir(parents=True, exist_ok=True)
     log_path = out / "runs.jsonl"
     done = {(r["method"], r["task"], r["seed"], r["budget"]): r for r in read_json_lines(log_path)}
+    own = [as_scenario(s) for s in scenarios]
     scenarios = suite(tasks)
+    for sc in own:
+        if sc.name in scenarios:
+            raise ValueError(f"task name {sc.name!r} is taken; give your scenario another name")
+        scenarios[sc.name] = sc
     jobs = []
     for t_index, (task, scenario) in enumerate(scenarios.items()):
         for method in methods:

@@ -162,12 +162,31 @@ def load(path: str | Path):
     return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo].load(path, device="cpu")
 
 
+#: The random-cell env's observation: 6 slots of the all-kinds layout.
+CELL_SLOTS = 6
+
+
+def held_out_task(seed: int, model=None) -> tuple:
+    """The held-out task of ``seed`` for a policy, and the env settings it observes with:
+    ``random_scenario(seed)`` (spheres), or a random cell for a policy trained on
+    ``AuboTrajectoryRandomCell-v0`` (told by its observation size)."""
+    from aubo_env.envs.trajectory_env import observation_size
+
+    cell = model is not None and int(np.prod(model.observation_space.shape)) == observation_size(
+        CELL_SLOTS, "all")
+    rng = np.random.default_rng(seed)
+    if cell:
+        return (random_scenario(rng, CELL_SLOTS, cell=True),
+                {"max_obstacles": CELL_SLOTS, "obstacle_kinds": "all"})
+    return random_scenario(rng), {}
+
+
 def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None) -> list[dict]:
-    """Deterministic actions on the held-out random scenarios ``random_scenario(seed)``."""
+    """Deterministic actions on the held-out random tasks of :func:`held_out_task`."""
     rows = []
     for seed in scenario_seeds:
-        scenario = random_scenario(np.random.default_rng(seed))
-        env = gym.make("AuboTrajectory-v0", scenario=scenario, **(env_kwargs or {}))
+        scenario, observed = held_out_task(seed, model)
+        env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed, **(env_kwargs or {}))
         obs, _ = env.reset(seed=int(seed))
         action, _ = model.predict(obs, deterministic=True)
         _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
@@ -200,7 +219,7 @@ def policy_report(model, scenario_seeds, bka_budget: int = 30_030, progress: boo
     rows = []
     for row in tqdm(evaluate_policy(model, scenario_seeds), desc="held-out tasks", disable=None if progress
                     else True):
-        objective = EpisodeObjective(scenario=random_scenario(np.random.default_rng(row["scenario_seed"])))
+        objective = EpisodeObjective(scenario=held_out_task(row["scenario_seed"], model)[0])
         limit = objective.episode.config.time_limit
         cold = minimize(objective, objective.bounds, "bka", bka_budget, seed=0, progress=False)
         warm = minimize(objective, objective.bounds, "bka", bka_budget, seed=0, progress=False,
@@ -226,11 +245,12 @@ def policy_report(model, scenario_seeds, bka_budget: int = 30_030, progress: boo
     }
 
 
-def fixed_action_report(scenario_seeds, action: np.ndarray) -> dict:
-    """The baseline a policy must beat: one fixed action for every held-out task."""
+def fixed_action_report(scenario_seeds, action: np.ndarray, model=None) -> dict:
+    """The baseline a policy must beat: one fixed action for every held-out task (those of
+    ``model``'s kind, :func:`held_out_task`)."""
     rows = []
     for seed in scenario_seeds:
-        env = gym.make("AuboTrajectory-v0", scenario=random_scenario(np.random.default_rng(seed)))
+        env = gym.make("AuboTrajectory-v0", scenario=held_out_task(seed, model)[0])
         env.reset(seed=int(seed))
         info = env.step(np.asarray(action, dtype=np.float32))[4]
         rows.append((info["feasible"], info["duration"]))
@@ -247,6 +267,6 @@ def held_out_report(model, scenario_seeds, bka_budget: int = 30_030, progress: b
     seeds = list(scenario_seeds)
     report = policy_report(model, seeds, bka_budget, progress=progress)
     actions = np.array([r["action"] for r in evaluate_policy(model, seeds)])
-    report["fixed_zero_action"] = fixed_action_report(seeds, np.zeros(actions.shape[1]))
-    report["fixed_mean_policy_action"] = fixed_action_report(seeds, actions.mean(axis=0))
+    report["fixed_zero_action"] = fixed_action_report(seeds, np.zeros(actions.shape[1]), model)
+    report["fixed_mean_policy_action"] = fixed_action_report(seeds, actions.mean(axis=0), model)
     return report

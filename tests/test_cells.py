@@ -221,3 +221,68 @@ def test_random_cells_are_valid_for_pybullet_varied_and_reproducible(scene):
     assert kinds == {"sphere", "box", "cylinder", "plane"}
     env.close()
     assert random_scenario(np.random.default_rng(3)).obstacles[0].kind == "sphere"  # the old default
+
+
+def test_far_shapes_report_a_lower_bound_and_near_ones_the_truth():
+    """The continuous check may stand a box's or cylinder's bounding ball in for it when the
+    ball is far: the result must stay a lower bound of the dense truth everywhere, and be
+    within tolerance / 2 of it where it is within the band."""
+    from aubo_env.collision import CULL_SLACK
+
+    rng = np.random.default_rng(11)
+    traj = _outward_motion()
+    coeffs, durations = traj.coefficients[None], traj.durations[None]
+    vel, _ = peak_rates(coeffs, durations)
+    check = ClearanceCheck(band=0.01)
+    seen = {"far": 0, "near": 0}
+    for _ in range(60):
+        center = rng.uniform([-0.8, -0.8, 0.0], [0.8, 0.8, 1.0])
+        rpy = tuple(rng.uniform(-np.pi, np.pi, 3))
+        if rng.uniform() < 0.5:
+            shape = Box(tuple(center), tuple(rng.uniform(0.05, 0.4, 3)), rpy)
+        else:
+            shape = Cylinder(tuple(center), float(rng.uniform(0.02, 0.1)), float(rng.uniform(0.1, 0.6)), rpy)
+        truth = _dense(traj, [shape])[1].min()
+        if truth < 0:
+            continue
+        ours = trajectory_clearances(coeffs, durations, vel, [shape], 0.05, check=check)[0, 0]
+        assert ours <= truth + 1e-9
+        if truth < check.band:
+            assert ours >= truth - check.tolerance / 2 - 1e-9
+            seen["near"] += 1
+        elif truth > check.band + CULL_SLACK + 0.3:
+            seen["far"] += 1
+    assert seen["far"] >= 5, seen
+
+
+def test_the_example_cell_plans_end_to_end_and_compares(tmp_path):
+    """The shipped cell through the command line (short budget): a strict plan whose CSV
+    PyBullet finds clear of every obstacle at 250 Hz, the branches recorded; and the
+    comparison takes the same file as a task of its own."""
+    import json
+
+    from aubo_env.scenario import Scenario
+    from optimizers import compare
+    from optimizers.cli import main
+
+    path = "examples/work_cell.yaml"
+    assert main(["optimize", "--scenario", path, "--budget", "3030", "--out", str(tmp_path), "--quiet",
+                 "--no-plots"]) == 0
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["feasible"] and set(result["ik_branches"]["ends"]) == {"start", "goal"}
+    assert [o.get("type", "sphere") for o in result["scenario"]["obstacles"]].count("box") == 5
+    sc = Scenario.load(path)
+    rows = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
+    ours = configuration_clearances(rows[:, 1:7], sc.obstacles, sc.link_radius)
+    scene = BulletScene(sc.link_radius)
+    scene.set_obstacles(sc.obstacles)
+    theirs = []
+    for q in rows[::5, 1:7]:
+        scene.set_joint_angles(q)
+        theirs.append(scene.clearances())
+    scene.close()
+    assert ours.min() >= 0 and np.min(theirs) >= 0
+    assert np.allclose(ours[::5], theirs, atol=1e-4)
+    out = compare.run(tmp_path / "cmp", budget=300, seeds=1, tasks=0, methods=("bka", "random"),
+                      progress=False, scenarios=[path])
+    assert {r["task"] for r in out["runs"]} == {"paper", "work cell"}

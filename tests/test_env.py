@@ -21,7 +21,7 @@ LIFT[[2, 8]] = -0.5
 def test_gymnasium_check_env_passes_without_warnings():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        for env_id in ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0"):
+        for env_id in ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0", "AuboTrajectoryRandomCell-v0"):
             env = gym.make(env_id, render_mode="rgb_array")
             # The human mode opens a GUI window, which a headless machine cannot; rgb_array
             # rendering is checked below.
@@ -39,6 +39,7 @@ def test_sb3_check_env_passes_without_warnings():
         warnings.simplefilter("error")
         sb3_check_env(gym.make("AuboTrajectory-v0"), warn=True)
         sb3_check_env(gym.make("AuboTrajectoryRandom-v0"), warn=True)
+        sb3_check_env(gym.make("AuboTrajectoryRandomCell-v0"), warn=True)
 
 
 def test_registered_under_both_names_with_the_scenario_exposed():

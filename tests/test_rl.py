@@ -13,7 +13,7 @@ from optimizers import compare, rl  # noqa: E402
 
 def test_hyperparams_files_have_every_algorithm_and_env():
     for algo in rl.ALGORITHMS:
-        for env_id in ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0"):
+        for env_id in ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0", "AuboTrajectoryRandomCell-v0"):
             assert rl.load_hyperparams(algo, env_id)["n_timesteps"] > 0
     with pytest.raises(ValueError, match="algorithm must be one of"):
         rl.load_hyperparams("dqn", "AuboTrajectory-v0")
@@ -100,3 +100,21 @@ def test_comparison_runs_end_to_end_and_repeats_exactly(tmp_path):
     lines = (tmp_path / "a" / "runs.jsonl").read_text().count("\n")
     compare.run(tmp_path / "a", **kwargs)
     assert (tmp_path / "a" / "runs.jsonl").read_text().count("\n") == lines
+
+
+def test_a_policy_trains_on_random_cells_and_is_judged_on_held_out_cells(tmp_path):
+    """The cell env trains like the others; its held-out tasks are cells, observed in the
+    all-kinds layout the policy was trained on."""
+    import yaml
+
+    cell = "AuboTrajectoryRandomCell-v0"
+    params = {**rl.load_hyperparams("ppo", cell), **SMALL["ppo"], "policy_kwargs": "dict(net_arch=[32, 32])"}
+    (tmp_path / "ppo.yml").write_text(yaml.safe_dump({cell: params}))
+    result = rl.train("ppo", cell, steps=100, seed=0, out=tmp_path / "run", eval_freq=100, n_eval_episodes=1,
+                      progress=False, hyperparams=tmp_path / "ppo.yml")
+    model = rl.load(result.model_path)
+    assert model.observation_space.shape == (12 + 16 * rl.CELL_SLOTS,)
+    rows = rl.evaluate_policy(model, [100_000, 100_001])
+    assert [r["action"].shape for r in rows] == [(15,), (15,)]
+    task, _ = rl.held_out_task(100_000, model)
+    assert task.obstacles[0].kind == "box" and task.to_dict() == rl.held_out_task(100_000, model)[0].to_dict()

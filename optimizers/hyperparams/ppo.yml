@@ -20,3 +20,15 @@ AuboTrajectoryRandom-v0:
   gae_lambda: 0.0
   ent_coef: 0.0
   policy_kwargs: "dict(net_arch=[256, 256])"
+# The same settings for random work cells (16 numbers an obstacle, 6 slots).
+AuboTrajectoryRandomCell-v0:
+  n_timesteps: 300000
+  policy: MlpPolicy
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 3.0e-4
+  gamma: 0.0
+  gae_lambda: 0.0
+  ent_coef: 0.0
+  policy_kwargs: "dict(net_arch=[256, 256])"

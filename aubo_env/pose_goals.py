@@ -10,8 +10,10 @@ those within the joint limits and clear of the obstacles, the floor and the arm 
 Which one: a branch the user names (``ik_branch``), or else the one whose rest-to-rest
 bang-bang bound from the other end is least (a valid lower bound of every motion between
 the two, and free to compute).  :func:`optimizers.planning.plan` goes further when no
-branch is named: it plans every candidate briefly, cheapest bound first, skips those whose
-bound exceeds the best time found, and plans the winner in full (``Plan.ik``).
+branch is named and there is more than one choice: it plans every choice briefly, least
+bound first, skips those whose bound is at or above the best time found, and plans the
+winner in full (``Plan.ik``).  At a singular pose two branches can meet in one set of
+joint angles: the second is recorded as the first's twin, and naming it names the first.
 """
 
 from __future__ import annotations
@@ -82,10 +84,15 @@ def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, lin
         raise ValueError(f"{where}: {error}") from None
     q_all, valid = inverse_kinematics(pose)
     rejected = [(b, "no solution on this branch") for b in range(len(BRANCH_NAMES)) if not valid[b]]
-    kept_branches = {b for b, _ in within}
+    kept = dict(within)
     for b in range(len(BRANCH_NAMES)):
-        if valid[b] and b not in kept_branches:
-            rejected.append((b, "outside the joint limits (or the same joint angles as another branch)"))
+        if valid[b] and b not in kept:
+            twin = [k for k, q in kept.items() if np.abs(np.angle(np.exp(1j * (q_all[b] - q)))).max() <= 1e-9]
+            if twin:  # at a singular pose two branches meet: one set of joint angles, one option
+                rejected.append((b, f"the same joint angles as branch {twin[0]}"))
+            else:
+                j = int(np.argmax(np.abs(q_all[b]) - limits.position))
+                rejected.append((b, f"outside the joint limits (q{j + 1} = {q_all[b][j]:.4f} rad)"))
     options = []
     for b, q in within:
         clearance = configuration_clearances(q, obstacles, link_radius)

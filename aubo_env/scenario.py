@@ -146,8 +146,9 @@ class Scenario:
                              f"{np.round(self.start, 4).tolist()} rad)")
 
     def to_dict(self) -> dict:
-        """The file form; an end given as a pose is written as that pose (and its branch,
-        if the user named it), so that loading it again chooses the same way."""
+        """The file form; an end given as a pose is written as that pose, with its branch
+        when it is settled (named by the user, or chosen by the planner's probes), so that
+        loading it again gives the same task."""
         data = {"name": self.name}
         for end in ENDS:
             if end in self.poses:
@@ -310,6 +311,8 @@ def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
     for end, (pose, _) in pose_ends.items():
         options, rejected = candidates(pose, f"{end}_pose", limits, data["obstacles"], radius)
         named = branches.get(end)
+        twins = {b: int(why.rsplit(" ", 1)[1]) for b, why in rejected if why.startswith("the same joint")}
+        named = twins.get(named, named)
         if named is not None and named not in [b for b, _ in options]:
             why = dict(rejected).get(named, "not a solution")
             feasible = ", ".join(str(b) for b, _ in options)

@@ -71,6 +71,50 @@ MUTATIONS = [
              "                population[0] = self.x0_unit\n",
              "                pass  # the warm start is dropped\n",
              ("tests/test_optimizers.py",)),
+    # Boxes, cylinders and walls against the arm (aubo_env/collision.py _shape_clearance).
+    Mutation("boxes, cylinders and walls skipped for the wrist", "aubo_env/collision.py",
+             '    frames = range(1, 5) if part == "forearm" else range(4, 7)\n',
+             "    frames = range(1, 5)  # the wrist part measured on the forearm's frames\n",
+             ("tests/test_cells.py", "tests/test_obstacles.py")),
+    Mutation("base column's distance to boxes, cylinders and walls ignored", "aubo_env/collision.py",
+             "    shapes_base = min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0]))"
+             " for s in shapes),\n",
+             "    shapes_base = _FAR + 0.0 * min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0]))"
+             " for s in shapes),\n",
+             # test_cells' and test_obstacles' shapes never come near the base column: only
+             # the box at its foot in test_pose_goals does.
+             ("tests/test_cells.py", "tests/test_obstacles.py", "tests/test_pose_goals.py")),
+    # The shapes' exact distances (aubo_env/obstacles.py).
+    Mutation("box depth of an entering segment dropped", "aubo_env/obstacles.py",
+             "    if touching.size:\n",
+             "    if False:  # a segment inside the box reads as touching it\n",
+             ("tests/test_obstacles.py", "tests/test_cells.py")),
+    Mutation("box half size 5 % too large along z", "aubo_env/obstacles.py",
+             "        return 0.5 * np.array(self.size)\n",
+             "        return 0.5 * np.array(self.size) * np.array([1.0, 1.0, 1.05])\n",
+             ("tests/test_obstacles.py", "tests/test_cells.py")),
+    Mutation("cylinder bisection cut to 8 steps", "aubo_env/obstacles.py",
+             "        steps = max(0, math.ceil(math.log2(longest / CYLINDER_TOLERANCE)) - 1)"
+             " if longest > 0.0 else 0\n",
+             "        steps = min(8, max(0, math.ceil(math.log2(longest / CYLINDER_TOLERANCE)) - 1))\n",
+             ("tests/test_obstacles.py", "tests/test_cells.py")),
+    # Ends given as poses (aubo_env/pose_goals.py, scenario.py, optimizers/planning.py).
+    Mutation("IK candidates in collision kept", "aubo_env/pose_goals.py",
+             "        if clearance.min() < 0:\n",
+             "        if False:  # no collision filter\n",
+             ("tests/test_pose_goals.py",)),
+    Mutation("default IK branch the one with the largest bound", "aubo_env/scenario.py",
+             "    bound, pick = combos[0]\n",
+             "    bound, pick = combos[-1]\n",
+             ("tests/test_pose_goals.py",)),
+    Mutation("branch probing skips the choices that could win", "optimizers/planning.py",
+             "        if best is not None and bound >= best[0]:\n",
+             "        if best is not None and bound < best[0]:\n",
+             ("tests/test_pose_goals.py",)),
+    Mutation("branch probing takes the first feasible probe", "optimizers/planning.py",
+             "        if found is not None and (best is None or found < best[0]):\n",
+             "        if found is not None and best is None:\n",
+             ("tests/test_pose_goals.py",)),
 ]
 
 

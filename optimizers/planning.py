@@ -206,7 +206,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     scenario = as_scenario(scenario)
     ik_record = None
     choices = scenario.branch_choices()
-    if choices:
+    if len(choices) > 1:  # one choice needs no probe
         scenario, ik_record = choose_branches(scenario, choices, optimizer, budget, seed, num_via_points,
                                               timing, clearance_margin)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin)
@@ -306,7 +306,7 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
     for bound, pick in choices:
         row = {"branches": {end: int(b) for end, (b, _) in pick.items()}, "bound_s": bound}
         if best is not None and bound >= best[0]:
-            row["probe_s"], row["skipped"] = None, f"its bound {bound:.4f} s is above the best probe"
+            row["probe_s"], row["skipped"] = None, f"its bound {bound:.4f} s is at or above the best probe"
             probes.append(row)
             continue
         variant = scenario.with_branches(pick, "probe")
@@ -319,13 +319,15 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
         probes.append(row)
         if found is not None and (best is None or found < best[0]):
             best = (found, pick)
-    if best is None:
-        raise PlanningError(f"no inverse kinematics branch planned a feasible motion in {probe_budget} "
-                            f"episodes ({len(choices)} tried); name one with ik_branch and a larger budget")
+    if best is None:  # no probe found a motion: the least bound gets the whole budget
+        bound, pick = choices[0]
+        why = (f"the least bang-bang bound ({bound:.4f} s) of {len(choices)} feasible choices: no "
+               f"{probe_budget}-episode probe found a feasible motion")
+        return scenario.with_branches(pick, why), {"probe_budget": probe_budget, "probes": probes}
     fastest, pick = best
-    tried = sum(r["probe_s"] is not None or "skipped" not in r for r in probes)
+    tried = sum("skipped" not in r for r in probes)
     why = (f"fastest in a {probe_budget}-episode probe ({fastest:.4f} s) of {len(choices)} feasible "
-           f"choice{'' if len(choices) == 1 else 's'} ({tried} planned, the others' bounds above it)")
+           f"choices ({tried} planned, the others' bounds at or above it)")
     return scenario.with_branches(pick, why), {"probe_budget": probe_budget, "probes": probes}
 
 

@@ -2,7 +2,8 @@
 
 The grid comes from a YAML file::
 
-    scenarios: [paper, random:4, my_task.yaml]   # random:N = random_scenario seeds 0..N-1
+    scenarios: [paper, random:4, cell:2, my_task.yaml]   # random:N = random_scenario seeds 0..N-1
+                                                         # cell:N = random work cells, seeds 0..N-1
     optimizers: [pipeline, bka, bka-corrected, cmaes]
     seeds: [0, 1, 2]
     budget: 30030
@@ -60,11 +61,11 @@ def scenario_names(entries: list, base: Path) -> list[str]:
     names = []
     for entry in entries:
         entry = str(entry)
-        if entry.startswith("random:"):
-            count = entry.split(":", 1)[1]
+        if entry.startswith(("random:", "cell:")):
+            kind, count = entry.split(":", 1)
             if not count.isdigit() or int(count) < 1:
-                raise ValueError(f"'{entry}': random:N needs a whole number N >= 1")
-            names += [f"random:{i}" for i in range(int(count))]
+                raise ValueError(f"'{entry}': {kind}:N needs a whole number N >= 1")
+            names += [f"{kind}:{i}" for i in range(int(count))]
         elif entry == "paper":
             names.append("paper")
         else:
@@ -79,6 +80,8 @@ def resolve_scenario(name: str) -> Scenario:
         return paper_scenario()
     if name.startswith("random:"):
         return random_scenario(np.random.default_rng(int(name.split(":")[1])))
+    if name.startswith("cell:"):
+        return random_scenario(np.random.default_rng(int(name.split(":")[1])), 6, cell=True)
     return Scenario.load(name)
 
 

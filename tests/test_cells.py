@@ -286,3 +286,29 @@ def test_the_example_cell_plans_end_to_end_and_compares(tmp_path):
     out = compare.run(tmp_path / "cmp", budget=300, seeds=1, tasks=0, methods=("bka", "random"),
                       progress=False, scenarios=[path])
     assert {r["task"] for r in out["runs"]} == {"paper", "work cell"}
+
+
+def test_a_sweep_takes_random_cells_and_cell_files(tmp_path):
+    from pathlib import Path
+
+    from optimizers.sweep import load_grid, run_sweep
+
+    grid_file = tmp_path / "grid.yaml"
+    example = Path("examples/work_cell.yaml").resolve()
+    grid_file.write_text(f"scenarios: [cell:1, {example}]\noptimizers: [random]\nseeds: [0]\nbudget: 60\n")
+    rows = run_sweep(load_grid(grid_file), tmp_path / "rows.jsonl", sequential=True, progress=False)
+    assert sorted(r["scenario"] for r in rows) == sorted(["cell:0", str(example)])
+
+
+def test_a_shape_against_the_base_column_counts_at_every_pose(scene):
+    """A low bar 1 cm into the base column's capsule: in contact at any pose, for us and for
+    PyBullet (the column is fixed, so its distance is computed once, not per pose)."""
+    bar = Box((0.06, 0.0, 0.015), (0.04, 0.3, 0.03))
+    q = np.random.default_rng(5).uniform(-LIMITS.position, LIMITS.position, (20, 6))
+    q[:, 1:3] = 0.0  # the upper arm and forearm upright: only the column is near the bar
+    ours = configuration_clearances(q, [bar], 0.05)[:, 0]
+    assert np.allclose(ours, -0.01, atol=1e-12)
+    scene.set_obstacles([bar])
+    for pose in q[:5]:
+        scene.set_joint_angles(pose)
+        assert scene.clearances()[0] == pytest.approx(-0.01, abs=1e-4)

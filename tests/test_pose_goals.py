@@ -12,7 +12,7 @@ import pytest
 import aubo_env  # noqa: F401  (registers the envs)
 from aubo_env.collision import configuration_clearances
 from aubo_env.ik import BRANCH_NAMES, inverse_kinematics
-from aubo_env.obstacles import Sphere
+from aubo_env.obstacles import Sphere, obstacle_from_dict
 from aubo_env.robot import JointLimits, flange_pose
 from aubo_env.scenario import Scenario
 from aubo_env.trajectory import bang_bang_time
@@ -197,15 +197,34 @@ def test_ik_branch_without_any_pose_end_is_refused():
         Scenario.from_dict({"start_deg": START_DEG, "goal_deg": [90, -30, 60, 20, 60, 10], "ik_branch": 1})
 
 
-def test_a_pose_whose_every_solution_collides_names_the_collisions():
-    # A ball round the flange point itself: every branch puts the last link in it.
-    ball = {"center": XYZ, "radius": 0.05}
+#: Obstacles that every solution of GOAL meets: a ball round the flange point itself (the
+#: last link ends in it), and a low box 4 cm from the base column (1 cm into its capsule,
+#: which no joint moves; 6.85 cm below the shoulder offset, clear of every moving link).
+EVERY_BRANCH_HITS = {
+    "ball at the flange": {"center": XYZ, "radius": 0.05},
+    "box at the base": {"type": "box", "center": [0.06, 0.0, 0.015], "size": [0.04, 0.3, 0.03]},
+}
+
+
+@pytest.mark.parametrize("name", EVERY_BRANCH_HITS)
+def test_a_pose_whose_every_solution_collides_names_the_collisions(name):
+    from aubo_env.sim import BulletScene
+
+    data = EVERY_BRANCH_HITS[name]
+    shape = obstacle_from_dict(data)
     q, valid = inverse_kinematics(GOAL)
     within = [b for b in range(8) if valid[b]]
     assert len(within) == 4
-    assert all(configuration_clearances(q[b], spheres(ball), 0.05)[0] < 0 for b in within)
+    scene = BulletScene(0.05)  # PyBullet's own geometry says: every one collides
+    try:
+        scene.set_obstacles([shape])
+        for b in within:
+            scene.set_joint_angles(q[b])
+            assert scene.clearances()[0] < -0.005, b
+    finally:
+        scene.close()
     with pytest.raises(ValueError) as error:
-        Scenario.from_dict(task([ball]))
+        Scenario.from_dict(task([data]))
     message = str(error.value)
     assert message.startswith("goal_pose: no inverse kinematics solution")
     for b in within:

@@ -141,9 +141,10 @@ class _Spheres(NamedTuple):
     base: np.ndarray
     shapes: tuple = ()
     shapes_base: float = _FAR
-    #: Per shape, a capsule holding it: axis ends (3, 1, 1) each, axis length and radius
-    #: (m); None for a plane.
+    #: Per shape, a ball and a capsule holding it (:func:`_bounding_capsule`); None for a plane.
     shapes_hulls: tuple = ()
+    #: The bounding balls of the boxes and cylinders, as spheres (None: there are none).
+    balls: object = None
 
 
 def _spheres(obstacles) -> _Spheres:
@@ -156,7 +157,15 @@ def _spheres(obstacles) -> _Spheres:
     shapes_base = min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0])) for s in shapes),
                       default=_FAR)
     hulls = tuple(None if s.kind == "plane" else _bounding_capsule(s) for s in shapes)
-    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base, hulls)
+    balls = None
+    if any(h is not None for h in hulls):
+        ball_centers = np.array([h[0].ravel() for h in hulls if h is not None])
+        ball_radii = np.array([h[1] for h in hulls if h is not None]).reshape(-1, 1)
+        ball_base = point_segment_distance(ball_centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - ball_radii
+        balls = _Spheres(ball_centers[:, :1], ball_centers[:, 1:2], ball_centers[:, 2:], ball_radii,
+                         ball_base)
+    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base, hulls,
+                    balls)
 
 
 def _bounding_capsule(shape) -> tuple:
@@ -178,7 +187,7 @@ def _bounding_capsule(shape) -> tuple:
 
 
 def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str,
-                     part: str, cull: float | None = None) -> np.ndarray:
+                     part: str, cull: float | None = None, planes: bool | None = None) -> np.ndarray:
     """Smallest clearance (M,) of one part of the arm (as in :func:`_obstacle_clearance`) to
     the obstacles that are not spheres, before the link radius: their exact segment
     distances, on the world frame origins, which are turret origins o turned by joint 1
@@ -186,7 +195,9 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
 
     ``cull`` (m): where a box's or cylinder's bounding capsule is farther than this, report
     the distance to that capsule instead, a lower bound above ``cull``: every value below
-    ``cull`` stays exact, and the exact distance is computed only for the links near it."""
+    ``cull`` stays exact, and the exact distance is computed only for the links near it.
+    ``planes``: True for the half-spaces only, False for the others only, None for all.
+    The base column's distance (fixed) is the caller's to add."""
     frames = range(1, 5) if part == "forearm" else range(4, 7)
     if model == "joint_points":
         frames = range(1, 5) if part == "forearm" else (5, 6)
@@ -199,6 +210,8 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
     nearest = np.full(o.shape[2:], _FAR)
     a, b = (world, None) if model == "joint_points" else (world[:, :-1], world[:, 1:])
     for shape, hull in zip(spheres.shapes, spheres.shapes_hulls, strict=True):
+        if planes is not None and planes != (hull is None):
+            continue
         if cull is None or hull is None:
             distance = _shape_distance(shape, a, b)
         else:  # a ball first (cheap), then the capsule (tight), then the shape itself
@@ -214,9 +227,30 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
                     tighter[exact] = _shape_distance(shape, an[:, exact], ends)
                 distance[near] = tighter
         nearest = np.minimum(nearest, distance.min(axis=0))
-    if part == "forearm" and model == "capsules":
-        nearest = np.minimum(nearest, spheres.shapes_base)
     return nearest
+
+
+def _shapes_part(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str, part: str,
+                 cull: float | None, link_radius: float) -> np.ndarray:
+    """The clearance (M,) of one part of the arm to every obstacle but the spheres, before
+    the link radius.  With ``cull`` (m of clearance), the boxes' and cylinders' bounding
+    balls go first, on the spheres' fast path: only the poses near one of them pay for
+    the exact shapes, the others report the balls' distance, a lower bound above ``cull``."""
+    if cull is None or spheres.balls is None:
+        value = _shape_clearance(o, cos, sin, spheres, model, part)
+    else:
+        balls, far = spheres.balls, cull + link_radius
+        px, py = cos * balls.x + sin * balls.y, cos * balls.y - sin * balls.x
+        value = _obstacle_clearance(o, px, py, balls, model, part)
+        near = value < far
+        if near.any():
+            value[near] = _shape_clearance(o[:, :, near], cos[near], sin[near], spheres, model, part, far,
+                                           planes=False)
+        if len(spheres.shapes) > len(balls.radius):  # the half-spaces, exact and cheap
+            value = np.minimum(value, _shape_clearance(o, cos, sin, spheres, model, part, planes=True))
+    if part == "forearm" and model == "capsules":
+        value = np.minimum(value, spheres.shapes_base)
+    return value
 
 
 def _shape_distance(shape, a: np.ndarray, b: np.ndarray | None) -> np.ndarray:
@@ -344,8 +378,7 @@ def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, mod
             value = _obstacle_clearance(oo, xs, ys, spheres, model, part)
             if spheres.shapes:
                 turn = (cos, sin) if full else (cos[cols], sin[cols])
-                far = None if cull is None else cull + link_radius
-                value = np.minimum(value, _shape_clearance(oo, *turn, spheres, model, part, far))
+                value = np.minimum(value, _shapes_part(oo, *turn, spheres, model, part, cull, link_radius))
             out[kind, cols] = value - link_radius
         elif kind == 2:
             out[2, cols] = oo[3:, 2].min(axis=0) - link_radius

@@ -115,6 +115,16 @@ MUTATIONS = [
              "        if found is not None and (best is None or found < best[0]):\n",
              "        if found is not None and best is None:\n",
              ("tests/test_pose_goals.py",)),
+    # The continuous check's stand-in for far boxes and cylinders must stay a lower bound.
+    Mutation("bounding capsule of a box half as wide", "aubo_env/collision.py",
+             "        radius = float(np.linalg.norm(np.delete(half_sizes, k)))\n",
+             "        radius = 0.5 * float(np.linalg.norm(np.delete(half_sizes, k)))\n",
+             ("tests/test_cells.py",)),
+    # The observation of the all-kinds layout: a box's half sizes are its size / 2.
+    Mutation("observation gives a box's full size as its half sizes", "aubo_env/envs/trajectory_env.py",
+             '"box": lambda o: 0.5 * np.asarray(o.size),',
+             '"box": lambda o: np.asarray(o.size),',
+             ("tests/test_cells.py",)),
 ]
 
 

@@ -3,8 +3,9 @@
 Obstacles (:mod:`aubo_env.obstacles`): spheres, boxes, cylinders and half-spaces (walls),
 each with an exact signed distance to a segment.  Spheres take the fast path below (in
 the turret frame); the other kinds are measured on the world frame origins, and in the
-continuous check a box or cylinder whose bounding capsule is more than :data:`CULL_SLACK`
-beyond ``margin + band`` reports the capsule's distance, a lower bound, instead.
+continuous check a box or cylinder more than :data:`CULL_SLACK` beyond ``margin + band``
+reports the distance to its bounding ball or, nearer, its bounding capsule instead: a
+lower bound.
 
 Arm models (``model=``):
 
@@ -193,8 +194,8 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
     distances, on the world frame origins, which are turret origins o turned by joint 1
     (cos, sin of its angle).
 
-    ``cull`` (m): where a box's or cylinder's bounding capsule is farther than this, report
-    the distance to that capsule instead, a lower bound above ``cull``: every value below
+    ``cull`` (m): where a box's or cylinder's bounding ball, or nearer its bounding capsule,
+    is farther than this, report the distance to it instead, a lower bound above ``cull``: every value below
     ``cull`` stays exact, and the exact distance is computed only for the links near it.
     ``planes``: True for the half-spaces only, False for the others only, None for all.
     The base column's distance (fixed) is the caller's to add."""
@@ -544,8 +545,8 @@ def interval_motion(end_speeds: np.ndarray, half: np.ndarray, peak_speed: np.nda
     return motion[_KIND_BOUND]
 
 
-#: Boxes and cylinders whose bounding capsule is this much beyond ``margin + band`` (m)
-#: report the capsule's distance in the continuous check, a lower bound; nearer ones exact.
+#: Boxes and cylinders this much beyond ``margin + band`` (m) report the distance to their
+#: bounding ball or capsule in the continuous check, a lower bound; nearer ones are exact.
 CULL_SLACK = 0.1
 _CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
 

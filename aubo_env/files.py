@@ -1,10 +1,29 @@
-"""Files that a crash cannot leave half-written: write-then-rename, and durable appends."""
+"""Files that a crash cannot leave half-written (write-then-rename, durable appends), and
+the checks every reader of a scenario-like file shares (numbers, key names)."""
 
 from __future__ import annotations
 
+import difflib
 import json
+import numbers
 import os
 from pathlib import Path
+
+import numpy as np
+
+
+def is_number(x) -> bool:
+    """A real number, not a boolean (YAML's ``yes`` is not a length)."""
+    return isinstance(x, (numbers.Real, np.number)) and not isinstance(x, (bool, np.bool_))
+
+
+def unknown_keys(data: dict, known) -> list[str]:
+    """The keys of ``data`` not in ``known``, each with the nearest known key as a hint."""
+    hints = []
+    for key in (k for k in data if k not in known):
+        close = difflib.get_close_matches(str(key), list(known), n=1)
+        hints.append(f"{key!r} (did you mean {close[0]!r}?)" if close else repr(key))
+    return hints
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:

@@ -31,12 +31,13 @@ from __future__ import annotations
 
 import difflib
 import math
-import numbers
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+from .files import is_number, unknown_keys
 
 #: Bound (m) on the error of :meth:`Cylinder.segment_distance` (bisection tolerance).
 CYLINDER_TOLERANCE = 1e-13
@@ -486,14 +487,10 @@ OBSTACLE_KEYS: dict[str, tuple[str, ...]] = {
 _OPTIONAL = ("type", "rpy_deg", "rpy")
 
 
-def _is_number(x) -> bool:
-    return isinstance(x, (numbers.Real, np.number)) and not isinstance(x, (bool, np.bool_))
-
-
 def _read_numbers(value, key: str, n: int | None) -> np.ndarray:
     """``value`` as a float array: one number (n None) or a list of n; ValueError naming key."""
     if n is None:
-        if not _is_number(value):
+        if not is_number(value):
             raise ValueError(f"{key} must be a number, got {value!r}")
         array = np.asarray(float(value))
     else:
@@ -503,7 +500,7 @@ def _read_numbers(value, key: str, n: int | None) -> np.ndarray:
             items = list(value)
         else:
             items = None
-        if items is None or len(items) != n or not all(_is_number(x) for x in items):
+        if items is None or len(items) != n or not all(is_number(x) for x in items):
             raise ValueError(f"{key} must be a list of {n} numbers, got {value!r}")
         array = np.asarray(items, dtype=float)
     if not np.all(np.isfinite(array)):
@@ -529,12 +526,8 @@ def obstacle_from_dict(data: dict, where: str = "obstacle") -> Obstacle:
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(f"{where}.type must be one of {', '.join(OBSTACLE_KEYS)}, got {kind!r}{hint}")
     known = OBSTACLE_KEYS[kind]
-    unknown = [k for k in data if k not in known]
-    if unknown:
-        hints = []
-        for key in unknown:
-            close = difflib.get_close_matches(str(key), known, n=1)
-            hints.append(f"{key!r} (did you mean {close[0]!r}?)" if close else repr(key))
+    hints = unknown_keys(data, known)
+    if hints:
         raise ValueError(f"{where}: unknown keys for a {kind}: {', '.join(hints)}; "
                          f"the known keys are {', '.join(known)}")
     missing = [k for k in known if k not in _OPTIONAL and k not in data]

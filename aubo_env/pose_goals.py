@@ -5,7 +5,9 @@ A pose is ``{xyz: [x, y, z], rpy_deg: [r, p, y]}`` (or ``rpy`` in radians, or ``
 [w, x, y, z]``; no orientation = the base frame's), of the flange (frame 6 of Table 1) in
 the base frame, metres; roll, pitch, yaw about the fixed x, y, z axes as in URDF.
 :func:`~aubo_env.ik.inverse_kinematics` gives up to 8 joint solutions; an end can use
-those within the joint limits and clear of the obstacles, the floor and the arm itself.
+those within the joint limits and clear of the obstacles, the floor and the arm itself
+(at zero margin: a planner's default margin shrinks to what its ends allow, see
+:func:`optimizers.pipeline.planner_setup`).
 
 Which one: a branch the user names (``ik_branch``), or else the one whose rest-to-rest
 bang-bang bound from the other end is least (a valid lower bound of every motion between
@@ -24,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, configuration_clearances
+from .files import unknown_keys
 from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics, pose_matrix
 from .robot import JointLimits
 from .trajectory import bang_bang_time
@@ -55,9 +58,9 @@ def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
     ``numbers(value, key)`` reads finite numbers (the scenario's reader)."""
     if not isinstance(value, dict):
         raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
-    unknown = [k for k in value if k not in POSE_KEYS]
+    unknown = unknown_keys(value, POSE_KEYS)
     if unknown:
-        raise ValueError(f"unknown keys in {where}: {', '.join(map(repr, unknown))}; the known keys are "
+        raise ValueError(f"unknown keys in {where}: {', '.join(unknown)}; the known keys are "
                          f"{', '.join(POSE_KEYS)}")
     if "xyz" not in value:
         raise ValueError(f"{where} needs xyz (the flange position, m), got {value!r}")
@@ -75,20 +78,22 @@ def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
 
 
 def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, link_radius: float
-               ) -> tuple[tuple, tuple]:
-    """The branches that can serve as this end, ((branch, q), ...), and the others with the
-    reason, ((branch, why), ...).  ``ValueError`` naming ``where`` when none can."""
+               ) -> tuple[tuple, tuple, dict]:
+    """The branches that can serve as this end, ((branch, q rad), ...), the others with the
+    reason, ((branch, why), ...), and the twins {branch: the branch with its very joint
+    angles}; ``link_radius`` in metres.  ``ValueError`` naming ``where`` when none can."""
     try:
         within = ik_solutions(pose, limits)
     except UnreachablePoseError as error:
         raise ValueError(f"{where}: {error}") from None
     q_all, valid = inverse_kinematics(pose)
     rejected = [(b, "no solution on this branch") for b in range(len(BRANCH_NAMES)) if not valid[b]]
-    kept = dict(within)
+    kept, twins = dict(within), {}
     for b in range(len(BRANCH_NAMES)):
         if valid[b] and b not in kept:
             twin = [k for k, q in kept.items() if np.abs(np.angle(np.exp(1j * (q_all[b] - q)))).max() <= 1e-9]
             if twin:  # at a singular pose two branches meet: one set of joint angles, one option
+                twins[b] = twin[0]
                 rejected.append((b, f"the same joint angles as branch {twin[0]}"))
             else:
                 j = int(np.argmax(np.abs(q_all[b]) - limits.position))
@@ -105,7 +110,7 @@ def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, lin
         why = "; ".join(f"branch {b}: {reason}" for b, reason in sorted(rejected))
         raise ValueError(f"{where}: no inverse kinematics solution is within the joint limits and "
                          f"collision-free ({why})")
-    return tuple(options), tuple(sorted(rejected))
+    return tuple(options), tuple(sorted(rejected)), twins
 
 
 def combinations(ends: dict, fixed: dict, limits: JointLimits) -> list[tuple[float, dict]]:

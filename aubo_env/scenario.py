@@ -17,9 +17,7 @@ most likely) raise a :class:`UserWarning`.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import json
-import numbers
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, configuration_clearances
-from .files import atomic_write_text, read_mapping
+from .files import atomic_write_text, is_number, read_mapping, unknown_keys
+from .ik import BRANCH_NAMES
 from .obstacles import Box, Cylinder, HalfSpace, Sphere, obstacle_from_dict
 from .pose_goals import ENDS, PoseEnd, candidates, combinations, parse_pose
 from .robot import JointLimits, forward_kinematics
@@ -50,19 +49,11 @@ OBSTACLE_TYPES = (Sphere, Box, Cylinder, HalfSpace)
 
 def _check_keys(data: dict, known: tuple[str, ...], where: str) -> None:
     """ValueError for keys of ``data`` not in ``known``, with the nearest known key as a hint."""
-    unknown = [k for k in data if k not in known]
-    if not unknown:
+    hints = unknown_keys(data, known)
+    if not hints:
         return
-    hints = []
-    for key in unknown:
-        close = difflib.get_close_matches(str(key), known, n=1)
-        hints.append(f"{key!r} (did you mean {close[0]!r}?)" if close else repr(key))
     label = "unknown scenario keys" if where == "scenario" else f"unknown keys in {where}"
     raise ValueError(f"{label}: {', '.join(hints)}; the known keys are {', '.join(known)}")
-
-
-def _is_number(x) -> bool:
-    return isinstance(x, (numbers.Real, np.number)) and not isinstance(x, (bool, np.bool_))
 
 
 def _numbers(value, key: str) -> np.ndarray:
@@ -77,7 +68,7 @@ def _numbers(value, key: str) -> np.ndarray:
             if isinstance(item, (list, tuple, np.ndarray)):
                 stack.extend(item)
             else:
-                ok = _is_number(item)
+                ok = is_number(item)
         if not ok:
             what = "numbers" if isinstance(value, (list, tuple)) else "a number"
             raise ValueError(f"{key} must be {what}, got {value!r}")
@@ -295,7 +286,7 @@ def _ik_branches(value, pose_ends: dict) -> dict:
         if end not in pose_ends:
             raise ValueError(f"ik_branch.{end}: the {end} is not given as a pose (ends given as poses: "
                              f"{', '.join(pose_ends)})")
-        if not (_is_number(branch) and float(branch).is_integer() and 0 <= branch <= 7):
+        if not (is_number(branch) and float(branch).is_integer() and 0 <= branch <= 7):
             raise ValueError(f"ik_branch must be a branch number 0..7, got {branch!r}")
         out[end] = int(branch)
     return out
@@ -304,14 +295,12 @@ def _ik_branches(value, pose_ends: dict) -> dict:
 def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
     """Joint angles for the ends given as poses, into ``data``: the branch named, or the
     feasible one with the least bang-bang bound (see :mod:`aubo_env.pose_goals`)."""
-    from .ik import BRANCH_NAMES
-
-    limits, radius = data["limits"], float(data.get("link_radius", 0.05))
+    limits = data["limits"]
+    radius = float(data.get("link_radius", Scenario.__dataclass_fields__["link_radius"].default))
     ends = {}
     for end, (pose, _) in pose_ends.items():
-        options, rejected = candidates(pose, f"{end}_pose", limits, data["obstacles"], radius)
+        options, rejected, twins = candidates(pose, f"{end}_pose", limits, data["obstacles"], radius)
         named = branches.get(end)
-        twins = {b: int(why.rsplit(" ", 1)[1]) for b, why in rejected if why.startswith("the same joint")}
         named = twins.get(named, named)
         if named is not None and named not in [b for b, _ in options]:
             why = dict(rejected).get(named, "not a solution")
@@ -329,7 +318,7 @@ def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
         options, named, rejected = ends[end]
         branch, q = pick[end]
         if named is not None:
-            reason = "named by the user (ik_branch)"
+            reason = "named in the scenario (ik_branch)"
         else:
             reason = (f"the least bang-bang bound ({bound:.4f} s) of {len(combos)} feasible choice"
                       f"{'' if len(combos) == 1 else 's'}")

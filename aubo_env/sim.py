@@ -143,7 +143,7 @@ class BulletScene:
     def add_plane(self, name: str, point, normal, rgba=(0.85, 0.2, 0.2, 0.35), extent: float = 2.0) -> None:
         """A static half-space obstacle: the solid behind the plane through ``point`` (m)
         whose ``normal`` points to the free side.  Shown as a thin square of half width
-        ``extent`` (m) on the free side of the plane."""
+        ``extent`` (m) just behind the plane, its face on it."""
         n = np.asarray(normal, dtype=float)
         if n.shape != (3,) or not np.all(np.isfinite(n)) or not np.any(n):
             raise ValueError(f"plane normal must be a nonzero 3-vector, got {normal!r}")

@@ -237,7 +237,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="how many suite tasks beside the paper's (default: all of them)")
     cmp.add_argument("--methods", default=None, help="comma-separated subset (default: every method)")
     cmp.add_argument("--scenario", type=Path, action="append", default=[], metavar="FILE",
-                     help="a task of your own after the suite's, under its file's stem (repeatable)")
+                     help="a task of your own after the suite's, under its name (the file's name key, "
+                          "else its stem; repeatable)")
     cmp.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder")
     cmp.add_argument("--quiet", action="store_true", help="no progress bar")
     cmp.set_defaults(run=_compare)

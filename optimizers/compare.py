@@ -96,8 +96,10 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     """Run what is missing from ``out/runs.jsonl``, then write ``table.md``, ``compare.json``
     and ``convergence.png`` there.  ``scenarios``: tasks of your own (files, mappings or
     :class:`Scenario` objects, any obstacle kinds, poses as ends) after the suite's, each
-    under its name (a file's stem): the log keys runs by task name, so give a changed task
-    a new name."""
+    under its name (its ``name`` key, else the file's stem): the log keys runs by task
+    name, so give a changed task a new name.  Ends given as poses take the scenario's
+    branch (the least bang-bang bound, or ``ik_branch``) for every method alike, without
+    the main job's probes."""
     from tqdm.auto import tqdm
 
     from aubo_env.files import append_line, read_json_lines

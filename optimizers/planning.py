@@ -150,6 +150,10 @@ def _policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.n
         raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
                          "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "
                          "7 x via points + 1) for this scenario")
+    if len(layouts) > 1:  # 12 + 5 x 16k = 12 + 16 x 5k: the size cannot tell
+        raise ValueError(f"the policy's observation ({obs_size}) fits both layouts: {(obs_size - 12) // 5} "
+                         f"sphere slots or {(obs_size - 12) // 16} slots of any kind; give a scenario with "
+                         "a box, cylinder or plane, or train with another number of slots")
     kinds = layouts[0]
     max_obstacles, num_via = (obs_size - 12) // SLOT_SIZES[kinds], (act_size - 1) // 7
     if len(scenario.obstacles) > max_obstacles:
@@ -208,7 +212,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     choices = scenario.branch_choices()
     if len(choices) > 1:  # one choice needs no probe
         scenario, ik_record = choose_branches(scenario, choices, optimizer, budget, seed, num_via_points,
-                                              timing, clearance_margin)
+                                              timing, clearance_margin, executor)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin)
     clearance_margin = env_kwargs["clearance_margin"]
     settings = {"optimizer": make_optimizer(optimizer).name, "budget": int(budget), "seed": int(seed),
@@ -293,12 +297,14 @@ PROBE_BUDGET = 3_030
 
 
 def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, seed: int,
-                    num_via_points: int | None, timing: str, clearance_margin: float | None
-                    ) -> tuple[Scenario, dict]:
+                    num_via_points: int | None, timing: str, clearance_margin: float | None,
+                    executor: Executor | None = None) -> tuple[Scenario, dict]:
     """The branches of the ends given as poses that plan the fastest motion: each feasible
-    choice (``Scenario.branch_choices``: least bang-bang bound first) is planned with a
-    short budget; a choice whose bound is above the best time found cannot win and is
-    skipped.  Returns the task at the winning branches and the record of why."""
+    choice (``Scenario.branch_choices``: least bang-bang bound first, in s) is planned with
+    a short budget (episodes); a choice whose bound is at or above the best time found
+    cannot win and is skipped.  ``clearance_margin`` in metres.  The probes' episodes are
+    not part of ``budget``: the record counts them (``probe_episodes``).  Returns the task
+    at the winning branches and the record of why."""
     import copy
 
     probe_budget = min(int(budget), max(PROBE_BUDGET, int(budget) // 10))
@@ -313,9 +319,9 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
         opt = optimizer if isinstance(optimizer, str) else copy.deepcopy(optimizer)
         opt, env_kwargs = planner_setup(opt, variant, num_via_points, timing, clearance_margin)
         objective = EpisodeObjective("AuboTrajectory-v0", variant, **env_kwargs)
-        result = minimize(objective, objective.bounds, opt, probe_budget, seed, progress=False)
+        result = minimize(objective, objective.bounds, opt, probe_budget, seed, executor, progress=False)
         found = result.f if result.f <= objective.episode.config.time_limit else None
-        row["probe_s"] = found
+        row["probe_s"], row["episodes"] = found, int(result.evaluations)
         probes.append(row)
         if found is not None and (best is None or found < best[0]):
             best = (found, pick)
@@ -323,12 +329,17 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
         bound, pick = choices[0]
         why = (f"the least bang-bang bound ({bound:.4f} s) of {len(choices)} feasible choices: no "
                f"{probe_budget}-episode probe found a feasible motion")
-        return scenario.with_branches(pick, why), {"probe_budget": probe_budget, "probes": probes}
+        return scenario.with_branches(pick, why), _probe_record(probe_budget, probes)
     fastest, pick = best
     tried = sum("skipped" not in r for r in probes)
     why = (f"fastest in a {probe_budget}-episode probe ({fastest:.4f} s) of {len(choices)} feasible "
            f"choices ({tried} planned, the others' bounds at or above it)")
-    return scenario.with_branches(pick, why), {"probe_budget": probe_budget, "probes": probes}
+    return scenario.with_branches(pick, why), _probe_record(probe_budget, probes)
+
+
+def _probe_record(probe_budget: int, probes: list) -> dict:
+    return {"probe_budget": probe_budget, "probe_episodes": sum(r.get("episodes", 0) for r in probes),
+            "probes": probes}
 
 
 def _by_kind(info: dict) -> dict:

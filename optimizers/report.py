@@ -149,8 +149,9 @@ def plot_path(plan, path: Path) -> Path:
     ax.plot_surface(fx, fy, np.zeros_like(fx), color="0.6", alpha=0.15, linewidth=0)
     angle = np.linspace(0.0, 2 * np.pi, 40)
     ax.plot(BASE_RADIUS * np.cos(angle), BASE_RADIUS * np.sin(angle), 0.0, color="k", lw=2)
+    cube_centre = np.array([centre[0], centre[1], half])  # the drawn cube is z in [0, 2 half]
     for obstacle in sc.obstacles:
-        draw_obstacle(ax, obstacle, centre, half)
+        draw_obstacle(ax, obstacle, cube_centre, half)
     handles = []
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(ARM_INSTANTS)))
     for frac, color in zip(ARM_INSTANTS, colors, strict=True):

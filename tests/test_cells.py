@@ -190,9 +190,9 @@ def test_the_all_kinds_observation_encodes_each_kind_as_documented():
     assert obs.shape == (12 + 16 * 5,) and env.observation_space.contains(obs)
     slots = obs[12:].reshape(5, 16)
     c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
-    expected_box = [0, 1, 0, 0, 0.25, 0.0, 0.05, 0.4, 0.3, 0.2, c, s, 0, 0, 0, 1]
+    expected_box = [0, 1, 0, 0, 0.25, 0.0, 0.05, 0.2, 0.15, 0.1, c, s, 0, 0, 0, 1]
     assert np.allclose(slots[1], expected_box, atol=1e-6)
-    assert np.allclose(slots[2, :10], [0, 0, 1, 0, 0.0, 0.275, 0.125, 0.1, 0.1, 0.5], atol=1e-6)
+    assert np.allclose(slots[2, :10], [0, 0, 1, 0, 0.0, 0.275, 0.125, 0.05, 0.05, 0.25], atol=1e-6)
     assert np.allclose(slots[2, 13:], [0, -1, 0], atol=1e-6)  # the axis
     assert np.allclose(slots[3, :10], [0, 0, 0, 1, -0.4, 0, 0, 0, 0, 0], atol=1e-6)  # foot of the plane
     assert np.allclose(slots[3, 13:], [1, 0, 0], atol=1e-6)  # the normal

@@ -157,7 +157,7 @@ def test_a_named_feasible_branch_is_taken_and_written_back():
     for b in mine:
         s = Scenario.from_dict(task([BLOCKING], ik_branch=b))
         assert s.poses["goal"].branch == b and s.poses["goal"].named
-        assert s.poses["goal"].reason == "named by the user (ik_branch)"
+        assert s.poses["goal"].reason == "named in the scenario (ik_branch)"
         assert_same(s.goal, mine[b])
         assert_fk(s.goal, GOAL)
         assert s.to_dict()["ik_branch"] == {"goal": b}
@@ -348,7 +348,7 @@ def test_the_probe_times_recorded_are_those_of_each_branch_planned_named(probed)
                 plan(named, budget=p.ik["probe_budget"], seed=0, progress=False)
             continue
         alone = plan(named, budget=p.ik["probe_budget"], seed=0, progress=False)
-        assert alone.ik is None and alone.scenario.poses["goal"].reason == "named by the user (ik_branch)"
+        assert alone.ik is None and alone.scenario.poses["goal"].reason == "named in the scenario (ik_branch)"
         assert alone.result.f == pytest.approx(row["probe_s"], abs=1e-12)
 
 

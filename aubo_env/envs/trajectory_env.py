@@ -19,12 +19,13 @@ one slot of S numbers per obstacle; empty slots are zeros.  Two layouts
 
 * ``"spheres"`` (S = 5): centre / 2 m, radius / 0.5 m, 1 if present.
 * ``"all"`` (S = 16, any kind): the kind one-hot (sphere, box, cylinder, plane), centre
-  / 2 m, half sizes / 0.5 m (sphere: r, r, r; box: its half edges; cylinder: r, r, half
+  / 2 m, half sizes / 1 m (sphere: r, r, r; box: its half edges; cylinder: r, r, half
   length; plane: zeros), then the x and z axes of the obstacle's frame in the world (6;
   a cylinder's z is its axis, a plane's z its normal and its "centre" the plane's
   point nearest the base; a sphere's frame is the world's).
 
-Coordinates beyond +-2 m (out of the arm's reach) are clipped to the bound.
+Coordinates beyond +-2 m (out of the arm's reach) and half sizes beyond 1 m are clipped to
+the bound.
 
 ## Rewards
 ``-duration`` (s) for a feasible trajectory; infeasible ones score below every feasible
@@ -90,7 +91,7 @@ def episode_config(num_via_points: int = 2, timing: str = "min_feasible",
 SLOT_SIZES = {"spheres": 5, "all": 16}
 #: The one-hot order of the obstacle kinds in the ``"all"`` layout.
 KIND_ORDER = ("sphere", "box", "cylinder", "plane")
-HALF_SIZE_SCALE = 0.5
+HALF_SIZE_SCALE = 1.0  # m: half sizes up to 1 m (a 2 m table) read below the clip
 
 
 def slot_count(max_obstacles: int | None, scenario: Scenario, random_scenarios: bool) -> int:
@@ -117,7 +118,7 @@ def observation_size(max_obstacles: int, obstacle_kinds: str = "spheres") -> int
 
 def _slot(obstacle) -> list[float]:
     """One obstacle in the ``"all"`` layout: kind one-hot (4), centre / 2 m (3), half sizes
-    / 0.5 m (3), the x and z axes of its frame (6)."""
+    / 1 m (3), the x and z axes of its frame (6)."""
     onehot = [float(obstacle.kind == k) for k in KIND_ORDER]
     if obstacle.kind == "plane":
         normal = np.asarray(obstacle.normal)

@@ -8,6 +8,8 @@ verdict on every run and machine.  ``HYPOTHESIS_PROFILE=explore`` draws fresh ex
 
 import os
 
+import pytest
+
 try:
     from hypothesis import settings
 except ImportError:  # hypothesis is in the dev extra; the tests that use it import it themselves
@@ -17,3 +19,13 @@ if settings is not None:
     settings.register_profile("deterministic", derandomize=True, database=None)
     settings.register_profile("explore", derandomize=False)
     settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """One PyBullet scene (5 cm links) per test module: the exact reference geometry."""
+    from aubo_env.sim import BulletScene
+
+    s = BulletScene(0.05)
+    yield s
+    s.close()

@@ -22,13 +22,6 @@ CELL = (Box((0.55, -0.25, 0.15), (0.4, 0.3, 0.3), (0.0, 0.0, 0.5)),
         Sphere((0.3, 0.7, 0.2), 0.1))
 
 
-@pytest.fixture(scope="module")
-def scene():
-    s = BulletScene(0.05)
-    yield s
-    s.close()
-
-
 def test_every_kind_agrees_with_pybullet_on_500_random_arm_poses(scene):
     """Our obstacle clearance of the whole arm (turned by joint 1 and all) equals Bullet's
     closest distance between the URDF's capsules and the same solids within 0.1 mm, except

@@ -18,13 +18,6 @@ from aubo_env.trajectory import direct_cubic, peak_rates
 LIMITS = JointLimits()
 
 
-@pytest.fixture(scope="module")
-def scene():
-    s = BulletScene(0.05)
-    yield s
-    s.close()
-
-
 def test_pybullet_frames_and_clearances_agree_on_1000_random_poses(scene):
     rng = np.random.default_rng(2024)
     spheres = [Sphere((0.3, 0.7, 0.2), 0.1), Sphere((-0.4, 0.1, 0.6), 0.15)]

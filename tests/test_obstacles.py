@@ -13,7 +13,6 @@ from aubo_env.obstacles import (
     Sphere,
     obstacle_from_dict,
 )
-from aubo_env.sim import BulletScene
 
 KINDS = ("sphere", "box", "cylinder", "plane")
 
@@ -50,13 +49,6 @@ def random_segments(rng, n, spread=0.9, scale=0.3):
 
 
 # -- PyBullet -----------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def scene():
-    s = BulletScene(0.05)
-    yield s
-    s.close()
-
-
 #: Our capsule clearance and PyBullet's agree within this (m) where the segment stays out.
 OUTSIDE_TOLERANCE = 1e-4
 #: Where the segment enters, ours (minus the deepest point's depth, minus r) is at least

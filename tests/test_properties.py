@@ -9,7 +9,6 @@ from hypothesis.extra.numpy import arrays
 
 from aubo_env.episode import Episode, EpisodeConfig
 from aubo_env.scenario import Scenario, paper_scenario, random_scenario
-from aubo_env.sim import BulletScene
 
 EPISODE = Episode(paper_scenario())
 SIZE = EPISODE.config.action_size
@@ -40,13 +39,6 @@ def test_wrong_shapes_raise_value_error(actions):
     else:
         with pytest.raises(ValueError):
             EPISODE.evaluate(actions)
-
-
-@pytest.fixture(scope="module")
-def scene():
-    s = BulletScene(0.05)
-    yield s
-    s.close()
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -183,8 +183,8 @@ def _bounding_capsule(shape) -> tuple:
         radius = float(np.linalg.norm(np.delete(half_sizes, k)))
     center = np.asarray(shape.center)
     ends = [np.reshape(center + sign * half * axis, (3, 1)) for sign in (-1.0, 1.0)]
-    return (center.reshape(3, 1, 1), float(np.hypot(half, radius)), ends[0], ends[1],
-            max(2.0 * half, 1e-9), float(radius))
+    return (center.reshape(3, 1, 1), shape.bounding_radius, ends[0], ends[1], max(2.0 * half, 1e-9),
+            float(radius))
 
 
 def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str,
@@ -217,7 +217,7 @@ def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _
             distance = _shape_distance(shape, a, b)
         else:  # a ball first (cheap), then the capsule (tight), then the shape itself
             center, ball, p, q, length, radius = hull
-            distance = _capsule_distance(a, b, center, center, 1.0, ball)
+            distance = _ball_distance(a, b, center, ball)
             near = distance < cull
             if near.any():
                 an, bn = a[:, near], None if b is None else b[:, near]
@@ -259,14 +259,19 @@ def _shape_distance(shape, a: np.ndarray, b: np.ndarray | None) -> np.ndarray:
     return shape.point_distance(a) if b is None else shape.segment_distance(a, b)
 
 
+def _ball_distance(a: np.ndarray, b: np.ndarray | None, center: np.ndarray, radius: float) -> np.ndarray:
+    """Distance of points ``a`` (b None) or of segments a-b ((3, F, M) each) to the ball of
+    ``radius`` (m) about ``center``: a lower bound of the distance to anything inside it."""
+    if b is None:
+        return np.sqrt(_dot(a - center, a - center)) - radius
+    return point_segment_distance(center, a, b, np.sqrt(_dot(b - a, b - a))) - radius
+
+
 def _capsule_distance(a: np.ndarray, b: np.ndarray | None, p: np.ndarray, q: np.ndarray, length: float,
                       radius: float) -> np.ndarray:
     """Distance of points ``a`` (b None) or of segments a-b ((3, F, M) each) to the capsule
     of ``radius`` round p-q (``length`` long): a lower bound of the distance to anything
     inside it."""
-    if p is q:  # a ball
-        return (np.sqrt(_dot(a - p, a - p)) if b is None
-                else point_segment_distance(p, a, b, np.sqrt(_dot(b - a, b - a)))) - radius
     if b is None:
         return point_segment_distance(a, p, q, length) - radius
     link = np.sqrt(_dot(b - a, b - a))

@@ -116,6 +116,11 @@ class Sphere:
     def to_dict(self) -> dict:
         return {"center": list(self.center), "radius": self.radius}
 
+    @property
+    def bounding_radius(self) -> float:
+        """Radius (m) of the smallest ball about the centre that holds the obstacle."""
+        return self.radius
+
     def point_distance(self, p) -> np.ndarray:
         """Signed distance (m) of the points ``p`` (3, ...) to the ball, shape (...)."""
         p, shape = _points(p)
@@ -183,7 +188,13 @@ class Box:
 
     @property
     def half_size(self) -> np.ndarray:
+        """Half edge lengths (3,) m along the box's own x, y, z."""
         return 0.5 * np.array(self.size)
+
+    @property
+    def bounding_radius(self) -> float:
+        """Radius (m) of the smallest ball about the centre that holds the box."""
+        return 0.5 * float(np.linalg.norm(self.size))
 
     def to_dict(self) -> dict:
         return {"type": "box", "center": list(self.center), "size": list(self.size), "rpy": list(self.rpy)}
@@ -356,6 +367,11 @@ class Cylinder:
         """World-from-cylinder rotation matrix (3, 3), read-only; the axis is its third column."""
         return self._rotation
 
+    @property
+    def bounding_radius(self) -> float:
+        """Radius (m) of the smallest ball about the centre that holds the cylinder."""
+        return float(np.hypot(self.radius, 0.5 * self.length))
+
     def to_dict(self) -> dict:
         return {"type": "cylinder", "center": list(self.center), "radius": self.radius,
                 "length": self.length, "rpy": list(self.rpy)}
@@ -457,6 +473,14 @@ class HalfSpace:
 
     def to_dict(self) -> dict:
         return {"type": "plane", "point": list(self.point), "normal": list(self.normal)}
+
+    @property
+    def in_plane_axis(self) -> np.ndarray:
+        """A unit vector (3,) in the plane, fixed by the normal alone: the plane's own x axis."""
+        normal = np.asarray(self.normal)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        axis = np.cross(helper, normal)
+        return axis / np.linalg.norm(axis)
 
     def point_distance(self, p) -> np.ndarray:
         """Signed distance (m) of the points ``p`` (3, ...) to the half-space, shape (...)."""

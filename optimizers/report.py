@@ -70,8 +70,7 @@ def _extent(obstacle) -> np.ndarray:
     """Two opposite corners (2, 3) of a cube holding a bounded obstacle (none for a plane)."""
     if obstacle.kind == "plane":
         return np.empty((0, 3))
-    reach = {"sphere": lambda o: o.radius, "box": lambda o: 0.5 * np.linalg.norm(o.size),
-             "cylinder": lambda o: np.hypot(o.radius, 0.5 * o.length)}[obstacle.kind](obstacle)
+    reach = obstacle.bounding_radius
     return np.asarray(obstacle.center) + reach * np.array([[1, 1, 1], [-1, -1, -1]])
 
 
@@ -99,10 +98,7 @@ def _cylinder(ax, obstacle, color, alpha: float) -> None:
 
 def _plane(ax, obstacle, centre: np.ndarray, half: float, color, alpha: float) -> None:
     """The part of a half-space's boundary plane inside the drawn cube, as one square."""
-    normal = np.asarray(obstacle.normal)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(normal, helper)
-    u /= np.linalg.norm(u)
+    normal, u = np.asarray(obstacle.normal), obstacle.in_plane_axis
     v = np.cross(normal, u)
     foot = centre - np.dot(centre - np.asarray(obstacle.point), normal) * normal
     square = np.array([foot + half * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])

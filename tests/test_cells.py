@@ -305,3 +305,27 @@ def test_a_shape_against_the_base_column_counts_at_every_pose(scene):
     for pose in q[:5]:
         scene.set_joint_angles(pose)
         assert scene.clearances()[0] == pytest.approx(-0.01, abs=1e-4)
+
+
+def test_the_stand_in_for_far_shapes_is_a_lower_bound_and_exact_where_near():
+    """At single poses: with the cull on, every box's and cylinder's clearance is at most
+    the exact one, and equal to it wherever the exact one is below the cull; thin, long
+    shapes make the bounding capsule (not the ball) the stand-in that matters."""
+    from aubo_env.collision import _spheres, _turret_clearances
+
+    rng = np.random.default_rng(17)
+    q = rng.uniform(-LIMITS.position, LIMITS.position, (400, 6)).T
+    cull, stood_in = 0.1, 0
+    for _ in range(30):
+        center = rng.uniform([-0.6, -0.6, 0.1], [0.6, 0.6, 0.8])
+        rpy = tuple(rng.uniform(-np.pi, np.pi, 3))
+        shape = (Box(tuple(center), (float(rng.uniform(0.6, 1.2)), 0.04, 0.04), rpy) if rng.uniform() < 0.5
+                 else Cylinder(tuple(center), 0.03, float(rng.uniform(0.6, 1.2)), rpy))
+        prepared = _spheres([shape])
+        exact = _turret_clearances(q, prepared, 0.05, "capsules")[:2]
+        culled = _turret_clearances(q, prepared, 0.05, "capsules", cull=cull)[:2]
+        assert np.all(culled <= exact + 1e-12)
+        near = exact < cull
+        assert np.array_equal(culled[near], exact[near])
+        stood_in += int(np.count_nonzero(culled < exact - 1e-9))
+    assert stood_in > 100

@@ -123,10 +123,7 @@ def _slot(obstacle) -> list[float]:
     if obstacle.kind == "plane":
         normal = np.asarray(obstacle.normal)
         centre = np.dot(obstacle.point, normal) * normal  # the plane's point nearest the base
-        helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        x_axis = np.cross(helper, normal)
-        x_axis /= np.linalg.norm(x_axis)
-        half, axes = np.zeros(3), np.concatenate([x_axis, normal])
+        half, axes = np.zeros(3), np.concatenate([obstacle.in_plane_axis, normal])
     else:
         centre = np.asarray(obstacle.center)
         rotation = np.eye(3) if obstacle.kind == "sphere" else obstacle.rotation

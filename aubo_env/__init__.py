@@ -8,7 +8,7 @@ Data flows one way: robot model -> trajectory -> collision/limits -> episode -> 
 
 from gymnasium.envs.registration import register
 
-from .collision import ClearanceCheck
+from .continuous import ClearanceCheck
 from .episode import Episode, EpisodeConfig
 from .obstacles import Box, Cylinder, HalfSpace, Sphere
 from .robot import JointLimits, flange_pose, forward_kinematics

@@ -1,127 +1,105 @@
-"""Clearance between the arm, obstacles, the floor and itself.
+"""Clearance between the arm and its tool, the obstacles, the floor and the arm itself.
 
-Obstacles (:mod:`aubo_env.obstacles`): spheres, boxes, cylinders and half-spaces (walls),
-each with an exact signed distance to a segment.  Spheres take the fast path below (in
-the turret frame); the other kinds are measured on the world frame origins, and in the
-continuous check a box or cylinder more than :data:`CULL_SLACK` beyond ``margin + band``
-reports the distance to its bounding ball or, nearer, its bounding capsule instead: a
-lower bound.
+:class:`CollisionModel` lays out, once per task, what can collide: the arm's envelope
+(:mod:`aubo_env.envelope`: capsules rigid in the links' frames; the fitted AUBO-i5, the
+seed's uniform capsules or its joint points), the tool on the flange
+(:mod:`aubo_env.tool`: capsule and box primitives) and the obstacles
+(:mod:`aubo_env.obstacles`: spheres, boxes, cylinders, half-spaces).
+:meth:`CollisionModel.clearances` measures batches of joint configurations; the certified
+continuous-time check over whole trajectories is :mod:`aubo_env.continuous`.
 
-Arm models (``model=``):
+Clearance is distance minus radii (m); negative means penetration.  Three public kinds
+(:data:`CLEARANCE_KINDS`):
 
-* ``"capsules"`` (default): six capsules of radius ``link_radius`` along the polyline of
-  frame origins 0..6 (segment k joins frame k to frame k+1 and is rigid in frame k).
-* ``"joint_points"``: the seed's model, spheres of radius ``link_radius`` at the joint
-  points (frame origins 1..6) only.  Kept to show what it misses: a 41 cm upper arm can
-  pass straight through a 10 cm obstacle between two joints.
+* obstacle: every capsule of the arm and every tool primitive against every obstacle;
+* floor (the plane z = 0): the moving links 2..6 and the tool (links 0 and 1, base and
+  shoulder, never change height);
+* self: the envelope's self pairs (non-adjacent links that can meet, found by
+  measurement) and the tool against links 0..4.
 
-Clearance is distance minus radii (m); negative means penetration.  Three kinds:
+The check's own kinds (:attr:`CollisionModel.kinds`) split these by the motion that can
+change them, each with its speed bound (lever arms per joint, :func:`aubo_env.envelope.lever_arms`):
+the obstacle clearance of the forearm (links 0..3, which joints 4..6 do not move), of the
+wrist (links 4..6) and of the tool; the floor clearance of the arm and of the tool (a
+turn about the base axis moves no height: joint 1 left out); the self pairs seen from
+their first link (the second moves against it only by the joints between them; a first
+link lying on the next joint's axis, like the base column on joint 1's, is not moved by
+that joint's turn), split into pairs from links 0..2, the wrist fold (pairs from link 3
+on, moved by the wrist joints only), and the tool's.
 
-* obstacles: every segment against every obstacle;
-* floor (the plane z = 0): the moving links 2..5 (segments 0 and 1, base and shoulder,
-  never change height; segment 2 starts at the fixed shoulder joint, d1 = 9.85 cm up);
-* self: the non-adjacent pairs in :data:`SELF_PAIRS`, found by measurement over the
-  joint range (``tests/test_collision.py`` repeats it): every pair that comes within
-  two link radii somewhere.  Left out only (0,2), (0,3), (0,4), the base column against
-  the upper arm, the forearm and the first wrist link: those lie in a plane 12.15 cm
-  from the base axis at every pose, so they can never meet while ``link_radius`` is
-  below half of that (:data:`MAX_LINK_RADIUS`; scenarios refuse a larger one).  The pair
-  (3,5), forearm against the last wrist link, is the wrist fold: frame 5 sits 10.25 cm
-  from the forearm's end, so with 5 cm capsules the pair is 2.5 mm clear at ordinary
-  poses and interpenetrates when joints 4-5 fold the last link back along the forearm.
+Exactness: spheres, boxes, half-spaces and the floor exactly; cylinders by bisection to
+1e-13 m (:class:`~aubo_env.obstacles.Cylinder`); a tool box against a box obstacle
+exactly (the closest points of two boxes lie on an edge of one of them), against a
+cylinder by the larger of two lower bounds (the cylinder's capsule and its square prism
+hold it).  Where an axis or a box enters a solid, the value is minus the depth of its
+deepest point (a lower bound of the penetration depth, exact in sign).  Every value is
+1-Lipschitz in the motion of the moving part's points, which the continuous check relies on.
 
-Everything is computed in the turret frame (:func:`~aubo_env.robot.turret_origins_columns`),
-where frames 0..2 are fixed and links 2..4 move in one plane: the obstacles are turned
-by joint 1 instead of the arm, the self pairs within that plane are 2-D distances, and
-the base column's distance to each obstacle is computed once.
-
-Continuous-time guarantee.  A point at distance at most rho_j from joint j's axis moves
-at speed at most ``s(t) = sum_j rho_j |qd_j(t)|``; ``|qd_j|`` changes no faster than the
-segment's peak ``|qdd_j|``, so over an interval of length h the path of any point is at
-most ``D = (s(t0) + s(t1)) h / 2 + A h^2 / 4`` with ``A = sum_j rho_j max |qdd_j|`` (and
-at most the segment's peak speed times h), and a clearance that changes no faster than
-the point speeds is at least ``(c(t0) + c(t1) - D) / 2`` on the interval.  Every
-obstacle kind's clearance is such a one: a signed distance to a convex solid is
-1-Lipschitz in the point, so its minimum over a link changes no faster than the link's
-points move (and the bounding-capsule stand-in is a lower bound of it, which keeps the
-bound a bound).  Each kind of
-clearance has the speed bound of the motion that can change it (:data:`_KIND_BOUND`):
-
-* obstacle, forearm (frames 0..4, which joints 4..6 do not move): the forearm's lever
-  arms (:data:`~aubo_env.robot.FOREARM_LEVER_ARMS`); obstacle, wrist: the whole arm's
-  (:data:`~aubo_env.robot.LEVER_ARMS`);
-* floor and self: the whole arm's without joint 1.  Both are unchanged by a turn about
-  the base axis, so they are distances in the turret frame, where joint 1 moves nothing;
-  a self distance is a distance between two links, and seen from the first link the
-  second moves only by the joints between them, each with a lever arm within the
-  whole arm's;
-* the wrist fold (3,5): joints 4 and 5 only, lever arms 19.65 cm and 9.4 cm.
-
-Joint 6 moves no frame origin (rho_6 = 0).  The check samples each spline segment
-uniformly so that no point moves more than about ``spacing`` between samples, then
-halves every interval whose bound is below the margin, until its D is below
-``tolerance``.  The result is a *certified lower bound* of the continuous minimum
-clearance, within ``tolerance / 2`` of it wherever it is below ``margin + band``: no
-contact falls between samples.
+Far obstacles cost nothing: an obstacle beyond every point the arm and its tool can
+reach (:attr:`CollisionModel.reach`, about the shoulder) is dropped when the model is
+built, and in the batched check a box or cylinder more than ``cull`` away stands in by
+its bounding ball or, nearer, its bounding capsule (both lower bounds).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
-from .obstacles import Sphere
-from .robot import (
-    ARM_PLANE_Y,
-    DH_D,
-    FOREARM_LEVER_ARMS,
-    JOINT_OFFSETS,
-    LEVER_ARMS,
-    SEGMENT_LENGTHS,
-    turret_origins_columns,
+from .envelope import (
+    MAX_LINK_RADIUS,
+    NUM_LINKS,
+    Envelope,
+    capsule_points,
+    envelope_for,
+    joint_points,
+    lever_arms,
+    on_joint_axis,
 )
-from .trajectory import peak_rates
+from .obstacles import Box, Cylinder, HalfSpace, Sphere, _box_segment
+from .robot import DH_D, NUM_JOINTS, SEGMENT_LENGTHS, frames_columns
+from .tool import CHECKED_LINKS, Tool
 
-#: The non-adjacent segment pairs that can meet; (3, 5) is the wrist fold, checked as a
-#: kind of its own (see the module docstring).
-SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5), (3, 5))
-#: The largest link radius (m) for which the pairs left out of :data:`SELF_PAIRS` (the
-#: base column against links 2..4, always 12.15 cm apart) can never meet.
-MAX_LINK_RADIUS = 0.5 * ARM_PLANE_Y
+__all__ = ["CLEARANCE_KINDS", "MAX_LINK_RADIUS", "MODELS", "CollisionModel", "Sphere",
+           "configuration_clearances", "point_segment_distance", "segment_segment_distance"]
+
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
-_FAR = 1.0e6  # clearance reported where a kind has nothing to check
 MODELS = ("capsules", "joint_points")
-#: Fixed parts of the arm in the turret frame: the base column (segment 0) and the
-#: shoulder offset (segment 1), as (3, 1) columns.
-_BASE_TOP = np.array([[0.0], [0.0], [DH_D[0]]])
-_SHOULDER = np.array([[0.0], [ARM_PLANE_Y], [DH_D[0]]])
-_ORIGIN = np.zeros((3, 1))
+_FAR = 1.0e6  # clearance reported where a kind has nothing to check
+#: The shoulder joint, where the moving links begin: nothing nearer the base moves in height.
+_SHOULDER = np.array([0.0, 0.0, float(DH_D[0])])
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.einsum("i...,i...->...", u, v)
+    """Dot products along the first axis (3, ...): written out, three times faster than einsum."""
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
 
 
-def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
-    """Distance from points ``p`` to segments ``a``-``b`` of known ``length``; arrays (d, ...)."""
+def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length=None) -> np.ndarray:
+    """Distance from points ``p`` to segments ``a``-``b``; arrays (3, ...) that broadcast.
+    ``length`` (the segments' lengths, m) is computed when not given; a segment of length
+    0 is its point."""
     ab = b - a
     ap = p - a
-    t = np.clip(_dot(ap, ab) * (1.0 / (length * length)), 0.0, 1.0)
+    length2 = _dot(ab, ab) if length is None else np.square(length)
+    t = np.clip(_dot(ap, ab) / np.maximum(length2, 1e-300), 0.0, 1.0)
     gap = ap - t * ab
     return np.sqrt(_dot(gap, gap))
 
 
 def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray,
-                             len1: float, len2: float) -> np.ndarray:
-    """Distance between segments p1-q1 and p2-q2, arrays (d, M); Ericson, RTCD 5.1.9."""
+                             len1=None, len2=None) -> np.ndarray:
+    """Distance between segments p1-q1 and p2-q2, arrays (3, ...); Ericson, RTCD 5.1.9.
+    Lengths are computed when not given; a segment of length 0 is its point."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a, e = len1 * len1, len2 * len2
+    a = _dot(d1, d1) if len1 is None else np.square(len1)
+    e = _dot(d2, d2) if len2 is None else np.square(len2)
+    a, e = np.maximum(a, 1e-300), np.maximum(e, 1e-300)
     b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
     denom = a * e - b * b
     with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(denom > 1e-12, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
     t = (b * s + f) / e
     low, high = t < 0.0, t > 1.0
     s = np.where(low, np.clip(-c / a, 0.0, 1.0), np.where(high, np.clip((b - c) / a, 0.0, 1.0), s))
@@ -130,470 +108,496 @@ def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2:
     return np.sqrt(_dot(gap, gap))
 
 
-class _Spheres(NamedTuple):
-    """Obstacles as columns: world centre coordinates and radii of the spheres, each (O, 1),
-    and each sphere's clearance to the base column (segment 0), which no joint moves; the
-    other shapes as they are, with their least distance to the base column (m)."""
+@dataclass(frozen=True)
+class Kind:
+    """One of the check's kinds: its name, its public kind (index into
+    :data:`CLEARANCE_KINDS`) and its speed bound, lever arms (6,) in m."""
 
-    x: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    radius: np.ndarray
-    base: np.ndarray
-    shapes: tuple = ()
-    shapes_base: float = _FAR
-    #: Per shape, a ball and a capsule holding it (:func:`_bounding_capsule`); None for a plane.
-    shapes_hulls: tuple = ()
-    #: The bounding balls of the boxes and cylinders, as spheres (None: there are none).
-    balls: object = None
+    name: str
+    public: int
+    lever_arms: np.ndarray
 
 
-def _spheres(obstacles) -> _Spheres:
-    obstacles = tuple(obstacles)
-    spheres = [o for o in obstacles if isinstance(o, Sphere)]
-    shapes = tuple(o for o in obstacles if not isinstance(o, Sphere))
-    centers = np.array([o.center for o in spheres], dtype=float).reshape(-1, 3)
-    radii = np.array([o.radius for o in spheres], dtype=float).reshape(-1, 1)
-    base = point_segment_distance(centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - radii
-    shapes_base = min((float(s.segment_distance(_ORIGIN[:, 0], _BASE_TOP[:, 0])) for s in shapes),
-                      default=_FAR)
-    hulls = tuple(None if s.kind == "plane" else _bounding_capsule(s) for s in shapes)
-    balls = None
-    if any(h is not None for h in hulls):
-        ball_centers = np.array([h[0].ravel() for h in hulls if h is not None])
-        ball_radii = np.array([h[1] for h in hulls if h is not None]).reshape(-1, 1)
-        ball_base = point_segment_distance(ball_centers.T, _ORIGIN, _BASE_TOP, DH_D[0])[:, None] - ball_radii
-        balls = _Spheres(ball_centers[:, :1], ball_centers[:, 1:2], ball_centers[:, 2:], ball_radii,
-                         ball_base)
-    return _Spheres(centers[:, :1], centers[:, 1:2], centers[:, 2:], radii, base, shapes, shapes_base, hulls,
-                    balls)
+class _Hull:
+    """A box's or cylinder's bounding ball (centre (3,), radius) and bounding capsule (axis
+    ends (3,), radius), all lower-bound stand-ins of the solid's distance."""
 
-
-def _bounding_capsule(shape) -> tuple:
-    """A ball and a capsule holding a box or a cylinder: the ball's centre (3, 1, 1) and
-    radius, the capsule's axis ends (3, 1), length and radius (m).  A cylinder's own axis
-    and radius; a box's longest centre line, with the half diagonal of its cross-section
-    as the radius."""
-    if shape.kind == "cylinder":
-        axis, half, radius = shape.rotation[:, 2], 0.5 * shape.length, shape.radius
-    else:
-        half_sizes = 0.5 * np.asarray(shape.size)
-        k = int(np.argmax(half_sizes))
-        axis, half = shape.rotation[:, k], half_sizes[k]
-        radius = float(np.linalg.norm(np.delete(half_sizes, k)))
-    center = np.asarray(shape.center)
-    ends = [np.reshape(center + sign * half * axis, (3, 1)) for sign in (-1.0, 1.0)]
-    return (center.reshape(3, 1, 1), shape.bounding_radius, ends[0], ends[1], max(2.0 * half, 1e-9),
-            float(radius))
-
-
-def _shape_clearance(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str,
-                     part: str, cull: float | None = None, planes: bool | None = None) -> np.ndarray:
-    """Smallest clearance (M,) of one part of the arm (as in :func:`_obstacle_clearance`) to
-    the obstacles that are not spheres, before the link radius: their exact segment
-    distances, on the world frame origins, which are turret origins o turned by joint 1
-    (cos, sin of its angle).
-
-    ``cull`` (m): where a box's or cylinder's bounding ball, or nearer its bounding capsule,
-    is farther than this, report the distance to it instead, a lower bound above ``cull``: every value below
-    ``cull`` stays exact, and the exact distance is computed only for the links near it.
-    ``planes``: True for the half-spaces only, False for the others only, None for all.
-    The base column's distance (fixed) is the caller's to add."""
-    frames = range(1, 5) if part == "forearm" else range(4, 7)
-    if model == "joint_points":
-        frames = range(1, 5) if part == "forearm" else (5, 6)
-    rows = np.array(frames)
-    local = o[rows]  # (F, 3, M)
-    world = np.empty((3,) + (len(rows),) + local.shape[2:])
-    world[0] = cos * local[:, 0] - sin * local[:, 1]
-    world[1] = sin * local[:, 0] + cos * local[:, 1]
-    world[2] = local[:, 2]
-    nearest = np.full(o.shape[2:], _FAR)
-    a, b = (world, None) if model == "joint_points" else (world[:, :-1], world[:, 1:])
-    for shape, hull in zip(spheres.shapes, spheres.shapes_hulls, strict=True):
-        if planes is not None and planes != (hull is None):
-            continue
-        if cull is None or hull is None:
-            distance = _shape_distance(shape, a, b)
-        else:  # a ball first (cheap), then the capsule (tight), then the shape itself
-            center, ball, p, q, length, radius = hull
-            distance = _ball_distance(a, b, center, ball)
-            near = distance < cull
-            if near.any():
-                an, bn = a[:, near], None if b is None else b[:, near]
-                tighter = _capsule_distance(an, bn, p, q, length, radius)
-                exact = tighter < cull
-                if exact.any():
-                    ends = None if bn is None else bn[:, exact]
-                    tighter[exact] = _shape_distance(shape, an[:, exact], ends)
-                distance[near] = tighter
-        nearest = np.minimum(nearest, distance.min(axis=0))
-    return nearest
-
-
-def _shapes_part(o: np.ndarray, cos: np.ndarray, sin: np.ndarray, spheres: _Spheres, model: str, part: str,
-                 cull: float | None, link_radius: float) -> np.ndarray:
-    """The clearance (M,) of one part of the arm to every obstacle but the spheres, before
-    the link radius.  With ``cull`` (m of clearance), the boxes' and cylinders' bounding
-    balls go first, on the spheres' fast path: only the poses near one of them pay for
-    the exact shapes, the others report the balls' distance, a lower bound above ``cull``."""
-    if cull is None or spheres.balls is None:
-        value = _shape_clearance(o, cos, sin, spheres, model, part)
-    else:
-        balls, far = spheres.balls, cull + link_radius
-        px, py = cos * balls.x + sin * balls.y, cos * balls.y - sin * balls.x
-        value = _obstacle_clearance(o, px, py, balls, model, part)
-        near = value < far
-        if near.any():
-            value[near] = _shape_clearance(o[:, :, near], cos[near], sin[near], spheres, model, part, far,
-                                           planes=False)
-        if len(spheres.shapes) > len(balls.radius):  # the half-spaces, exact and cheap
-            value = np.minimum(value, _shape_clearance(o, cos, sin, spheres, model, part, planes=True))
-    if part == "forearm" and model == "capsules":
-        value = np.minimum(value, spheres.shapes_base)
-    return value
-
-
-def _shape_distance(shape, a: np.ndarray, b: np.ndarray | None) -> np.ndarray:
-    """Exact signed distance of points ``a`` (b None) or of segments a-b, (3, ...) each."""
-    return shape.point_distance(a) if b is None else shape.segment_distance(a, b)
-
-
-def _ball_distance(a: np.ndarray, b: np.ndarray | None, center: np.ndarray, radius: float) -> np.ndarray:
-    """Distance of points ``a`` (b None) or of segments a-b ((3, F, M) each) to the ball of
-    ``radius`` (m) about ``center``: a lower bound of the distance to anything inside it."""
-    if b is None:
-        return np.sqrt(_dot(a - center, a - center)) - radius
-    return point_segment_distance(center, a, b, np.sqrt(_dot(b - a, b - a))) - radius
-
-
-def _capsule_distance(a: np.ndarray, b: np.ndarray | None, p: np.ndarray, q: np.ndarray, length: float,
-                      radius: float) -> np.ndarray:
-    """Distance of points ``a`` (b None) or of segments a-b ((3, F, M) each) to the capsule
-    of ``radius`` round p-q (``length`` long): a lower bound of the distance to anything
-    inside it."""
-    if b is None:
-        return point_segment_distance(a, p, q, length) - radius
-    link = np.sqrt(_dot(b - a, b - a))
-    return segment_segment_distance(a, b, p, q, link, length) - radius
-
-
-def _obstacle_clearance(o: np.ndarray, px: np.ndarray, py: np.ndarray, spheres: _Spheres, model: str,
-                        part: str) -> np.ndarray:
-    """Smallest sphere clearance (M,) of one part of the arm, before the link radius:
-    ``"forearm"`` (segments 0..3, or joint points 1..4) or ``"wrist"`` (segments 4, 5, or
-    joint points 5, 6); turret origins o, sphere centres (px, py, z) in the turret frame."""
-    pz = spheres.z
-    if model == "joint_points":
-        nearest = np.full(px.shape, _FAR)
-        for k in range(1, 5) if part == "forearm" else (5, 6):
-            nearest = np.minimum(nearest, (px - o[k, 0]) ** 2 + (py - o[k, 1]) ** 2 + (pz - o[k, 2]) ** 2)
-        return (np.sqrt(nearest) - spheres.radius).min(axis=0, initial=_FAR)
-    # Segments 2..4 lie in the plane y = d2: their direction has no y part.
-    off_plane = (py - ARM_PLANE_Y) ** 2
-    if part == "forearm":
-        # Segment 1, the shoulder offset, is fixed in this frame: from (0, 0, d1) along y.
-        along = np.clip(py * (1.0 / ARM_PLANE_Y), 0.0, 1.0)
-        nearest = px**2 + (py - along * ARM_PLANE_Y) ** 2 + (pz - DH_D[0]) ** 2  # squared distances
-        in_plane = (2, 3)
-    else:
-        u = o[6] - o[5]
-        wx, wy, wz = px - o[5, 0], py - o[5, 1], pz - o[5, 2]
-        along = np.clip((wx * u[0] + wy * u[1] + wz * u[2]) * (1.0 / SEGMENT_LENGTHS[5] ** 2), 0.0, 1.0)
-        nearest = (wx - along * u[0]) ** 2 + (wy - along * u[1]) ** 2 + (wz - along * u[2]) ** 2
-        in_plane = (4,)
-    for k in in_plane:
-        ux, uz = o[k + 1, 0] - o[k, 0], o[k + 1, 2] - o[k, 2]
-        wx, wz = px - o[k, 0], pz - o[k, 2]
-        along = np.clip((wx * ux + wz * uz) * (1.0 / SEGMENT_LENGTHS[k] ** 2), 0.0, 1.0)
-        nearest = np.minimum(nearest, (wx - along * ux) ** 2 + off_plane + (wz - along * uz) ** 2)
-    clearance = np.sqrt(nearest) - spheres.radius
-    if part == "forearm":
-        clearance = np.minimum(clearance, spheres.base)
-    return clearance.min(axis=0, initial=_FAR)
-
-
-def _self_clearance(o: np.ndarray) -> np.ndarray:
-    """Smallest distance (M,) between the segments of :data:`SELF_PAIRS` but the wrist fold
-    (3, 5); turret origins o.
-
-    Segments 2..4 lie in the plane y = d2 and segment 1 meets that plane at right angles
-    in the shoulder point, so pairs (1,3), (1,4), (2,4) are exact 2-D distances in (x, z).
-    """
-    plane = o[:, [0, 2]]  # (7, 2, M)
-    shoulder = _SHOULDER[[0, 2]]
-    length = SEGMENT_LENGTHS
-    wrist = (o[5], o[6], length[5])
-    pairs = (
-        segment_segment_distance(_ORIGIN, _BASE_TOP, *wrist[:2], length[0], wrist[2]),
-        point_segment_distance(shoulder, plane[3], plane[4], length[3]),
-        point_segment_distance(shoulder, plane[4], plane[5], length[4]),
-        segment_segment_distance(_BASE_TOP, _SHOULDER, *wrist[:2], length[1], wrist[2]),
-        segment_segment_distance(plane[2], plane[3], plane[4], plane[5], length[2], length[4]),
-        segment_segment_distance(o[2], o[3], *wrist[:2], length[2], wrist[2]),
-    )
-    return np.minimum.reduce(pairs)
-
-
-def _fold_distance(o: np.ndarray) -> np.ndarray:
-    """Distance (M,) between the forearm (segment 3) and the last wrist link (segment 5)."""
-    return segment_segment_distance(o[3], o[4], o[5], o[6], SEGMENT_LENGTHS[3], SEGMENT_LENGTHS[5])
-
-
-#: The floor clearance of the fixed shoulder joint, where the moving links begin (m).
-_SHOULDER_HEIGHT = float(DH_D[0])
-
-#: The check's own kinds: the obstacle clearance is split at the forearm's far end,
-#: because the forearm moves slower than the wrist (joints 4..6 do not move it) and
-#: certifies with fewer samples when it is the part near an obstacle; the wrist fold is
-#: split from the other self pairs, because only joints 4 and 5 change it and it rides
-#: 2.5 mm from contact at ordinary poses.  Each kind follows its own speed bound.
-_KINDS = ("obstacle: forearm", "obstacle: wrist", "floor", "self", "self: wrist fold")
-NUM_KINDS = len(_KINDS)
-
-
-def _turret_clearances(q: np.ndarray, spheres: _Spheres, link_radius: float, model: str,
-                       needed: np.ndarray | None = None, cull: float | None = None) -> np.ndarray:
-    """Clearances (5, M) of the kinds in :data:`_KINDS` (floor: moving points only) of q (6, M).
-
-    ``needed`` (5, M) bool limits the work to some kinds at some poses; the others read as
-    far away (1e6 m).  ``cull`` (m of clearance): boxes and cylinders farther than this may
-    report a lower bound above it (:func:`_shape_clearance`); None: exact everywhere.
-    """
-    m = q.shape[1]
-    # Only the forearm's kind asked for: its frames 0..4 are all it needs.
-    forearm_only = needed is not None and not needed[1:].any()
-    o = turret_origins_columns(q, 4 if forearm_only else 6)
-    out = np.full((NUM_KINDS, m), _FAR)
-    if needed is None or needed[:2].any():
-        # The sphere centres in the turret frame, RotZ(-theta1) of the world ones: (O, M).
-        theta = q[0] + JOINT_OFFSETS[0]
-        cos, sin = np.cos(theta), np.sin(theta)
-        px, py = cos * spheres.x + sin * spheres.y, cos * spheres.y - sin * spheres.x
-    for kind in range(NUM_KINDS):
-        count = m if needed is None else np.count_nonzero(needed[kind])
-        if count == 0 or (model == "joint_points" and kind >= 3):
-            continue
-        # Gathering a few poses is cheaper than computing them all; for most, it is not.
-        full = 2 * count > m
-        cols = slice(None) if full else np.flatnonzero(needed[kind])
-        oo = o if full else o[:, :, cols]
-        if kind < 2:
-            part = "forearm" if kind == 0 else "wrist"
-            xs, ys = (px, py) if full else (px[:, cols], py[:, cols])
-            value = _obstacle_clearance(oo, xs, ys, spheres, model, part)
-            if spheres.shapes:
-                turn = (cos, sin) if full else (cos[cols], sin[cols])
-                value = np.minimum(value, _shapes_part(oo, *turn, spheres, model, part, cull, link_radius))
-            out[kind, cols] = value - link_radius
-        elif kind == 2:
-            out[2, cols] = oo[3:, 2].min(axis=0) - link_radius
-        elif kind == 3:
-            out[3, cols] = _self_clearance(oo) - 2.0 * link_radius
+    def __init__(self, shape) -> None:
+        if shape.kind == "cylinder":
+            axis, half, radius = shape.rotation[:, 2], 0.5 * shape.length, shape.radius
         else:
-            out[4, cols] = _fold_distance(oo) - 2.0 * link_radius
-        if full and count < m:
-            out[kind, ~needed[kind]] = _FAR
-    return out
+            half_sizes = 0.5 * np.asarray(shape.size)
+            k = int(np.argmax(half_sizes))
+            axis, half = shape.rotation[:, k], half_sizes[k]
+            radius = float(np.linalg.norm(np.delete(half_sizes, k)))
+        center = np.asarray(shape.center)
+        self.center, self.ball = center, float(shape.bounding_radius)
+        self.p, self.q, self.radius = center - half * axis, center + half * axis, float(radius)
 
 
-def _public(clearances: np.ndarray, link_radius: float) -> np.ndarray:
-    """The check's kinds (5, ...) as obstacle, floor, self (3, ...), with the floor
-    clearance of the fixed shoulder joint folded in."""
-    obstacle = np.minimum(clearances[0], clearances[1])
-    floor = np.minimum(clearances[2], _SHOULDER_HEIGHT - link_radius)
-    return np.stack([obstacle, floor, np.minimum(clearances[3], clearances[4])])
+class CollisionModel:
+    """The arm's envelope, its tool and the obstacles, laid out for batched checks.
+
+    ``envelope``: an :class:`~aubo_env.envelope.Envelope`, a number (uniform capsules of
+    that radius, m) or None (the fitted AUBO-i5); ``tool``: a :class:`~aubo_env.tool.Tool`
+    or None (the bare flange); ``model="joint_points"`` swaps a uniform radius for the
+    seed's joint-point balls.
+    """
+
+    def __init__(self, obstacles=(), envelope: Envelope | float | None = None, tool: Tool | None = None,
+                 model: str = "capsules") -> None:
+        if model not in MODELS:
+            raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
+        if not isinstance(envelope, Envelope):
+            if model == "joint_points":
+                envelope = joint_points(0.05 if envelope is None else float(envelope))
+            else:
+                envelope = envelope_for(envelope)
+        self.envelope, self.tool = envelope, tool
+        caps = envelope.capsules
+        self._links = np.array([c.link for c in caps], dtype=int)
+        self._a = np.array([c.a for c in caps], dtype=float).reshape(-1, 3)
+        self._b = np.array([c.b for c in caps], dtype=float).reshape(-1, 3)
+        self._r = np.array([c.radius for c in caps], dtype=float)
+        self._len = np.linalg.norm(self._b - self._a, axis=1)
+        self._tool_caps = tool.capsule_primitives() if tool is not None else []
+        self._tool_boxes = tool.box_primitives() if tool is not None else []
+        self.reach = self._reach()
+        obstacles = tuple(obstacles)
+        self.all_obstacles = obstacles
+        #: The obstacles that some point of the arm or the tool can reach (the others are dropped).
+        self.obstacles = tuple(o for o in obstacles if self._reachable(o))
+        self.spheres = [o for o in self.obstacles if isinstance(o, Sphere)]
+        self.shapes = [o for o in self.obstacles if not isinstance(o, Sphere)]
+        centers = np.array([s.center for s in self.spheres], dtype=float).reshape(-1, 3).T
+        self._centers = centers[:, :, None, None]  # (3, O, 1, 1): against (3, 1, C, M) capsules
+        self._sphere_r = np.array([s.radius for s in self.spheres], dtype=float)[:, None, None]
+        self._hulls = [None if s.kind == "plane" else _Hull(s) for s in self.shapes]
+        solid = [h for h in self._hulls if h is not None]
+        self._balls = None if not solid else (np.array([h.center for h in solid]).T[:, :, None, None],
+                                              np.array([h.ball for h in solid])[:, None, None])
+        self._has_planes = len(solid) < len(self.shapes)
+        self._build_kinds()
+
+    # -- layout ----------------------------------------------------------------------------
+    def _reach(self) -> float:
+        """A bound (m) on the distance from the shoulder joint (frame 1's origin, fixed) of
+        any point of the arm or the tool at any pose: a point rigid in link k >= 1 is within
+        the chain from frame 1 to frame k plus its own distance from frame k's origin."""
+        out = 0.0
+        for c in self.envelope.capsules:
+            if c.link == 0:  # fixed: its own distance
+                extent = float(np.linalg.norm(np.array([c.a, c.b]) - _SHOULDER, axis=1).max())
+            else:
+                extent = float(SEGMENT_LENGTHS[1:c.link].sum()) + c.reach
+            out = max(out, extent + c.radius)
+        if self.tool is not None and len(self.tool.points()):
+            extent = float(np.linalg.norm(self.tool.points(), axis=1).max())
+            extent += max((r for *_, r in self._tool_caps), default=0.0)
+            out = max(out, float(SEGMENT_LENGTHS[1:6].sum()) + extent)
+        return out
+
+    def _reachable(self, obstacle) -> bool:
+        if isinstance(obstacle, HalfSpace):  # a half-space reaches everywhere behind it
+            return float(obstacle.point_distance(_SHOULDER[:, None])[0]) <= self.reach
+        center = np.asarray(obstacle.center)
+        return float(np.linalg.norm(center - _SHOULDER)) - obstacle.bounding_radius <= self.reach
+
+    def _build_kinds(self) -> None:
+        caps, links = self.envelope.capsules, self._links
+        kinds, self._groups = [], []
+
+        def add(name, public, arms, compute, items):
+            kinds.append(Kind(name, public, np.asarray(arms, dtype=float)))
+            self._groups.append((compute, items))
+
+        def arms_of(indices, first_joint=1):
+            arms = np.zeros(NUM_JOINTS)
+            for i in indices:
+                arms = np.maximum(arms, lever_arms(capsule_points([caps[i]]), caps[i].link, first_joint))
+            return arms
+
+        tool_points = self.tool.points() if self.tool is not None else np.zeros((0, 3))
+        has_tool = self.tool is not None and len(tool_points) > 0
+        # The base (link 0) never moves: its clearance to each obstacle is a constant.
+        fixed = np.flatnonzero(links == 0)
+        self._fixed_obstacle = self._capsules_obstacle_constant(fixed)
+        if self.obstacles:
+            for name, chosen in (("obstacle: forearm", (links >= 1) & (links <= 3)),
+                                 ("obstacle: wrist", links >= 4)):
+                idx = np.flatnonzero(chosen)
+                if idx.size:
+                    add(name, 0, arms_of(idx), "obstacle", idx)
+            if has_tool:
+                add("obstacle: tool", 0, lever_arms(tool_points, 6), "tool_obstacle", None)
+        moving = np.flatnonzero(links >= 2)
+        if moving.size:
+            add("floor", 1, arms_of(moving, first_joint=2), "floor", moving)
+        if has_tool:
+            add("floor: tool", 1, lever_arms(tool_points, 6, first_joint=2), "tool_floor", None)
+        groups = {"self": [], "self: wrist fold": []}
+        for i, j in self.envelope.self_pairs:
+            if links[i] > links[j]:
+                i, j = j, i
+            groups["self" if links[i] <= 2 else "self: wrist fold"].append((i, j))
+        for name, pairs in groups.items():
+            if pairs:
+                arms = np.zeros(NUM_JOINTS)
+                for i, j in pairs:
+                    arms = np.maximum(arms, self._relative_arms(capsule_points([caps[i]]), links[i],
+                                                                capsule_points([caps[j]]), links[j]))
+                add(name, 2, arms, "self", tuple(pairs))
+        if has_tool:
+            checked = np.flatnonzero(np.isin(links, CHECKED_LINKS))
+            if checked.size:
+                arms = np.zeros(NUM_JOINTS)
+                for i in checked:
+                    arms = np.maximum(arms, self._relative_arms(capsule_points([caps[i]]), links[i],
+                                                                tool_points, 6))
+                add("self: tool", 2, arms, "tool_self", checked)
+        self.kinds = tuple(kinds)
+        self.public_index = np.array([k.public for k in kinds], dtype=int)
+        self.speed_weights = np.array([k.lever_arms for k in kinds]).reshape(-1, NUM_JOINTS)
+        #: The fastest point's lever arms, for the first pass's sample spacing.
+        self.fastest = self.speed_weights.max(axis=0, initial=0.0)
+        needs = [self._frames_needed(compute, items) for compute, items in self._groups]
+        self._through = needs
+
+    @staticmethod
+    def _relative_arms(first_points, first_link, second_points, second_link) -> np.ndarray:
+        """Lever arms of the second part's points seen from the first part's link: joints
+        first_link + 1..second_link; the first of them left out where the first part lies
+        on its axis (its turn does not change a distance to it)."""
+        first_joint = first_link + 1
+        if on_joint_axis(first_points, first_link):
+            first_joint += 1
+        return lever_arms(second_points, second_link, first_joint)
+
+    def _frames_needed(self, compute, items) -> int:
+        if compute in ("tool_obstacle", "tool_floor"):
+            return NUM_JOINTS
+        if compute == "tool_self":
+            return NUM_JOINTS
+        if compute == "self":
+            return int(max(self._links[j] for _, j in items))
+        return int(self._links[items].max())
+
+    def _capsules_of(self, k: int):
+        """The arm capsules kind k measures."""
+        compute, items = self._groups[k]
+        if compute == "self":
+            return [i for pair in items for i in pair]
+        return [] if items is None else list(items)
+
+    def _capsules_obstacle_constant(self, indices) -> float:
+        """The clearance of fixed capsules (world = link 0's frame) to every obstacle."""
+        if indices.size == 0 or not self.obstacles:
+            return _FAR
+        a, b, r = self._a[indices].T, self._b[indices].T, self._r[indices]
+        return float(min((np.min(o.segment_distance(a, b) - r) for o in self.obstacles), default=_FAR))
+
+    @property
+    def num_kinds(self) -> int:
+        return len(self.kinds)
+
+    # -- measuring --------------------------------------------------------------------------
+    def clearances(self, q: np.ndarray, needed: np.ndarray | None = None, cull: float | None = None
+                   ) -> np.ndarray:
+        """Clearances (K, M) of the kinds in :attr:`kinds` of poses q (6, M) in rad.
+
+        ``needed`` (K, M) bool limits the work to some kinds at some poses; the others read
+        as far away (1e6 m).  ``cull`` (m of clearance): boxes and cylinders farther than
+        this may report a lower bound above it; None: exact everywhere."""
+        m = q.shape[1]
+        out = np.full((self.num_kinds, m), _FAR)
+        if needed is not None:
+            active = [k for k in range(self.num_kinds) if needed[k].any()]
+        else:
+            active = list(range(self.num_kinds))
+        if not active:
+            return out
+        through = max(self._through[k] for k in active)
+        rotation, origin = frames_columns(q, through)
+        wanted = sorted({int(i) for k in active for i in self._capsules_of(k)})
+        ends = {c: self._capsule_world(rotation, origin, c) for c in wanted}  # (3, m) each
+
+        def capsule_ends(indices, cols):
+            """Axis ends (3, C, m') of capsules ``indices`` at the poses ``cols``."""
+            if len(indices) == 1:
+                a, b = ends[int(indices[0])]
+                return a[:, None, cols], b[:, None, cols]
+            a = np.stack([ends[int(i)][0][:, cols] for i in indices], axis=1)
+            b = np.stack([ends[int(i)][1][:, cols] for i in indices], axis=1)
+            return a, b
+
+        def flange(cols):
+            return rotation[6][..., cols], origin[6][..., cols]
+
+        for k in active:
+            count = m if needed is None else int(np.count_nonzero(needed[k]))
+            # Gathering a few poses is cheaper than computing them all; for most, it is not.
+            full = 2 * count > m
+            cols = slice(None) if full else np.flatnonzero(needed[k])
+            compute, items = self._groups[k]
+            if compute == "obstacle":
+                a, b = capsule_ends(items, cols)
+                value = self._obstacle(a, b, self._r[items], self._len[items], cull)
+                if self.kinds[k].name == "obstacle: forearm":
+                    value = np.minimum(value, self._fixed_obstacle)
+            elif compute == "floor":
+                a, b = capsule_ends(items, cols)
+                value = (np.minimum(a[2], b[2]) - self._r[items][:, None]).min(axis=0)
+            elif compute == "self":
+                value = self._self(items, capsule_ends, cols)
+            elif compute == "tool_obstacle":
+                value = self._tool_obstacle(*flange(cols), cull)
+            elif compute == "tool_floor":
+                value = self._tool_floor(*flange(cols))
+            else:
+                a, b = capsule_ends(items, cols)
+                value = self._tool_self(*flange(cols), a, b, self._r[items])
+            out[k, cols] = value
+            if full and count < m:
+                out[k, ~needed[k]] = _FAR
+        return out
+
+    def _capsule_world(self, rotation, origin, c: int) -> tuple[np.ndarray, np.ndarray]:
+        """World axis ends (3, m) of capsule c: its frame's origin plus its local
+        coordinates along the frame's axes (zero coordinates cost nothing)."""
+        k = self._links[c]
+        out = []
+        for local in (self._a[c], self._b[c]):
+            point = origin[k]
+            for i in np.flatnonzero(local):
+                point = point + local[i] * rotation[k, :, i]
+            out.append(point)
+        return out[0], out[1]
+
+    def public(self, values: np.ndarray) -> np.ndarray:
+        """The kinds' clearances (K, ...) as obstacle, floor, self (3, ...), with the fixed
+        base's obstacle clearance folded in."""
+        out = np.full((3,) + values.shape[1:], _FAR)
+        for k, p in enumerate(self.public_index):
+            np.minimum(out[p], values[k], out=out[p])
+        if self.obstacles:
+            np.minimum(out[0], self._fixed_obstacle, out=out[0])
+        return out
+
+    # -- the parts ---------------------------------------------------------------------------
+    def _obstacle(self, a, b, radii, lengths, cull) -> np.ndarray:
+        """Smallest clearance (m') of capsules with axes a-b (3, C, m') to every obstacle."""
+        nearest = np.full(a.shape[2], _FAR)
+        if self.spheres:
+            d = point_segment_distance(self._centers, a[:, None], b[:, None], lengths[None, :, None])
+            nearest = (d - self._sphere_r - radii[None, :, None]).min(axis=(0, 1))
+        if self.shapes:
+            nearest = np.minimum(nearest, self._shapes(a, b, radii, lengths, cull))
+        return nearest
+
+    def _shapes(self, a, b, radii, lengths, cull) -> np.ndarray:
+        """Smallest clearance of capsules (3, C, m') to the boxes, cylinders and half-spaces.
+        With ``cull``, the boxes' and cylinders' bounding balls go first, on the spheres'
+        fast path: only the poses near one of them pay for the shapes, where a shape whose
+        bounding capsule is farther than ``cull`` reports that distance (a lower bound above
+        ``cull``); the half-spaces are exact and cheap."""
+        rr = radii[:, None]
+        if cull is None or self._balls is None:
+            return self._shape_loop(a, b, rr, None, planes=None)
+        centers, balls = self._balls
+        d = point_segment_distance(centers, a[:, None], b[:, None], lengths[None, :, None])
+        value = (d - balls - radii[None, :, None]).min(axis=(0, 1))
+        near = value < cull
+        if near.any():
+            value[near] = self._shape_loop(a[:, :, near], b[:, :, near], rr, cull, planes=False)
+        if self._has_planes:
+            value = np.minimum(value, self._shape_loop(a, b, rr, None, planes=True))
+        return value
+
+    def _shape_loop(self, a, b, rr, cull, planes) -> np.ndarray:
+        """The shapes one by one (``planes``: True the half-spaces only, False the others
+        only, None all); with ``cull``, a ball, then the capsule, then the shape itself."""
+        nearest = np.full(a.shape[2], _FAR)
+        for shape, hull in zip(self.shapes, self._hulls, strict=True):
+            if planes is not None and planes != (hull is None):
+                continue
+            if cull is None or hull is None:
+                distance = shape.segment_distance(a, b) - rr
+            else:
+                distance = point_segment_distance(hull.center[:, None, None], a, b) - hull.ball - rr
+                near = distance < cull
+                if near.any():
+                    an, bn = a[:, near], b[:, near]
+                    rn = np.broadcast_to(rr, distance.shape)[near]
+                    tighter = segment_segment_distance(an, bn, hull.p[:, None], hull.q[:, None])
+                    tighter -= hull.radius + rn
+                    exact = tighter < cull
+                    if exact.any():
+                        tighter[exact] = shape.segment_distance(an[:, exact], bn[:, exact]) - rn[exact]
+                    distance[near] = tighter
+            nearest = np.minimum(nearest, distance.min(axis=0))
+        return nearest
+
+    def _self(self, pairs, capsule_ends, cols) -> np.ndarray:
+        nearest = None
+        for i, j in pairs:
+            (ai, bi), (aj, bj) = capsule_ends((i,), cols), capsule_ends((j,), cols)
+            d = segment_segment_distance(ai[:, 0], bi[:, 0], aj[:, 0], bj[:, 0], self._len[i], self._len[j])
+            d -= self._r[i] + self._r[j]
+            nearest = d if nearest is None else np.minimum(nearest, d)
+        return nearest
+
+    # -- the tool ----------------------------------------------------------------------------
+    def _tool_capsules(self, rot, org):
+        """World axis ends (3, P, m') and radii (P,) of the tool's capsule primitives."""
+        a = np.array([p[1] for p in self._tool_caps]).reshape(-1, 3)
+        b = np.array([p[2] for p in self._tool_caps]).reshape(-1, 3)
+        wa = org[:, None] + np.einsum("ijm,pj->ipm", rot, a)
+        wb = org[:, None] + np.einsum("ijm,pj->ipm", rot, b)
+        return wa, wb, np.array([p[3] for p in self._tool_caps])
+
+    def _tool_box_frames(self, rot, org):
+        """Per box primitive: world centre (3, m'), rotation (3, 3, m'), half sizes (3,)."""
+        out = []
+        for _, center, rotation, half in self._tool_boxes:
+            c = org + np.einsum("ijm,j->im", rot, center)
+            r = np.einsum("ijm,jk->ikm", rot, rotation)
+            out.append((c, r, half))
+        return out
+
+    def _per_shape(self, capsule_values, box_values) -> np.ndarray:
+        """The tool's clearance: per shape the largest of its primitives' lower bounds,
+        then the smallest over the shapes."""
+        shape_value = {}
+        for (s, *_), v in zip(self._tool_caps, capsule_values, strict=True):
+            shape_value[s] = v if s not in shape_value else np.maximum(shape_value[s], v)
+        for (s, *_), v in zip(self._tool_boxes, box_values, strict=True):
+            shape_value[s] = v if s not in shape_value else np.maximum(shape_value[s], v)
+        return np.minimum.reduce(list(shape_value.values()))
+
+    def _tool_obstacle(self, rot, org, cull) -> np.ndarray:
+        caps = []
+        if self._tool_caps:
+            a, b, r = self._tool_capsules(rot, org)
+            lengths = np.linalg.norm(np.array([p[2] - p[1] for p in self._tool_caps]), axis=1)
+            for p in range(a.shape[1]):
+                caps.append(self._obstacle(a[:, p:p + 1], b[:, p:p + 1], r[p:p + 1], lengths[p:p + 1], cull))
+        boxes = [self._box_obstacles(c, r, h, cull) for c, r, h in self._tool_box_frames(rot, org)]
+        return self._per_shape(caps, boxes)
+
+    def _tool_floor(self, rot, org) -> np.ndarray:
+        caps = []
+        if self._tool_caps:
+            a, b, r = self._tool_capsules(rot, org)
+            caps = list(np.minimum(a[2], b[2]) - r[:, None])
+        boxes = [c[2] - np.abs(r[2]).T @ h for c, r, h in self._tool_box_frames(rot, org)]
+        return self._per_shape(caps, boxes)
+
+    def _tool_self(self, rot, org, arm_a, arm_b, arm_r) -> np.ndarray:
+        """The tool against the arm's capsules arm_a-arm_b (3, C, m')."""
+        caps = []
+        if self._tool_caps:
+            a, b, r = self._tool_capsules(rot, org)
+            for p in range(a.shape[1]):
+                d = segment_segment_distance(a[:, p:p + 1], b[:, p:p + 1], arm_a, arm_b)
+                caps.append((d - r[p] - arm_r[:, None]).min(axis=0))
+        boxes = []
+        for c, r, h in self._tool_box_frames(rot, org):
+            d = _box_segments(c, r, h, arm_a, arm_b) - arm_r[:, None]
+            boxes.append(d.min(axis=0))
+        return self._per_shape(caps, boxes)
+
+    def _box_obstacles(self, center, rotation, half, cull) -> np.ndarray:
+        """Smallest clearance (m') of a moving box (centre (3, m'), rotation (3, 3, m'),
+        half sizes (3,)) to every obstacle."""
+        nearest = np.full(center.shape[1], _FAR)
+        if self.spheres:
+            offsets = self._centers[:, :, 0, 0][:, :, None] - center[:, None]  # (3, O, m')
+            local = np.einsum("jim,jom->iom", rotation, offsets)
+            nearest = (_box_point(local, half) - self._sphere_r[:, :, 0]).min(axis=0)
+        ball = float(np.linalg.norm(half))
+        for shape, hull in zip(self.shapes, self._hulls, strict=True):
+            if isinstance(shape, HalfSpace):
+                n = np.asarray(shape.normal)
+                reach = np.abs(np.einsum("i,ijm->jm", n, rotation)).T @ half  # the box's extent along n
+                value = n @ center - float(n @ np.asarray(shape.point)) - reach
+            else:
+                value = np.linalg.norm(center - hull.center[:, None], axis=0) - ball - hull.ball
+                near = value < (np.inf if cull is None else cull)
+                if near.any():
+                    value[near] = _box_solid(center[:, near], rotation[:, :, near], half, shape)
+            nearest = np.minimum(nearest, value)
+        return nearest
 
 
-def configuration_clearances(q: np.ndarray, obstacles, link_radius: float,
+# -- boxes that move ----------------------------------------------------------------------------
+_CORNER_SIGNS = np.array(np.meshgrid([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], indexing="ij")).reshape(3, -1).T
+#: The 12 edges of a box as pairs of corner indices (corners differing in one sign).
+_EDGES = tuple((i, j) for i in range(8) for j in range(i + 1, 8)
+               if np.count_nonzero(_CORNER_SIGNS[i] != _CORNER_SIGNS[j]) == 1)
+
+
+def _box_point(local: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Signed distance of points ``local`` (3, ...) in a box's frame to the box of ``half`` sizes."""
+    q = np.abs(local) - half.reshape((3,) + (1,) * (local.ndim - 1))
+    outside = np.sqrt(np.square(np.maximum(q, 0.0)).sum(axis=0))
+    return outside + np.minimum(q.max(axis=0), 0.0)
+
+
+def _box_segments(center, rotation, half, a, b) -> np.ndarray:
+    """Signed distance (C, m') of segments a-b (3, C, m', world) to moving boxes (centre
+    (3, m'), rotation (3, 3, m'))."""
+    p0 = np.einsum("jim,jcm->icm", rotation, a - center[:, None])
+    d = np.einsum("jim,jcm->icm", rotation, b - a)
+    return _box_segment(p0.reshape(3, -1), d.reshape(3, -1), half).reshape(a.shape[1:])
+
+
+def _box_corners(center, rotation, half) -> np.ndarray:
+    """World corners (3, 8, m') of moving boxes."""
+    return center[:, None] + np.einsum("ijm,cj->icm", rotation, _CORNER_SIGNS * half)
+
+
+def _box_solid(center, rotation, half, shape) -> np.ndarray:
+    """Clearance (m') of moving boxes to a fixed box or cylinder ``shape``: the smallest
+    signed distance of either's edges to the other (exact for two boxes: their closest
+    points lie on an edge of one); for a cylinder the larger of two lower bounds, the boxes
+    against its axis capsule and against its square prism."""
+    if isinstance(shape, Cylinder):
+        axis = 0.5 * shape.length * shape.rotation[:, 2]
+        ends = (np.asarray(shape.center) - axis, np.asarray(shape.center) + axis)
+        a, b = (np.broadcast_to(e[:, None, None], (3, 1) + center.shape[1:]) for e in ends)
+        to_axis = _box_segments(center, rotation, half, a, b)[0] - shape.radius
+        prism = Box(shape.center, (2 * shape.radius, 2 * shape.radius, shape.length), shape.rpy)
+        return np.maximum(to_axis, _box_solid(center, rotation, half, prism))
+    corners = _box_corners(center, rotation, half)
+    i, j = (np.array(e) for e in zip(*_EDGES, strict=True))
+    mine = shape.segment_distance(corners[:, i], corners[:, j]).min(axis=0)
+    theirs_corners = np.asarray(shape.center)[:, None] + shape.rotation @ (_CORNER_SIGNS * shape.half_size).T
+    ta = np.broadcast_to(theirs_corners[:, i][:, :, None], (3, len(i)) + center.shape[1:])
+    tb = np.broadcast_to(theirs_corners[:, j][:, :, None], (3, len(j)) + center.shape[1:])
+    theirs = _box_segments(center, rotation, half, ta, tb).min(axis=0)
+    return np.minimum(mine, theirs)
+
+
+def as_model(obstacles, link_radius: float | Envelope | None = None, model: str = "capsules",
+             tool: Tool | None = None) -> CollisionModel:
+    """``obstacles`` when it is a :class:`CollisionModel`, else the model of these obstacles
+    with the envelope ``link_radius`` (a uniform radius in m, an Envelope, or None for the
+    fitted arm), ``model`` and ``tool``."""
+    if isinstance(obstacles, CollisionModel):
+        return obstacles
+    return CollisionModel(obstacles, link_radius, tool, model)
+
+
+def configuration_clearances(q: np.ndarray, obstacles, link_radius: float | Envelope | None = None,
                              model: str = "capsules") -> np.ndarray:
-    """Clearances (..., 3) -- obstacle, floor, self -- of joint configurations q (..., 6)."""
-    if model not in MODELS:
-        raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
+    """Clearances (..., 3) -- obstacle, floor, self -- of joint configurations q (..., 6) rad:
+    ``obstacles`` a :class:`CollisionModel` (built once per task: the scenario's
+    ``collision``), or obstacles with the envelope and model of :func:`as_model`."""
+    model = as_model(obstacles, link_radius, model)
     q = np.asarray(q, dtype=float)
     flat = q.reshape(-1, 6).T
-    out = _public(_turret_clearances(flat, _spheres(obstacles), link_radius, model), link_radius)
+    out = model.public(model.clearances(flat))
     return out.T.reshape(q.shape[:-1] + (3,))
 
 
-@dataclass(frozen=True)
-class ClearanceCheck:
-    """Settings of the continuous check (metres, except the count).
-
-    ``spacing``: target motion of any arm point between first-pass samples, with at most
-    ``max_pieces`` samples a spline segment; ``tolerance``: intervals are halved until no
-    point moves more than this on them; ``band``: intervals whose bound is below
-    ``margin + band`` are refined, so reported clearances near the margin are exact to
-    ``tolerance``; ``margin``: the clearance a trajectory needs to count as free.
-    """
-
-    spacing: float = 0.1
-    max_pieces: int = 8
-    tolerance: float = 0.002
-    band: float = 0.0
-    margin: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("spacing", "tolerance"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive number of metres, got {value}")
-        for name in ("margin", "band"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0:
-                raise ValueError(f"{name} must be a non-negative number of metres, got {value}")
-        if int(self.max_pieces) < 1:
-            raise ValueError(f"max_pieces must be at least 1, got {self.max_pieces}")
-
-
-def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_velocity: np.ndarray,
-                          obstacles, link_radius: float, model: str = "capsules",
-                          check: ClearanceCheck = ClearanceCheck(),
-                          peak_acceleration: np.ndarray | None = None) -> np.ndarray:
-    """Minimum clearances (N, 3) -- obstacle, floor, self -- over whole trajectories (m).
-
-    ``coefficients`` (N, K+1, 4, 6) and ``durations`` (N, K+1) from
-    :func:`~aubo_env.trajectory.spline_coefficients`; ``peak_velocity`` (N, K+1, 6) the
-    exact per-segment max |qd| from :func:`~aubo_env.trajectory.peak_rates`, and
-    ``peak_acceleration`` its max |qdd| (computed here when not given).
-
-    A trajectory with a sample below the margin is in contact for certain: it reports its
-    smallest sampled clearances (real penetrations) and is not refined further.  Any other
-    reports certified lower bounds of the continuous minima.
-    """
-    if model not in MODELS:
-        raise ValueError(f"collision model must be one of {MODELS}, got {model!r}")
-    n, num_seg = durations.shape
-    spheres = _spheres(obstacles)
-    h = durations.ravel()
-    # Boxes and cylinders far beyond the threshold need no exact distance: a bound will do.
-    polynomials = _Polynomials(coefficients, check.margin + check.band + CULL_SLACK)
-    # Per segment, the speed bounds (4, S): their peaks (m/s) and how fast they change (m/s^2).
-    peak_speed = _SPEED_WEIGHTS @ peak_velocity.reshape(-1, 6).T
-    if peak_acceleration is None:
-        peak_acceleration = peak_rates(coefficients, durations)[1]
-    speed_slope = _SPEED_WEIGHTS @ peak_acceleration.reshape(-1, 6).T
-
-    seg_id, tau, pieces = first_pass(h, peak_speed[0], check)
-    values = polynomials.clearances(seg_id, tau, spheres, link_radius, model)  # (9, M)
-    sampled = np.full((NUM_KINDS, n), _FAR)
-    _group_min(sampled, seg_id // num_seg, values[:NUM_KINDS])
-    left = np.ones(seg_id.size, dtype=bool)
-    left[np.cumsum(pieces + 1) - 1] = False
-    left = np.flatnonzero(left)
-    seg, t0, t1 = seg_id[left], tau[left], tau[left + 1]
-    c0, c1 = values[:, left], values[:, left + 1]
-    lower = np.full((NUM_KINDS, n), _FAR)
-    threshold = check.margin + check.band
-    while seg.size:
-        traj = seg // num_seg
-        ends = c0 + c1
-        motion = interval_motion(ends[NUM_KINDS:], 0.5 * (t1 - t0), np.take(peak_speed, seg, axis=1),
-                                 np.take(speed_slope, seg, axis=1))
-        bound = 0.5 * (ends[:NUM_KINDS] - motion)
-        # Kinds whose bound is below the threshold on an interval still above the
-        # tolerance are computed again on its halves; the others settle here.
-        deferred = (bound < threshold) & (motion > check.tolerance)
-        deferred &= sampled.min(axis=0)[traj] >= check.margin  # a trajectory in contact is done
-        _group_min(lower, traj, np.where(deferred, _FAR, bound))
-        refine = deferred.any(axis=0)
-        if not refine.any():
-            break
-        seg, t0, t1, c0, c1 = seg[refine], t0[refine], t1[refine], c0[:, refine], c1[:, refine]
-        middle = 0.5 * (t0 + t1)
-        values = polynomials.clearances(seg, middle, spheres, link_radius, model, deferred[:, refine])
-        _group_min(sampled, traj[refine], values[:NUM_KINDS])
-        # The two halves of each interval, side by side, keep the intervals in time order.
-        rows = values.shape[0]
-        seg = np.repeat(seg, 2)
-        t0, t1 = np.stack([t0, middle], axis=1).ravel(), np.stack([middle, t1], axis=1).ravel()
-        c0 = np.stack([c0, values], axis=2).reshape(rows, -1)
-        c1 = np.stack([values, c1], axis=2).reshape(rows, -1)
-    hit = sampled.min(axis=0) < check.margin
-    return _public(np.where(hit, sampled, np.minimum(lower, sampled)), link_radius).T
-
-
-def _group_min(target: np.ndarray, index: np.ndarray, values: np.ndarray) -> None:
-    """``target[:, i] = min(target[:, i], values[:, index == i])`` for a sorted ``index``."""
-    if index.size == 0:
-        return
-    starts = np.flatnonzero(np.concatenate([[True], index[1:] != index[:-1]]))
-    rows = index[starts]
-    target[:, rows] = np.minimum(target[:, rows], np.minimum.reduceat(values, starts, axis=1))
-
-
-def first_pass(durations: np.ndarray, peak_speed: np.ndarray, check: ClearanceCheck
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The first-pass samples of flat segments with ``durations`` (S,) s and whole-arm peak
-    point speeds ``peak_speed`` (S,) m/s: segment index and local time (s) of every sample
-    (both ends of each segment included), and the pieces (S,) each segment is cut into, so
-    that no point moves more than about ``check.spacing`` between two samples."""
-    pieces = np.clip(np.ceil(peak_speed * durations / check.spacing), 1, int(check.max_pieces))
-    pieces = pieces.astype(np.int64)
-    seg_id = np.repeat(np.arange(durations.size), pieces + 1)
-    first = np.cumsum(pieces + 1) - (pieces + 1)
-    step = np.arange(seg_id.size) - np.repeat(first, pieces + 1)
-    tau = durations[seg_id] * step / np.repeat(pieces, pieces + 1)
-    return seg_id, tau, pieces
-
-
-def interval_motion(end_speeds: np.ndarray, half: np.ndarray, peak_speed: np.ndarray,
-                    speed_slope: np.ndarray) -> np.ndarray:
-    """D (m) of each kind of :data:`_KINDS` over intervals of length ``2 half`` (s), (5, I):
-    no point that can change that kind's clearance travels farther on the interval.
-
-    Per speed bound of :data:`_SPEED_WEIGHTS` (4, I): ``end_speeds`` the sum of the point
-    speed bound at the interval's two ends (m/s), ``peak_speed`` its peak over the
-    segment (m/s), ``speed_slope`` how fast it can change (m/s^2).
-    """
-    motion = np.minimum(peak_speed * (2.0 * half), half * end_speeds + (half * half) * speed_slope)
-    return motion[_KIND_BOUND]
-
-
-#: Boxes and cylinders this much beyond ``margin + band`` (m) report the distance to their
-#: bounding ball or capsule in the continuous check, a lower bound; nearer ones are exact.
-CULL_SLACK = 0.1
-_CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
-
-
-#: Lever arms (m) of the four point-speed bounds (joint 6 moves no frame origin): the
-#: whole arm; the forearm (frames 0..4); the whole arm in the turret frame, where joint 1
-#: moves nothing; the last wrist link seen from the forearm, moved by joints 4 and 5.
-_SPEED_WEIGHTS = np.stack([
-    LEVER_ARMS,
-    FOREARM_LEVER_ARMS,
-    LEVER_ARMS * (np.arange(6) > 0),
-    np.array([0.0, 0.0, 0.0, SEGMENT_LENGTHS[4] + SEGMENT_LENGTHS[5], SEGMENT_LENGTHS[5], 0.0]),
-])
-#: The speed bound (row of :data:`_SPEED_WEIGHTS`) each kind of :data:`_KINDS` follows.
-_KIND_BOUND = np.array([1, 0, 2, 2, 3])
-_NUM_SPEEDS = len(_SPEED_WEIGHTS)
-
-
-class _Polynomials:
-    """Spline segments laid out for sampling: (4, 6, S) position and (3, 5, S) velocity
-    coefficients, so that a gather along the last axis gives sample-major rows."""
-
-    def __init__(self, coefficients: np.ndarray, cull: float | None = None) -> None:
-        self.cull = cull
-        flat = coefficients.reshape(-1, 4, 6)
-        self.position = np.ascontiguousarray(flat.transpose(1, 2, 0))
-        # Joint 6 moves no frame origin (lever arm 0): the speed bound uses joints 1..5.
-        self.velocity = self.position[1:, :5] * np.array([1.0, 2.0, 3.0])[:, None, None]
-
-    def clearances(self, seg_id: np.ndarray, tau: np.ndarray, spheres: _Spheres, link_radius: float,
-                   model: str, needed: np.ndarray | None = None) -> np.ndarray:
-        """Clearances of :data:`_KINDS` (rows 0-4) and the point-speed bounds s of
-        :data:`_SPEED_WEIGHTS` in m/s (rows 5-8), (9, M), at local times ``tau`` (s) of flat
-        segment indices ``seg_id``."""
-        out = np.empty((NUM_KINDS + _NUM_SPEEDS, seg_id.size))
-        for i in range(0, seg_id.size, _CHUNK):
-            part = slice(i, i + _CHUNK)
-            seg, t = seg_id[part], tau[part]
-            c = self.position[:, :, seg]
-            q = c[0] + t * (c[1] + t * (c[2] + t * c[3]))
-            v = self.velocity[:, :, seg]
-            out[NUM_KINDS:, part] = _SPEED_WEIGHTS[:, :5] @ np.abs(v[0] + t * (v[1] + t * v[2]))
-            out[:NUM_KINDS, part] = _turret_clearances(q, spheres, link_radius, model,
-                                                       None if needed is None else needed[:, part], self.cull)
-        return out
+_NUM_LINKS = NUM_LINKS

@@ -20,9 +20,10 @@ Reward, with ``T_max = max_duration``: ``-duration`` for a feasible trajectory, 
 - [limits broken] (limit_penalty + limit_weight * excess)``.  That is ``-duration`` minus
 penalties that include ``T_max - duration``, so every feasible trajectory (reward >= -T_max)
 beats every infeasible one, and among infeasible ones only how badly they fail counts: a
-near miss beats a deep collision whatever their times.  ``depth`` = margin - smallest
-clearance (m); ``excess`` = the sum of the amounts by which the velocity/acceleration
-ratio, the position ratio and duration / T_max exceed 1.
+near miss beats a deep collision whatever their times.  ``depth`` = the largest shortfall
+of a clearance below its margin (m: obstacles and the floor against ``check.margin``, the
+arm's own pairs against ``check.self_margin``); ``excess`` = the sum of the amounts by
+which the velocity/acceleration ratio, the position ratio and duration / T_max exceed 1.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import MODELS, ClearanceCheck, trajectory_clearances
+from .collision import MODELS, CollisionModel
+from .continuous import ClearanceCheck, trajectory_clearances
 from .scenario import Scenario
 from .trajectory import (
     CubicTrajectory,
@@ -96,6 +98,11 @@ class Episode:
     def __init__(self, scenario: Scenario, config: EpisodeConfig = EpisodeConfig()) -> None:
         self.scenario = scenario
         self.config = config
+        # The scenario's own model, or the seed's joint points of the same radius.
+        self.collision = scenario.collision
+        if config.collision_model == "joint_points":
+            radius = 0.05 if scenario.link_radius is None else scenario.link_radius
+            self.collision = CollisionModel(scenario.obstacles, radius, scenario.tool, model="joint_points")
 
     def validate(self, actions: np.ndarray) -> np.ndarray:
         """float32 actions (N, D) -> float64 (N, D); raises ValueError naming a bad value."""
@@ -146,16 +153,17 @@ class Episode:
         limit_ratio = np.maximum((peak_vel / sc.limits.velocity).max(axis=(1, 2)),
                                  (peak_acc / sc.limits.acceleration).max(axis=(1, 2)))
         position_ratio = (peak_positions(coeffs, durations) / sc.limits.position).max(axis=(1, 2))
-        clearances = trajectory_clearances(coeffs, durations, peak_vel, sc.obstacles,
-                                           sc.link_radius, cfg.collision_model, cfg.check, peak_acc)
+        clearances = trajectory_clearances(coeffs, durations, peak_vel, self.collision, check=cfg.check,
+                                           peak_acceleration=peak_acc)
         duration = durations.sum(axis=1)
         t_max = cfg.time_limit
         # Scaling to the limits lands on ratio 1 up to rounding; that is not a violation.
         tol = 1e-9
         excess = (np.maximum(limit_ratio - 1.0 - tol, 0.0) + np.maximum(position_ratio - 1.0 - tol, 0.0)
                   + np.maximum(duration / t_max - 1.0, 0.0))
-        depth = np.maximum(cfg.check.margin - clearances.min(axis=1), 0.0)
-        collision = clearances.min(axis=1) < cfg.check.margin
+        shortfall = (cfg.check.margins - clearances).max(axis=1)
+        depth = np.maximum(shortfall, 0.0)
+        collision = shortfall > 0.0
         broken = excess > 0.0
         feasible = ~collision & ~broken
         penalty = (collision * (cfg.collision_penalty + cfg.penetration_weight * depth)

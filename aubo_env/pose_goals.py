@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import CLEARANCE_KINDS, configuration_clearances
+from .collision import CLEARANCE_KINDS, CollisionModel, configuration_clearances
 from .files import unknown_keys
 from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics, pose_matrix
 from .robot import JointLimits
@@ -77,11 +77,15 @@ def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
         raise ValueError(f"{where}: {error}") from None
 
 
-def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, link_radius: float
+def candidates(pose: np.ndarray, where: str, limits: JointLimits, model: CollisionModel, tool=None
                ) -> tuple[tuple, tuple, dict]:
     """The branches that can serve as this end, ((branch, q rad), ...), the others with the
     reason, ((branch, why), ...), and the twins {branch: the branch with its very joint
-    angles}; ``link_radius`` in metres.  ``ValueError`` naming ``where`` when none can."""
+    angles}.  ``pose`` (4, 4) is the TCP's of ``tool`` (:class:`~aubo_env.tool.Tool`), or the
+    flange's without one; ``model`` checks the candidates.  ``ValueError`` naming ``where``
+    when none can serve."""
+    if tool is not None:
+        pose = tool.flange_for(pose)
     try:
         within = ik_solutions(pose, limits)
     except UnreachablePoseError as error:
@@ -100,7 +104,7 @@ def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, lin
                 rejected.append((b, f"outside the joint limits (q{j + 1} = {q_all[b][j]:.4f} rad)"))
     options = []
     for b, q in within:
-        clearance = configuration_clearances(q, obstacles, link_radius)
+        clearance = configuration_clearances(q, model)
         if clearance.min() < 0:
             kind = CLEARANCE_KINDS[int(np.argmin(clearance))]
             rejected.append((b, f"in collision ({kind} clearance {clearance.min():.4f} m)"))

@@ -123,6 +123,55 @@ def turret_origins_columns(q: np.ndarray, through: int = NUM_JOINTS) -> np.ndarr
     return origins
 
 
+def frames_columns(q: np.ndarray, through: int = NUM_JOINTS) -> tuple[np.ndarray, np.ndarray]:
+    """World rotations (through + 1, 3, 3, M) and origins (through + 1, 3, M) of frames
+    0..``through`` for joint angles ``q`` (rad) of shape (6, M): ``rotation[k, :, i]`` is
+    frame k's axis i in the world, (3, M).
+
+    The recurrence of Table 1 (modified DH) written on columns:
+    ``R_k = R_{k-1} RotX(alpha_{k-1}) RotZ(q_k + offset_k)`` and
+    ``o_k = o_{k-1} + a_{k-1} R_{k-1} x + d_k R_{k-1} RotX(alpha_{k-1}) z``.  Every alpha
+    of Table 1 is a multiple of 90 deg, so RotX(alpha) only swaps and negates columns:
+    six vector operations a frame.  Tested against the matrix product of
+    :func:`frame_transforms`.
+    """
+    m = q.shape[1]
+    rotation = np.empty((through + 1, 3, 3, m))
+    origin = np.empty((through + 1, 3, m))
+    rotation[0] = np.eye(3)[:, :, None]
+    origin[0] = 0.0
+    theta = q[:through] + JOINT_OFFSETS[:through, None]
+    cos, sin = np.cos(theta), np.sin(theta)
+    for k in range(1, through + 1):
+        x, y, z = rotation[k - 1, :, 0], rotation[k - 1, :, 1], rotation[k - 1, :, 2]
+        # R_{k-1} RotX(alpha): x stays, y and z become +-y or +-z (the signs of Table 1).
+        ca, sa = int(_COS_ALPHA[k - 1]), int(_SIN_ALPHA[k - 1])
+        tilted_y = (y if ca > 0 else -y) if ca else (z if sa > 0 else -z)
+        tilted_z = (z if ca > 0 else -z) if ca else (-y if sa > 0 else y)
+        c, s = cos[k - 1], sin[k - 1]
+        new = rotation[k]
+        np.multiply(c, x, out=new[:, 0])
+        new[:, 0] += s * tilted_y
+        np.multiply(c, tilted_y, out=new[:, 1])
+        new[:, 1] -= s * x
+        new[:, 2] = tilted_z
+        np.multiply(DH_D[k - 1], tilted_z, out=origin[k])
+        origin[k] += origin[k - 1]
+        if DH_A[k - 1]:
+            origin[k] += DH_A[k - 1] * x
+    return rotation, origin
+
+
+def joint_axes() -> tuple[np.ndarray, np.ndarray]:
+    """Joint j's axis (j = 1..6) in the frame of the link before it (frame j - 1): a point
+    on it and its unit direction, (6, 3) each.  Modified DH puts frame j's origin on joint
+    j's axis and its z along it, and frame j moves against frame j - 1 only by turning
+    about that axis, so both are constants of Table 1."""
+    points = _link_offsets()
+    directions = np.stack([np.zeros(6), -_SIN_ALPHA, _COS_ALPHA], axis=1)
+    return points, directions
+
+
 def frame_origins_columns(q: np.ndarray) -> np.ndarray:
     """World frame origins (7, 3, M) for ``q`` of shape (6, M)."""
     origins = turret_origins_columns(q)

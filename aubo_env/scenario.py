@@ -1,10 +1,11 @@
-"""Planning tasks: start and goal configurations, spherical obstacles, link radius, limits.
+"""Planning tasks: start and goal, obstacles, the arm's envelope, a tool, limits.
 
 A scenario loads from and saves to JSON or YAML::
 
-    {"start_deg": [...6], "goal_deg": [...6],          # or "start"/"goal" in radians
+    {"start_deg": [...6], "goal_deg": [...6],          # or "start"/"goal" in radians, or *_pose
      "obstacles": [{"center": [0.3, 0.7, 0.2], "radius": 0.1}],   # metres
-     "link_radius": 0.05,                                # optional, metres
+     "link_radius": 0.05,      # optional, metres: uniform capsules; absent: the fitted AUBO-i5
+     "tool": {"tcp": {"xyz": [0, 0, 0.18]}, "shapes": [...]},      # optional (aubo_env.tool)
      "limits": {"position": [...], "velocity": [...], "acceleration": [...]}}  # optional
 
 Every value is validated on construction; a bad one raises ``ValueError`` naming it (and,
@@ -24,12 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .collision import CLEARANCE_KINDS, MAX_LINK_RADIUS, configuration_clearances
+from .collision import CLEARANCE_KINDS, CollisionModel, configuration_clearances
 from .files import atomic_write_text, is_number, read_mapping, unknown_keys
 from .ik import BRANCH_NAMES
 from .obstacles import Box, Cylinder, HalfSpace, Sphere, obstacle_from_dict
 from .pose_goals import ENDS, PoseEnd, candidates, combinations, parse_pose
 from .robot import JointLimits, forward_kinematics
+from .tool import Tool
 from .trajectory import direct_cubic
 
 #: The paper scenario's start and goal (deg).  The arm reaches low and forward on one
@@ -41,7 +43,7 @@ PAPER_GOAL_DEG = (90.0, -90.0, 0.0, 60.0, 70.0, 20.0)
 
 #: The keys a scenario mapping may hold, at each level.
 SCENARIO_KEYS = ("name", "start", "goal", "start_deg", "goal_deg", "start_pose", "goal_pose", "ik_branch",
-                 "obstacles", "link_radius", "limits")
+                 "obstacles", "link_radius", "tool", "limits")
 LIMIT_KEYS = ("position", "velocity", "acceleration")
 #: The obstacle kinds a scenario may hold.
 OBSTACLE_TYPES = (Sphere, Box, Cylinder, HalfSpace)
@@ -80,16 +82,24 @@ def _numbers(value, key: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A planning task.  Angles in radians, lengths in metres."""
+    """A planning task.  Angles in radians, lengths in metres.
+
+    ``link_radius``: None (the default) checks the real arm, the envelope fitted to AUBO's
+    collision meshes (:func:`aubo_env.envelope.fitted`); a number checks the seed's uniform
+    capsules of that radius along the frame-origin polyline (the paper task and the hard
+    tasks are defined with 5 cm).  ``tool``: a :class:`~aubo_env.tool.Tool` on the flange,
+    or None.  :attr:`collision` is the task's collision model, built once."""
 
     start: np.ndarray
     goal: np.ndarray
     obstacles: tuple = ()
-    link_radius: float = 0.05
+    link_radius: float | None = None
     limits: JointLimits = field(default_factory=JointLimits)
     name: str = "custom"
-    #: The ends given as flange poses: name ("start"/"goal") -> :class:`PoseEnd`.
+    #: The ends given as poses (the TCP's with a tool, else the flange's): name -> :class:`PoseEnd`.
     poses: dict = field(default_factory=dict, compare=False, repr=False)
+    tool: Tool | None = None
+    collision: CollisionModel = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         obstacles = tuple(o if isinstance(o, OBSTACLE_TYPES) else obstacle_from_dict(o, f"obstacles[{i}]")
@@ -97,15 +107,12 @@ class Scenario:
         object.__setattr__(self, "obstacles", obstacles)
         if not isinstance(self.limits, JointLimits):
             object.__setattr__(self, "limits", JointLimits(**self.limits))
-        radius = float(self.link_radius)
-        if not np.isfinite(radius) or radius <= 0:
-            raise ValueError(f"link_radius must be a positive number of metres, got {self.link_radius}")
-        if radius >= MAX_LINK_RADIUS:
-            # The base column and links 2..4 are 12.15 cm apart at every pose: wider
-            # capsules would touch everywhere, and the self check leaves that pair out.
-            raise ValueError(f"link_radius must be below {MAX_LINK_RADIUS} m (half the 12.15 cm between "
-                             f"the base column and the arm's plane), got {radius}")
-        object.__setattr__(self, "link_radius", radius)
+        if self.link_radius is not None:
+            object.__setattr__(self, "link_radius", float(self.link_radius))
+        if self.tool is not None and not isinstance(self.tool, Tool):
+            object.__setattr__(self, "tool", Tool.from_dict(self.tool))
+        # The envelope (a bad radius raises here), the tool and the obstacles, laid out once.
+        object.__setattr__(self, "collision", CollisionModel(obstacles, self.link_radius, self.tool))
         for name in ("start", "goal"):
             q = np.array(getattr(self, name), dtype=float)
             if q.shape != (6,):
@@ -119,17 +126,9 @@ class Scenario:
                     f"{name}[{j}] = {q[j]:.4f} rad is outside the joint limit "
                     f"+-{self.limits.position[j]:.4f} rad (degrees? give them as {name}_deg)"
                 )
-            clearance = configuration_clearances(q, obstacles, radius)
-            if clearance.min() < 0:
-                kind = CLEARANCE_KINDS[int(np.argmin(clearance))]
-                if kind == "obstacle":  # name the obstacle
-                    each = [configuration_clearances(q, (o,), radius)[0] for o in obstacles]
-                    i = int(np.argmin(each))
-                    kind = f"obstacles[{i}] ({obstacles[i].kind})"
-                raise ValueError(
-                    f"{name} {np.round(q, 4).tolist()} is in collision ({kind} clearance "
-                    f"{clearance.min():.4f} m)"
-                )
+            why = collision_reason(q, self.collision)
+            if why is not None:
+                raise ValueError(f"{name} {np.round(q, 4).tolist()} is in collision ({why})")
             q.setflags(write=False)
             object.__setattr__(self, name, q)
         if np.array_equal(self.start, self.goal):
@@ -149,8 +148,12 @@ class Scenario:
         named = {end: p.branch for end, p in self.poses.items() if p.named}
         if named:
             data["ik_branch"] = named
-        data.update({"obstacles": [o.to_dict() for o in self.obstacles], "link_radius": self.link_radius,
-                     "limits": self.limits.to_dict()})
+        data["obstacles"] = [o.to_dict() for o in self.obstacles]
+        if self.link_radius is not None:
+            data["link_radius"] = self.link_radius
+        if self.tool is not None:
+            data["tool"] = self.tool.to_dict()
+        data["limits"] = self.limits.to_dict()
         return data
 
     def branch_choices(self) -> list[tuple[float, dict]]:
@@ -222,11 +225,13 @@ class Scenario:
             else:
                 raise ValueError(f"scenario needs {name!r} (radians), {name + '_deg'!r} or "
                                  f"{name + '_pose'!r}")
-        if "link_radius" in data:
+        if data.get("link_radius") is not None:
             radius = _numbers(data["link_radius"], "link_radius")
             if radius.shape != ():
                 raise ValueError(f"link_radius must be one number (m), got {data['link_radius']!r}")
             data["link_radius"] = float(radius)
+        if data.get("tool") is not None:
+            data["tool"] = Tool.from_dict(data["tool"], "tool")
         if "name" in data and not isinstance(data["name"], str):
             raise ValueError(f"name must be a string, got {data['name']!r}")
         obstacles = data.get("obstacles", [])
@@ -296,10 +301,11 @@ def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
     """Joint angles for the ends given as poses, into ``data``: the branch named, or the
     feasible one with the least bang-bang bound (see :mod:`aubo_env.pose_goals`)."""
     limits = data["limits"]
-    radius = float(data.get("link_radius", Scenario.__dataclass_fields__["link_radius"].default))
+    tool = data.get("tool")
+    model = CollisionModel(data["obstacles"], data.get("link_radius"), tool)
     ends = {}
     for end, (pose, _) in pose_ends.items():
-        options, rejected, twins = candidates(pose, f"{end}_pose", limits, data["obstacles"], radius)
+        options, rejected, twins = candidates(pose, f"{end}_pose", limits, model, tool)
         named = branches.get(end)
         named = twins.get(named, named)
         if named is not None and named not in [b for b, _ in options]:
@@ -325,6 +331,22 @@ def _resolve_poses(data: dict, pose_ends: dict, branches: dict) -> None:
         poses[end] = PoseEnd(pose, form, options, rejected, branch, named is not None, reason)
         data[end] = q
     data["poses"] = poses
+
+
+def collision_reason(q: np.ndarray, model: CollisionModel) -> str | None:
+    """Why the configuration ``q`` (6,) rad is in collision, naming the obstacle, or None
+    when it is not: e.g. ``"obstacles[3] (box) clearance -0.0146 m"``."""
+    clearance = configuration_clearances(q, model)
+    if clearance.min() >= 0:
+        return None
+    kind = CLEARANCE_KINDS[int(np.argmin(clearance))]
+    if kind == "obstacle":  # name the obstacle
+        obstacles = model.all_obstacles
+        each = [configuration_clearances(q, CollisionModel((o,), model.envelope, model.tool))[0]
+                for o in obstacles]
+        i = int(np.argmin(each))
+        kind = f"obstacles[{i}] ({obstacles[i].kind})"
+    return f"{kind} clearance {clearance.min():.4f} m"
 
 
 def as_scenario(scenario: Scenario | str | Path | dict | None) -> Scenario:
@@ -375,7 +397,7 @@ def random_scenario(rng: np.random.Generator, max_obstacles: int = 3,
             obstacles = _random_cell(rng, path, max_obstacles)
         else:
             obstacles = _random_spheres(rng, path, max_obstacles)
-        ends = configuration_clearances(np.stack([start, goal]), obstacles, 0.05)
+        ends = configuration_clearances(np.stack([start, goal]), CollisionModel(obstacles, 0.05))
         if ends[:, 0].min() >= start_clearance and ends[:, 1:].min() >= 0.0:
             name = "random cell" if cell else "random"
             return Scenario(start, goal, tuple(obstacles), 0.05, limits, name=name)

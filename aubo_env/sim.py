@@ -57,15 +57,24 @@ with quiet_c_output((1, 2)):  # "pybullet build time: ..." on import
     import pybullet
     from pybullet_utils.bullet_client import BulletClient
 
+from .envelope import NUM_LINKS, Envelope, envelope_for  # noqa: E402
 from .robot import NUM_JOINTS  # noqa: E402
+from .tool import CHECKED_LINKS  # noqa: E402
 from .urdf import urdf_path  # noqa: E402
 
 ROBOT = "robot"
 FLOOR = "floor"
-#: Every pair of links that are not neighbours in the chain: the re-check asks PyBullet
-#: about all of them, not about the planner's own list, so a pair that list leaves out
-#: cannot hide a contact from it.
-NON_ADJACENT_LINK_PAIRS = tuple((i, j) for i in range(NUM_JOINTS) for j in range(i + 2, NUM_JOINTS))
+#: Every pair of links 0..6 that are not neighbours in the chain: the re-check asks
+#: PyBullet about all of them, not about the planner's own list, so a pair that list
+#: leaves out cannot hide a contact from it.
+NON_ADJACENT_LINK_PAIRS = tuple((i, j) for i in range(NUM_LINKS) for j in range(i + 2, NUM_LINKS))
+
+
+def _quaternion_of(rotation: np.ndarray) -> list[float]:
+    """The quaternion (x, y, z, w) of a rotation matrix (3, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    return [float(c) for c in Rotation.from_matrix(rotation).as_quat()]
 
 
 def _quaternion_z_to(direction) -> tuple[float, float, float, float]:
@@ -79,21 +88,41 @@ def _quaternion_z_to(direction) -> tuple[float, float, float, float]:
 
 
 class BulletScene:
-    """A PyBullet world holding the AUBO-i5, a floor plane and named obstacles (spheres,
-    boxes, cylinders, half-spaces)."""
+    """A PyBullet world holding the AUBO-i5 (its envelope: an Envelope, a uniform radius in
+    m, or None for the fitted one) with its tool, a floor plane and named obstacles
+    (spheres, boxes, cylinders, half-spaces)."""
 
-    def __init__(self, link_radius: float = 0.05, gui: bool = False) -> None:
+    def __init__(self, envelope: Envelope | float | None = None, tool=None, gui: bool = False) -> None:
         # "argv[0]=" on stdout at every connection; a GUI's errors still reach stderr.
         with quiet_c_output((1,)):
             self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.bodies: dict[str, int] = {}
-        self.link_radius = float(link_radius)
+        self.envelope = envelope if isinstance(envelope, Envelope) else envelope_for(envelope)
+        self.tool = tool
         self.bodies[ROBOT] = self.client.loadURDF(
-            str(urdf_path(self.link_radius)), useFixedBase=True,
+            str(urdf_path(self.envelope)), useFixedBase=True,
             flags=pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
         plane = self.client.createCollisionShape(pybullet.GEOM_PLANE)
         self.bodies[FLOOR] = self.client.createMultiBody(0.0, plane)
         self.obstacles: list[str] = []
+        # The tool's shapes are bodies of their own, placed on the flange by PyBullet's own
+        # kinematics at every pose (a URDF link's compound shape keeps Bullet's default
+        # margin, which rounds boxes and cylinders).
+        self.tool_bodies: list[tuple[str, np.ndarray]] = []
+        for i, shape in enumerate(tool.shapes if tool is not None else ()):
+            self._add_shape(f"tool{i}", shape, (0.95, 0.55, 0.15, 0.9), obstacle=False)
+            local = np.eye(4)
+            if shape.kind == "capsule":
+                a, b = np.asarray(shape.a), np.asarray(shape.b)
+                local[:3, 3] = 0.5 * (a + b)
+                if np.linalg.norm(b - a) > 0:
+                    local[:3, :3] = np.reshape(self.client.getMatrixFromQuaternion(
+                        _quaternion_z_to((b - a) / np.linalg.norm(b - a))), (3, 3))
+            else:
+                local[:3, 3] = shape.center
+                if shape.kind != "sphere":
+                    local[:3, :3] = shape.rotation
+            self.tool_bodies.append((f"tool{i}", local))
 
     # -- scene content -------------------------------------------------------------------
     def _add_static(self, name: str, shape: int, visual: int, position, orientation=(0.0, 0.0, 0.0, 1.0),
@@ -174,6 +203,22 @@ class BulletScene:
         if name in self.obstacles:
             self.obstacles.remove(name)
 
+    def _add_shape(self, name: str, shape, rgba, obstacle: bool = True) -> None:
+        """A static body of any shape kind (sphere, box, cylinder, plane, capsule)."""
+        kind = getattr(shape, "kind", "sphere")
+        if kind == "sphere":
+            self.add_sphere(name, shape.center, shape.radius, rgba)
+        elif kind == "box":
+            self.add_box(name, shape.center, shape.size, shape.rpy, rgba)
+        elif kind == "cylinder":
+            self.add_cylinder(name, shape.center, shape.radius, shape.length, shape.rpy, rgba)
+        elif kind == "plane":
+            self.add_plane(name, shape.point, shape.normal)
+        else:
+            self.add_capsule(name, shape.a, shape.b, shape.radius, rgba)
+        if not obstacle and name in self.obstacles:
+            self.obstacles.remove(name)
+
     def set_obstacles(self, obstacles) -> None:
         """Replace every obstacle by the given sequence of :mod:`aubo_env.obstacles` shapes
         (Sphere, Box, Cylinder, HalfSpace, in any mix), named ``obstacle0``, ``obstacle1``..."""
@@ -181,24 +226,21 @@ class BulletScene:
             self.client.removeBody(self.bodies.pop(name))
         self.obstacles = []
         for i, o in enumerate(obstacles):
-            name = f"obstacle{i}"
-            kind = getattr(o, "kind", "sphere")
-            if kind == "sphere":
-                self.add_sphere(name, o.center, o.radius)
-            elif kind == "box":
-                self.add_box(name, o.center, o.size, o.rpy)
-            elif kind == "cylinder":
-                self.add_cylinder(name, o.center, o.radius, o.length, o.rpy)
-            elif kind == "plane":
-                self.add_plane(name, o.point, o.normal)
-            else:
+            if getattr(o, "kind", "sphere") not in ("sphere", "box", "cylinder", "plane"):
                 raise ValueError(f"obstacles[{i}] is not an obstacle shape: {o!r}")
+            self._add_shape(f"obstacle{i}", o, (0.85, 0.2, 0.2, 0.7))
 
     def set_joint_angles(self, q) -> None:
         """Put the arm at joint angles ``q`` (rad, shape (6,))."""
         robot = self.bodies[ROBOT]
         for j in range(NUM_JOINTS):
             self.client.resetJointState(robot, j, float(q[j]))
+        if self.tool_bodies:
+            flange = self.link_frames()[NUM_LINKS - 1]
+            for name, local in self.tool_bodies:
+                pose = flange @ local
+                self.client.resetBasePositionAndOrientation(
+                    self.bodies[name], pose[:3, 3].tolist(), _quaternion_of(pose[:3, :3]))
 
     # -- queries -------------------------------------------------------------------------
     def link_origins(self) -> np.ndarray:
@@ -220,16 +262,35 @@ class BulletScene:
                                               max_distance, **kwargs)
         return min((p[8] for p in points), default=np.inf)
 
+    def link_frames(self) -> np.ndarray:
+        """World poses (7, 4, 4) of frames 0..6 from PyBullet's own kinematics."""
+        robot = self.bodies[ROBOT]
+        out = np.tile(np.eye(4), (NUM_LINKS, 1, 1))
+        position, orientation = self.client.getBasePositionAndOrientation(robot)
+        states = [(position, orientation)] + [s[4:6] for s in self.client.getLinkStates(
+            robot, list(range(NUM_LINKS - 1)), computeForwardKinematics=True)]
+        for k, (p, o) in enumerate(states):
+            out[k, :3, :3] = np.reshape(self.client.getMatrixFromQuaternion(o), (3, 3))
+            out[k, :3, 3] = p
+        return out
+
     def clearances(self) -> np.ndarray:
-        """Obstacle, floor and self clearance (m) of the current pose, as in :mod:`aubo_env.collision`
-        (self: every non-adjacent pair of links, :data:`NON_ADJACENT_LINK_PAIRS`)."""
-        # PyBullet numbers links from -1 (base): segment k of the model is link k - 1.
-        obstacle = min((self.closest_distance(ROBOT, name, link_a=k - 1)
-                        for name in self.obstacles for k in range(6)), default=1.0e6)
-        floor = min(self.closest_distance(ROBOT, FLOOR, link_a=k - 1) for k in range(2, 6))
-        own = min(self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1)
-                  for i, j in NON_ADJACENT_LINK_PAIRS)
-        return np.array([obstacle, floor, own])
+        """Obstacle, floor and self clearance (m) of the current pose, as in
+        :mod:`aubo_env.collision` (self: every non-adjacent pair of links,
+        :data:`NON_ADJACENT_LINK_PAIRS`, and the tool against links 0..4); 1e6 where there is
+        nothing to measure."""
+        # PyBullet numbers links from -1 (base): link k of the model is k - 1.
+        tool = [name for name, _ in self.tool_bodies]
+        parts = [ROBOT] + tool
+        obstacle = min((self.closest_distance(part, name) for name in self.obstacles for part in parts),
+                       default=1.0e6)
+        floor = min([self.closest_distance(ROBOT, FLOOR, link_a=k) for k in range(1, NUM_LINKS - 1)]
+                    + [self.closest_distance(name, FLOOR) for name in tool])
+        arm = [self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1)
+               for i, j in NON_ADJACENT_LINK_PAIRS]
+        held = [self.closest_distance(name, ROBOT, link_b=k - 1) for name in tool for k in CHECKED_LINKS]
+        own = min(arm + held)
+        return np.minimum(np.array([obstacle, floor, own]), 1.0e6)
 
     # -- rendering -----------------------------------------------------------------------
     def render(self, width: int = 480, height: int = 360, target=(0.2, 0.3, 0.35),

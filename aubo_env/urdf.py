@@ -1,11 +1,13 @@
-"""Write the AUBO-i5 URDF from the DH model: capsule collision links, real-size visuals.
+"""Write the AUBO-i5 URDF from the DH model and a collision envelope, with a tool.
 
-Link k (``base_link`` = link 0) carries segment k, from its frame origin to the next
-frame's origin, as a capsule of the scenario's link radius.  Visuals are cylinders sized
-like the real arm: joint housings about 12 cm across, upper arm tube 8.7 cm, forearm 7.5 cm.
-The default file (link radius 5 cm) ships as ``aubo_env/assets/aubo_i5.urdf``;
-:func:`urdf_path` writes another radius to a cache folder on demand (nothing downloads),
-one file per distinct URDF text.
+Link k (``base_link`` = link 0 .. ``wrist3_link`` = link 6, the flange) carries the
+envelope's capsules of link k (:mod:`aubo_env.envelope`: the fitted AUBO-i5, or the seed's
+uniform capsules along the frame-origin polyline) as its collision shapes and, drawn the
+same, its visuals: what PyBullet checks is what it shows.  (A tool is not in the URDF:
+:class:`~aubo_env.sim.BulletScene` places its shapes as bodies of their own, whose
+collision margins can be set to 0.)  The default file (the fitted envelope) ships as
+``aubo_env/assets/aubo_i5.urdf``; :func:`urdf_path` writes any other envelope to a cache
+folder on demand (nothing downloads), one file per distinct URDF text.
 """
 
 from __future__ import annotations
@@ -18,14 +20,13 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .envelope import Envelope, envelope_for
 from .files import atomic_write_text
-from .robot import DH_A, DH_ALPHA, DH_D, JOINT_OFFSETS, JointLimits, _link_offsets
+from .robot import DH_A, DH_ALPHA, DH_D, JOINT_OFFSETS, JointLimits
 
 LINK_NAMES = ("base_link", "shoulder_link", "upper_arm_link", "forearm_link",
               "wrist1_link", "wrist2_link", "wrist3_link")
 JOINT_NAMES = tuple(f"joint{i}" for i in range(1, 7))
-HOUSING_DIAMETER = 0.12
-TUBE_DIAMETERS = (0.12, 0.12, 0.087, 0.075, 0.09, 0.09)
 DEFAULT_LINK_RADIUS = 0.05
 SHIPPED = Path(__file__).parent / "assets" / "aubo_i5.urdf"
 
@@ -62,27 +63,35 @@ def _joint_origin(i: int) -> np.ndarray:
     return rot_x @ trans_x @ rot_z @ trans_z
 
 
-def build_urdf(link_radius: float = DEFAULT_LINK_RADIUS, limits: JointLimits | None = None) -> str:
-    """The URDF text for capsules of ``link_radius`` (m) and the given joint limits."""
+def _shape_xml(tag: str, shape, material: str) -> str:
+    """A ``<visual>`` or ``<collision>`` element of a capsule (m; of length 0, a sphere)."""
+    mat = f'<material name="{material}"/>' if tag == "visual" else ""
+    a, b = np.asarray(shape.a, float), np.asarray(shape.b, float)
+    length = float(np.linalg.norm(b - a))
+    if length < 1e-9:
+        pose, geometry = np.eye(4), f'<sphere radius="{shape.radius:.9g}"/>'
+        pose[:3, 3] = a
+    else:
+        pose, geometry = _along(a, b), f'<capsule radius="{shape.radius:.9g}" length="{length:.9g}"/>'
+    return f"    <{tag}>{_origin(pose)}<geometry>{geometry}</geometry>{mat}</{tag}>"
+
+
+def build_urdf(envelope: Envelope | float | None = None, limits: JointLimits | None = None) -> str:
+    """The URDF text of ``envelope`` (an Envelope, a uniform radius in m, or None: the
+    fitted one) and the joint limits."""
+    if not isinstance(envelope, Envelope):
+        envelope = envelope_for(envelope)
     limits = limits or JointLimits()
-    offsets = _link_offsets()
     parts = ['<?xml version="1.0"?>', '<robot name="aubo_i5">',
              '  <material name="grey"><color rgba="0.75 0.75 0.78 1"/></material>',
-             '  <material name="blue"><color rgba="0.15 0.35 0.75 1"/></material>']
+             f"  <!-- collision envelope: {envelope.name} -->"]
+    inertial = ('    <inertial><mass value="1.0"/><origin xyz="0 0 0"/>'
+                '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>')
     for k, name in enumerate(LINK_NAMES):
-        parts.append(f'  <link name="{name}">')
-        parts.append('    <inertial><mass value="1.0"/><origin xyz="0 0 0"/>'
-                     '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>')
-        housing = np.eye(4)
-        parts.append(f'    <visual>{_origin(housing)}<geometry><cylinder radius="{HOUSING_DIAMETER / 2}" '
-                     f'length="{HOUSING_DIAMETER}"/></geometry><material name="blue"/></visual>')
-        if k < len(offsets):
-            pose = _along(np.zeros(3), offsets[k])
-            length = float(np.linalg.norm(offsets[k]))
-            parts.append(f'    <visual>{_origin(pose)}<geometry><cylinder radius="{TUBE_DIAMETERS[k] / 2}" '
-                         f'length="{length:.9g}"/></geometry><material name="grey"/></visual>')
-            parts.append(f'    <collision>{_origin(pose)}<geometry><capsule radius="{link_radius:.9g}" '
-                         f'length="{length:.9g}"/></geometry></collision>')
+        parts += [f'  <link name="{name}">', inertial]
+        for capsule in envelope.link_capsules(k):
+            parts.append(_shape_xml("visual", capsule, "grey"))
+            parts.append(_shape_xml("collision", capsule, "grey"))
         parts.append("  </link>")
     for i, joint in enumerate(JOINT_NAMES):
         parts.append(f'  <joint name="{joint}" type="revolute">')
@@ -96,17 +105,17 @@ def build_urdf(link_radius: float = DEFAULT_LINK_RADIUS, limits: JointLimits | N
     return "\n".join(parts) + "\n"
 
 
-def urdf_path(link_radius: float = DEFAULT_LINK_RADIUS) -> Path:
-    """A URDF file of the current model for ``link_radius``: the shipped one when it is
-    that model, else one in a temp cache named by a hash of its text, so that a changed
-    model (another radius, DH table or limits) gets a new file, never a stale one."""
-    text = build_urdf(link_radius)
-    if link_radius == DEFAULT_LINK_RADIUS and SHIPPED.read_text() == text:
+def urdf_path(envelope: Envelope | float | None = None) -> Path:
+    """A URDF file of the current model for ``envelope``: the shipped one when it is that
+    model, else one in a temp cache named by a hash of its text, so that a changed model
+    (another envelope, DH table or limits) gets a new file, never a stale one."""
+    text = build_urdf(envelope)
+    if SHIPPED.exists() and SHIPPED.read_text() == text:
         return SHIPPED
     folder = Path(tempfile.gettempdir()) / "aubo_kite_urdf"
     folder.mkdir(exist_ok=True)
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    path = folder / f"aubo_i5_r{link_radius:.6f}_{digest}.urdf"
+    path = folder / f"aubo_i5_{digest}.urdf"
     if not path.exists():
         atomic_write_text(path, text)
     return path

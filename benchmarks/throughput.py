@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import aubo_env  # noqa: F401
-from aubo_env.collision import ClearanceCheck
+from aubo_env.continuous import ClearanceCheck
 from aubo_env.episode import Episode
 from aubo_env.robot import LEVER_ARMS
 from aubo_env.scenario import paper_scenario
@@ -86,7 +86,7 @@ def measure(actions: np.ndarray, min_time: float) -> dict[str, float]:
 def pybullet_rate(episode: Episode, actions: np.ndarray, min_time: float) -> float:
     """Evaluations/s of :func:`pybullet_evaluate` on ``actions``, in a scene of its own."""
     scenario = episode.scenario
-    scene = BulletScene(scenario.link_radius)
+    scene = BulletScene(scenario.collision.envelope, scenario.tool)
     scene.set_obstacles(scenario.obstacles)
     bullet = rate(lambda: [pybullet_evaluate(episode, scene, a) for a in actions], len(actions), min_time)
     scene.close()

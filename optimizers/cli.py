@@ -89,7 +89,8 @@ def _optimize(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
                       args.timing, args.margin, progress=not args.quiet, retime=args.retime,
-                      checkpoint=checkpoint, resume=args.resume, policy=args.policy)
+                      checkpoint=checkpoint, resume=args.resume, policy=args.policy,
+                      self_margin=args.self_margin)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
         checkpoint.unlink(missing_ok=True)
         print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
@@ -187,8 +188,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="min_feasible: the least time within the limits for each path shape; optimize: "
                      "segment times from the optimiser, limit violations penalised")
     opt.add_argument("--margin", type=_metres, default=None,
-                     help="clearance margin (m) every link must keep (default: 0.001 for the pipeline, "
-                     "0 for the others)")
+                     help="clearance (m) the arm and its tool keep from obstacles and the floor (default: "
+                     "0.001 for the pipeline, 0 for the others)")
+    opt.add_argument("--self-margin", type=_metres, default=None,
+                     help="clearance (m) the arm's own links and its tool keep from each other (default: 0, "
+                     "they need only stay apart)")
     opt.add_argument("--retime", choices=("toppra",), default=None,
                      help="also re-time the best path time-optimally with TOPP-RA (needs toppra); the "
                      "files then hold that trajectory, no longer cubic")

@@ -79,11 +79,11 @@ BUMP_PEAKS = (0.35, 0.5, 0.65)
 
 
 def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
-                        clearance_margin: float = CLEARANCE_MARGIN) -> dict:
+                        clearance_margin: float = CLEARANCE_MARGIN, self_margin: float = 0.0) -> dict:
     """The env / :class:`~optimizers.objective.EpisodeObjective` keyword arguments the
-    pipeline needs: K via points, ``timing="min_feasible"``, the margin (m)."""
+    pipeline needs: K via points, ``timing="min_feasible"``, the margins (m)."""
     return {"num_via_points": int(num_via_points), "timing": "min_feasible",
-            "clearance_margin": float(clearance_margin)}
+            "clearance_margin": float(clearance_margin), "self_margin": float(self_margin)}
 
 
 def rest_to_rest(s: np.ndarray) -> np.ndarray:
@@ -247,41 +247,47 @@ OTHER_DEFAULTS = {"num_via_points": 2, "clearance_margin": 0.0}
 
 
 def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing: str = "min_feasible",
-                  clearance_margin: float | None = None) -> tuple:
+                  clearance_margin: float | None = None, self_margin: float | None = None) -> tuple:
     """(optimiser, env keyword arguments) for a planner name or :class:`AskTell` instance on
     ``scenario``: ``"pipeline"`` becomes :func:`make_pipeline` for its start and goal; the
-    via points and the margin (m) default per planner (:data:`PLANNER_DEFAULTS`).  A default
-    margin larger than the start's or the goal's own clearance shrinks below it (by half the
-    check's tolerance, to 0 at least); a margin given that way raises ``ValueError``: no
-    motion could keep it.  The margin holds for every kind, self pairs included, and the
-    wrist fold rides at 2.5 mm at ordinary poses: no margin above that can be kept."""
+    via points and the margins (m) default per planner (:data:`PLANNER_DEFAULTS`).
+
+    ``clearance_margin`` keeps the arm and its tool that far from the obstacles and the
+    floor; ``self_margin`` (default 0) the arm's own links and the tool from each other.
+    A default margin larger than the start's or the goal's own clearance of its kinds
+    shrinks below it (by half the check's tolerance, the most a certified bound can sit
+    below the truth; to 0 at least); a margin given that way raises ``ValueError`` with the
+    largest one that the task's ends allow: no motion could keep more."""
+    from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
+    from aubo_env.continuous import ClearanceCheck
+
     name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
     defaults = PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)
     k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
-    margin = defaults["clearance_margin"] if clearance_margin is None else float(clearance_margin)
-    if margin > 0:
-        # A start or goal closer than the margin (the wrist fold rides at 2.5 mm, and
-        # can be under 1 mm at a valid pose) would make every motion infeasible.
-        from aubo_env.collision import CLEARANCE_KINDS, ClearanceCheck, configuration_clearances
-
-        ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.obstacles,
-                                        scenario.link_radius)
-        closest = float(ends.min())
-        if closest < margin:
-            if clearance_margin is not None:  # asked for: say why it cannot be kept
-                where = ("start", "goal")[int(np.argmin(ends.min(axis=1)))]
-                kind = CLEARANCE_KINDS[int(np.argmin(ends.min(axis=0)))]
-                raise ValueError(f"clearance margin {margin} m is more than the {where}'s own {kind} "
-                                 f"clearance {closest:.4f} m: no motion can keep it")
-            # The default margin: as much of it as the task allows.  The certified bound
-            # can sit up to half the check's tolerance below the truth, so a margin equal
-            # to the ends' own clearance could not be certified there.
-            margin = max(0.0, closest - 0.5 * ClearanceCheck().tolerance)
+    margins = {"clearance_margin": (defaults["clearance_margin"] if clearance_margin is None
+                                    else float(clearance_margin), clearance_margin is not None, (0, 1)),
+               "self_margin": (0.0 if self_margin is None else float(self_margin), self_margin is not None, (2,))}
+    ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.collision)
+    slack = 0.5 * ClearanceCheck().tolerance
+    kept = {}
+    for key, (margin, asked, kinds) in margins.items():
+        own = ends[:, list(kinds)]
+        closest = float(own.min())
+        if margin > 0 and closest < margin:
+            if asked:  # say why it cannot be kept, and what can
+                where = ("start", "goal")[int(np.argmin(own.min(axis=1)))]
+                kind = CLEARANCE_KINDS[kinds[int(np.argmin(own.min(axis=0)))]]
+                flag = "--margin" if key == "clearance_margin" else "--self-margin"
+                raise ValueError(f"{key.replace('_', ' ')} {margin} m is more than the {where}'s own {kind} "
+                                 f"clearance {closest:.4f} m: no motion can keep it; at most "
+                                 f"{max(0.0, closest - slack):.4f} m can be certified ({flag})")
+            margin = max(0.0, closest - slack)
+        kept[key] = margin
     if optimizer == "pipeline":
         if timing != "min_feasible":
             raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
         optimizer = make_pipeline(scenario, k)
-    return optimizer, {"num_via_points": k, "timing": timing, "clearance_margin": margin}
+    return optimizer, {"num_via_points": k, "timing": timing, **kept}
 
 
 def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs) -> PlanPipeline:

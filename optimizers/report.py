@@ -19,7 +19,6 @@ from matplotlib.patches import Patch  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from aubo_env.files import atomic_write_bytes  # noqa: E402
-from aubo_env.robot import forward_kinematics  # noqa: E402
 
 #: Instants (fractions of the motion) at which path3d.png draws the arm.
 ARM_INSTANTS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -120,18 +119,67 @@ def draw_obstacle(ax, obstacle, centre: np.ndarray, half: float, color="tab:red"
         _plane(ax, obstacle, centre, half, color, 0.5 * alpha)
 
 
+#: One colour per obstacle (translucent), so that boards and walls can be told apart.
+OBSTACLE_COLORS = ("tab:red", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan",
+                   "gold", "darkred", "slateblue")
+OBSTACLE_ALPHA = 0.22
+
+
+def _obstacle_color(i: int) -> str:
+    return OBSTACLE_COLORS[i % len(OBSTACLE_COLORS)]
+
+
+def _draw_tool_shape(ax, shape, color, alpha: float) -> None:
+    if shape.kind == "capsule":
+        a, b = np.asarray(shape.a), np.asarray(shape.b)
+        _sphere(ax, a, shape.radius, color, alpha, resolution=10)
+        _tube(ax, a, b, shape.radius, color, alpha)
+    else:
+        draw_obstacle(ax, shape, np.zeros(3), 1.0, color, alpha)
+
+
+def _top_outline(obstacle) -> np.ndarray | None:
+    """The outline (P, 2) of an obstacle seen from above (x, y), or None for a horizontal plane."""
+    if obstacle.kind == "sphere":
+        angle = np.linspace(0.0, 2 * np.pi, 40)
+        return np.asarray(obstacle.center)[:2] + obstacle.radius * np.stack([np.cos(angle), np.sin(angle)], 1)
+    if obstacle.kind == "plane":
+        return None
+    from scipy.spatial import ConvexHull
+
+    if obstacle.kind == "box":
+        signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+        points = np.asarray(obstacle.center) + (signs * 0.5 * np.asarray(obstacle.size)) @ obstacle.rotation.T
+    else:
+        angle = np.linspace(0.0, 2 * np.pi, 32)
+        rim = np.stack([obstacle.radius * np.cos(angle), obstacle.radius * np.sin(angle), np.zeros_like(angle)], 1)
+        points = np.concatenate([np.asarray(obstacle.center) + (rim + [0, 0, h * obstacle.length]) @ obstacle.rotation.T
+                                 for h in (-0.5, 0.5)])
+    hull = ConvexHull(points[:, :2])
+    return points[hull.vertices, :2]
+
+
 def plot_path(plan, path: Path) -> Path:
-    """The flange path in 3D, to scale on every axis: the arm's link capsules (radius
-    ``link_radius``) at five instants with a key, start and goal marked, the obstacles,
-    the floor and the base."""
+    """The TCP (or flange) path in 3D, to scale on every axis, beside a view from above: the
+    arm's collision envelope and its tool at five instants with a key, start and goal
+    marked, each obstacle in a colour of its own, translucent, the floor and the base."""
+    from aubo_env.envelope import world_capsules
+    from aubo_env.robot import frame_transforms
+    from aubo_env.tool import world_shapes
+
     traj, sc = plan.output, plan.scenario
+    tool = sc.tool
     t = np.linspace(0.0, traj.duration, 300)
-    origins = forward_kinematics(traj.sample(t)[0])
-    fig = plt.figure(figsize=(8, 7))
+    frames = frame_transforms(traj.sample(t)[0])  # (300, 7, 4, 4)
+    tcp = tool.tcp if tool is not None else np.eye(4)
+    path_points = (frames[:, 6] @ tcp)[:, :3, 3]
+    point_name = "TCP" if tool is not None else "flange"
+    fig = plt.figure(figsize=(14, 7))
     # Drawn in order (floor, obstacles, arms, path, markers): the markers stay visible.
-    ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    ax = fig.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
+    top = fig.add_subplot(1, 2, 2)
     # One cube around everything, so that a sphere looks like a sphere.
-    points = [origins.reshape(-1, 3), np.zeros((1, 3))]
+    points = [frames[:, :, :3, 3].reshape(-1, 3), path_points, np.zeros((1, 3))]
     points += [_extent(o) for o in sc.obstacles]
     points = np.concatenate(points)
     lo, hi = points.min(axis=0) - 0.1, points.max(axis=0) + 0.1
@@ -145,37 +193,64 @@ def plot_path(plan, path: Path) -> Path:
     ax.plot_surface(fx, fy, np.zeros_like(fx), color="0.6", alpha=0.15, linewidth=0)
     angle = np.linspace(0.0, 2 * np.pi, 40)
     ax.plot(BASE_RADIUS * np.cos(angle), BASE_RADIUS * np.sin(angle), 0.0, color="k", lw=2)
+    top.plot(BASE_RADIUS * np.cos(angle), BASE_RADIUS * np.sin(angle), color="k", lw=2)
     cube_centre = np.array([centre[0], centre[1], half])  # the drawn cube is z in [0, 2 half]
-    for obstacle in sc.obstacles:
-        draw_obstacle(ax, obstacle, cube_centre, half)
     handles = []
+    for i, obstacle in enumerate(sc.obstacles):
+        color = _obstacle_color(i)
+        draw_obstacle(ax, obstacle, cube_centre, half, color, OBSTACLE_ALPHA)
+        outline = _top_outline(obstacle)
+        if outline is not None:
+            top.fill(*outline.T, color=color, alpha=OBSTACLE_ALPHA + 0.1, ec=color)
+        elif abs(obstacle.normal[2]) < 0.999:  # a wall seen edge-on: its trace on the floor
+            n = np.asarray(obstacle.normal)
+            along = np.array([-n[1], n[0]]) / np.hypot(n[0], n[1])
+            foot = np.asarray(obstacle.point)[:2]
+            top.plot(*np.stack([foot - 3 * along, foot + 3 * along]).T, color=color, lw=3, alpha=0.6)
+        handles.append(Patch(color=color, alpha=OBSTACLE_ALPHA + 0.15, label=f"obstacles[{i}] ({obstacle.kind})"))
+    arm_handles = []
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(ARM_INSTANTS)))
     for frac, color in zip(ARM_INSTANTS, colors, strict=True):
         instant = frac * traj.duration
-        arm = forward_kinematics(traj.sample([instant])[0])[0]
-        for k in range(len(arm) - 1):
-            _tube(ax, arm[k], arm[k + 1], sc.link_radius, color, 0.3)
-        ax.plot(*arm.T, "-", color=color, lw=1)
+        pose = frame_transforms(traj.sample([instant])[0])[0]
+        for a, b, radius in world_capsules(sc.collision.envelope, pose):
+            if np.linalg.norm(b - a) < 1e-9:
+                _sphere(ax, a, radius, color, 0.3, resolution=10)
+            else:
+                _tube(ax, a, b, radius, color, 0.3)
+                _sphere(ax, a, radius, color, 0.3, resolution=10)
+            top.plot([a[0], b[0]], [a[1], b[1]], "-", color=color, lw=3, alpha=0.6, solid_capstyle="round")
+        if tool is not None:
+            for shape in world_shapes(tool, pose[6]):
+                _draw_tool_shape(ax, shape, color, 0.45)
+        ax.plot(*pose[:, :3, 3].T, "-", color=color, lw=1)
         name = " (start)" if frac == 0.0 else " (goal)" if frac == 1.0 else ""
-        handles.append(Line2D([], [], color=color, lw=6, alpha=0.6,
-                              label=f"arm at t = {instant:.3f} s{name}"))
-    ax.plot(*origins[:, -1].T, color="tab:blue", lw=2)
-    ax.scatter(*origins[0, -1], color="tab:green", edgecolor="k", marker="o", s=70, depthshade=False)
-    ax.scatter(*origins[-1, -1], color="tab:red", edgecolor="k", marker="*", s=180, depthshade=False)
-    handles = [Line2D([], [], color="tab:blue", lw=2, label="flange path"), *handles,
-               Line2D([], [], color="tab:green", marker="o", mec="k", ls="", label="flange at the start"),
-               Line2D([], [], color="tab:red", marker="*", mec="k", ms=11, ls="", label="flange at the goal")]
-    if sc.obstacles:
-        handles.append(Patch(color="tab:red", alpha=0.35, label="obstacle"))
-    handles += [Patch(color="0.6", alpha=0.3, label="floor (z = 0)"),
-                Line2D([], [], color="k", lw=2, label="base")]
+        arm_handles.append(Line2D([], [], color=color, lw=6, alpha=0.6, label=f"arm at t = {instant:.3f} s{name}"))
+    for axis, coords in ((ax, path_points.T), (top, path_points[:, :2].T)):
+        axis.plot(*coords, color="tab:blue", lw=2)
+    ax.scatter(*path_points[0], color="tab:green", edgecolor="k", marker="o", s=70, depthshade=False)
+    ax.scatter(*path_points[-1], color="tab:red", edgecolor="k", marker="*", s=180, depthshade=False)
+    top.scatter(*path_points[0, :2], color="tab:green", edgecolor="k", marker="o", s=70, zorder=5)
+    top.scatter(*path_points[-1, :2], color="tab:red", edgecolor="k", marker="*", s=180, zorder=5)
+    handles = [Line2D([], [], color="tab:blue", lw=2, label=f"{point_name} path"), *arm_handles,
+               Line2D([], [], color="tab:green", marker="o", mec="k", ls="", label=f"{point_name} at the start"),
+               Line2D([], [], color="tab:red", marker="*", mec="k", ms=11, ls="", label=f"{point_name} at the goal"),
+               *handles, Patch(color="0.6", alpha=0.3, label="floor (z = 0)"),
+               Line2D([], [], color="k", lw=2, label="base")]
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    ax.set_title(f"Flange path, {_kind(plan)}, {traj.duration:.3f} s\n"
-                 f"links drawn as their {sc.link_radius * 100:g} cm-radius collision capsules; "
-                 "equal axis scales")
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    what = "tool and links" if tool is not None else "links"
+    ax.set_title(f"{point_name.capitalize()} path, {_kind(plan)}, {traj.duration:.3f} s\n"
+                 f"{what} drawn as their collision shapes; equal axis scales")
+    top.set_xlim(centre[0] - half, centre[0] + half)
+    top.set_ylim(centre[1] - half, centre[1] + half)
+    top.set_aspect("equal")
+    top.grid(alpha=0.3)
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_title("seen from above (links as their axes)")
+    top.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     return save_png(fig, path)
 
 

@@ -8,7 +8,8 @@ import pytest
 from scipy.optimize import brentq
 
 import aubo_env  # noqa: F401  (registers the envs)
-from aubo_env.collision import ClearanceCheck, configuration_clearances, first_pass, trajectory_clearances
+from aubo_env.collision import CollisionModel, configuration_clearances
+from aubo_env.continuous import ClearanceCheck, first_pass, trajectory_clearances
 from aubo_env.obstacles import Box, Cylinder, HalfSpace, Sphere
 from aubo_env.robot import JointLimits, forward_kinematics
 from aubo_env.scenario import Scenario, random_scenario
@@ -90,8 +91,6 @@ def test_near_contact_with_each_kind_between_first_pass_samples(kind, scene):
     """1 mm of contact with a box, a cylinder or a wall is caught although no first-pass
     sample sees it; 1.5 mm clear is certified, with a lower bound; PyBullet confirms the
     dense truth near the minimum."""
-    from aubo_env.collision import _SPEED_WEIGHTS
-
     traj = _outward_motion() if kind != "plane" else _wall_motion()
     o = forward_kinematics(traj.sample([0.4375 * traj.duration])[0][0])
     outward = (o[6] - o[5]) / np.linalg.norm(o[6] - o[5])
@@ -106,7 +105,8 @@ def test_near_contact_with_each_kind_between_first_pass_samples(kind, scene):
         outward /= np.linalg.norm(outward)
     coeffs, durations = traj.coefficients[None], traj.durations[None]
     vel, _ = peak_rates(coeffs, durations)
-    seg, tau, _ = first_pass(traj.durations, (_SPEED_WEIGHTS @ vel[0].T)[0], ClearanceCheck())
+    fastest = CollisionModel([], 0.05).fastest  # the first pass's spacing follows the fastest point
+    seg, tau, _ = first_pass(traj.durations, fastest @ vel[0].T, ClearanceCheck())
     first_pass_q = traj.sample(traj.breakpoints[seg] + tau)[0]
     for gap in (-0.001, 0.0015):
         def excess(x, gap=gap):
@@ -220,7 +220,7 @@ def test_far_shapes_report_a_lower_bound_and_near_ones_the_truth():
     """The continuous check may stand a box's or cylinder's bounding ball in for it when the
     ball is far: the result must stay a lower bound of the dense truth everywhere, and be
     within tolerance / 2 of it where it is within the band."""
-    from aubo_env.collision import CULL_SLACK
+    from aubo_env.continuous import CULL_SLACK
 
     rng = np.random.default_rng(11)
     traj = _outward_motion()
@@ -267,7 +267,7 @@ def test_the_example_cell_plans_end_to_end_and_compares(tmp_path):
     sc = Scenario.load(path)
     rows = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
     ours = configuration_clearances(rows[:, 1:7], sc.obstacles, sc.link_radius)
-    scene = BulletScene(sc.link_radius)
+    scene = BulletScene(sc.collision.envelope, sc.tool)
     scene.set_obstacles(sc.obstacles)
     theirs = []
     for q in rows[::5, 1:7]:
@@ -311,8 +311,6 @@ def test_the_stand_in_for_far_shapes_is_a_lower_bound_and_exact_where_near():
     """At single poses: with the cull on, every box's and cylinder's clearance is at most
     the exact one, and equal to it wherever the exact one is below the cull; thin, long
     shapes make the bounding capsule (not the ball) the stand-in that matters."""
-    from aubo_env.collision import _spheres, _turret_clearances
-
     rng = np.random.default_rng(17)
     q = rng.uniform(-LIMITS.position, LIMITS.position, (400, 6)).T
     cull, stood_in = 0.1, 0
@@ -321,11 +319,29 @@ def test_the_stand_in_for_far_shapes_is_a_lower_bound_and_exact_where_near():
         rpy = tuple(rng.uniform(-np.pi, np.pi, 3))
         shape = (Box(tuple(center), (float(rng.uniform(0.6, 1.2)), 0.04, 0.04), rpy) if rng.uniform() < 0.5
                  else Cylinder(tuple(center), 0.03, float(rng.uniform(0.6, 1.2)), rpy))
-        prepared = _spheres([shape])
-        exact = _turret_clearances(q, prepared, 0.05, "capsules")[:2]
-        culled = _turret_clearances(q, prepared, 0.05, "capsules", cull=cull)[:2]
+        model = CollisionModel([shape], 0.05)
+        exact = model.clearances(q)[:2]
+        culled = model.clearances(q, cull=cull)[:2]
         assert np.all(culled <= exact + 1e-12)
         near = exact < cull
         assert np.array_equal(culled[near], exact[near])
         stood_in += int(np.count_nonzero(culled < exact - 1e-9))
     assert stood_in > 100
+
+
+def test_a_wall_is_checked_beside_a_box():
+    """A motion whose flange passes through a wall midway, with a box far from the arm in
+    the same cell: the continuous check reports the wall's contact (the box's bounding
+    ball stands in for it, and must not take the wall's place)."""
+    start, goal = np.deg2rad([-60, -20, 70, 0, 90, 0]), np.deg2rad([60, -20, 70, 0, 90, 0])
+    traj = direct_cubic(start, goal, LIMITS.velocity, LIMITS.acceleration)
+    farthest = forward_kinematics(traj.sample(np.linspace(0, traj.duration, 101))[0])[:, 6, 0].max()
+    wall = HalfSpace((farthest - 0.03, 0.0, 0.0), (-1.0, 0.0, 0.0))  # the flange 2 cm deep in it
+    box = Box((-0.5, -0.5, 0.3), (0.1, 0.1, 0.1))
+    coeffs, durations = traj.coefficients[None], traj.durations[None]
+    vel, _ = peak_rates(coeffs, durations)
+    ends = configuration_clearances(np.stack([start, goal]), [wall, box], 0.05)
+    assert ends[:, 0].min() > 0  # both ends clear: the contact is inside the motion
+    alone = trajectory_clearances(coeffs, durations, vel, [wall], 0.05)[0, 0]
+    beside = trajectory_clearances(coeffs, durations, vel, [wall, box], 0.05)[0, 0]
+    assert alone < 0 and beside == pytest.approx(alone, abs=1e-12)

@@ -4,13 +4,8 @@ the continuous-time guarantee."""
 import numpy as np
 import pytest
 
-from aubo_env.collision import (
-    ClearanceCheck,
-    Sphere,
-    configuration_clearances,
-    segment_segment_distance,
-    trajectory_clearances,
-)
+from aubo_env.collision import Sphere, configuration_clearances, segment_segment_distance
+from aubo_env.continuous import ClearanceCheck, trajectory_clearances
 from aubo_env.robot import JointLimits, forward_kinematics
 from aubo_env.sim import BulletScene
 from aubo_env.trajectory import direct_cubic, peak_rates
@@ -55,7 +50,8 @@ def test_self_pairs_are_every_non_adjacent_pair_that_can_meet_over_the_joint_ran
     than the 12.15 cm between the base axis and the arm's plane."""
     from scipy.optimize import minimize
 
-    from aubo_env.collision import MAX_LINK_RADIUS, SELF_PAIRS
+    from aubo_env.envelope import MAX_LINK_RADIUS
+    from aubo_env.envelope import UNIFORM_SELF_PAIRS as SELF_PAIRS
 
     limit = LIMITS.position
     rng = np.random.default_rng(5)
@@ -96,7 +92,7 @@ def test_the_wrist_folded_onto_the_forearm_is_a_self_collision_for_us_and_for_py
     # Frame 5 lies 10.25 cm from the forearm's end: the pair is 2.5 mm clear at ordinary poses.
     assert configuration_clearances(ordinary, [], 0.05)[2] == pytest.approx(0.0025, abs=1e-9)
     from aubo_env.sim import NON_ADJACENT_LINK_PAIRS
-    assert len(NON_ADJACENT_LINK_PAIRS) == 10 and (3, 5) in NON_ADJACENT_LINK_PAIRS
+    assert len(NON_ADJACENT_LINK_PAIRS) == 15 and (3, 5) in NON_ADJACENT_LINK_PAIRS  # links 0..6
 
 
 def brief_contact(depth):
@@ -192,41 +188,72 @@ def test_shipped_urdf_is_the_generated_one_and_other_radii_agree_with_pybullet()
     scene.close()
 
 
-def _relative_path(transforms, a, points):
-    """Path length (per step, (S-1, len(points))) of frame origins ``points`` seen from frame ``a``."""
-    inverse = np.linalg.inv(transforms[:, a])
-    seen = np.einsum("sij,skj->ski", inverse, transforms[:, points][..., :, 3])[..., :3]
-    return np.linalg.norm(np.diff(seen, axis=0), axis=2)
+def _path_length(transforms, link, points, seen_from=None):
+    """Per step (S-1,), the largest distance any of ``points`` (P, 3, rigid in ``link``'s
+    frame) travels, in the world or seen from frame ``seen_from``."""
+    world = np.einsum("sij,pj->spi", transforms[:, link, :3, :3], points) + transforms[:, link, None, :3, 3]
+    if seen_from is not None:
+        inverse = np.linalg.inv(transforms[:, seen_from])
+        world = np.einsum("sij,spj->spi", inverse[:, :3, :3], world) + inverse[:, None, :3, 3]
+    return np.linalg.norm(np.diff(world, axis=0), axis=2).max(axis=1)
 
 
-def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it():
+def _kind_motion(model, k, world, turret):
+    """The real travel (m) over a densely sampled interval of the points that can change
+    kind k's clearance: the world for obstacles, the turret frame (joint 1 held) for the
+    floor, each self pair's second part seen from the first.  A point of a segment or of
+    a box moves no faster than the fastest of its ends or corners."""
+    from aubo_env.envelope import capsule_points
+
+    compute, items = model._groups[k]
+    caps = model.envelope.capsules
+    tool = model.tool.points() if model.tool is not None else None
+    if compute in ("obstacle", "floor"):
+        frames = world if compute == "obstacle" else turret
+        steps = np.max([_path_length(frames, caps[i].link, capsule_points([caps[i]])) for i in items], axis=0)
+        return steps.sum()
+    if compute in ("tool_obstacle", "tool_floor"):
+        return _path_length(world if compute == "tool_obstacle" else turret, 6, tool).sum()
+    if compute == "self":
+        return max(_path_length(world, caps[j].link, capsule_points([caps[j]]), caps[i].link).sum()
+                   for i, j in items)
+    return max(_path_length(world, 6, tool, caps[i].link).sum() for i in items)
+
+
+def _model(which: int):
+    """0: a uniform model with a sphere; 1: the fitted envelope with a gripper-like tool."""
+    from aubo_env.collision import CollisionModel
+    from aubo_env.tool import Tool
+
+    tool = Tool.from_dict({"tcp": {"xyz": [0, 0, 0.18]},
+                           "shapes": [{"type": "box", "center": [0.01, 0, 0.07], "size": [0.09, 0.05, 0.12]},
+                                      {"type": "cylinder", "center": [0, 0.02, 0.15], "radius": 0.01,
+                                       "length": 0.06, "rpy_deg": [10, 0, 0]},
+                                      {"type": "sphere", "center": [0.03, 0, 0.02], "radius": 0.02},
+                                      {"type": "capsule", "a": [0, -0.02, 0.13], "b": [0, -0.03, 0.18],
+                                       "radius": 0.008}]})
+    sphere = [Sphere((0.3, 0.7, 0.2), 0.1)]
+    return CollisionModel(sphere, 0.05) if which == 0 else CollisionModel(sphere, None, tool)
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=["uniform", "fitted with a tool"])
+def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it(which):
     """The check's per-kind travel bound D over an interval, as the check computes it
     (``interval_motion`` with the kind's speed bound), against the motion that the matrix
     product of Table 1 gives, densely sampled: the largest distance any point that can
-    change the kind's clearance travels (per step, the fastest of its frame origins; a
-    point of a segment moves no faster than the faster of its ends).
-
-    * obstacle, forearm: frames 0..4 in the world; obstacle, wrist: frames 4..6 in the world;
-    * floor: frames 2..6 in the turret frame (joint 1 held, as a turn about the base axis
-      moves no point's height);
-    * self: each pair's second segment seen from the first; the wrist fold: frames 5, 6
-      seen from the forearm (frame 3)."""
-    from aubo_env.collision import (
-        _KINDS,
-        _SPEED_WEIGHTS,
-        NUM_KINDS,
-        SELF_PAIRS,
-        _Polynomials,
-        _spheres,
-        interval_motion,
-    )
+    change the kind's clearance travels.  Every kind of the model is covered: the arm's
+    obstacle, floor and self kinds, and the tool's."""
+    from aubo_env.continuous import _Polynomials, interval_motion
     from aubo_env.robot import frame_transforms
     from aubo_env.trajectory import CubicTrajectory
 
-    assert _KINDS == ("obstacle: forearm", "obstacle: wrist", "floor", "self", "self: wrist fold")
+    model = _model(which)
+    kinds = model.num_kinds
+    names = {kind.name for kind in model.kinds}
+    assert {"obstacle: forearm", "obstacle: wrist", "floor", "self", "self: wrist fold"} <= names
+    assert which == 0 or {"obstacle: tool", "floor: tool", "self: tool"} <= names
     rng = np.random.default_rng(11)
-    spheres = _spheres([Sphere((0.3, 0.7, 0.2), 0.1)])
-    tightest = np.full(NUM_KINDS, np.inf)
+    tightest = np.full(kinds, np.inf)
     for _ in range(60):
         traj = CubicTrajectory(rng.uniform(-2.5, 2.5, (4, 6)), rng.uniform(0.2, 0.8, 3))
         k = int(rng.integers(0, 3))
@@ -235,29 +262,20 @@ def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it():
         if rng.random() < 0.3:
             t0, t1 = 0.0, h_seg
         vel, acc = peak_rates(traj.coefficients[None], traj.durations[None])
-        ends = _Polynomials(traj.coefficients[None]).clearances(
-            np.array([k, k]), np.array([t0, t1]), spheres, 0.05, "capsules")[NUM_KINDS:]
+        ends = _Polynomials(traj.coefficients[None], model).clearances(np.array([k, k]), np.array([t0, t1]))[kinds:]
         bound = interval_motion(ends.sum(axis=1, keepdims=True), np.array([0.5 * (t1 - t0)]),
-                                (_SPEED_WEIGHTS @ vel[0, k])[:, None],
-                                (_SPEED_WEIGHTS @ acc[0, k])[:, None])[:, 0]
+                                (model.speed_weights @ vel[0, k])[:, None],
+                                (model.speed_weights @ acc[0, k])[:, None])[:, 0]
         start = traj.durations[:k].sum()
         q = traj.sample(start + np.linspace(t0, t1, 4001))[0]
         world = frame_transforms(q)
         held = q.copy()
         held[:, 0] = q[0, 0]
-        turret = frame_transforms(held)[:, :, :3, 3]
-        step = np.linalg.norm(np.diff(world[:, :, :3, 3], axis=0), axis=2)  # (S-1, 7)
-        self_pairs = [pair for pair in SELF_PAIRS if pair != (3, 5)]
-        real = np.array([
-            step[:, :5].max(axis=1).sum(),
-            step[:, 4:].max(axis=1).sum(),
-            np.linalg.norm(np.diff(turret[:, 2:], axis=0), axis=2).max(axis=1).sum(),
-            max(_relative_path(world, a, [b, b + 1]).max(axis=1).sum() for a, b in self_pairs),
-            _relative_path(world, 3, [5, 6]).max(axis=1).sum(),
-        ])
+        turret = frame_transforms(held)
+        real = np.array([_kind_motion(model, i, world, turret) for i in range(kinds)])
         assert np.all(real <= bound + 1e-12), (real, bound)
         tightest = np.minimum(tightest, bound / np.maximum(real, 1e-12))
-    assert np.all(tightest < 2.0), tightest  # bounds, and not loose ones
+    assert np.all(tightest < 2.0), dict(zip([kind.name for kind in model.kinds], tightest, strict=True))
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -351,10 +369,11 @@ def _dense(traj, spheres, samples=20001):
 
 
 def _first_pass_clearances(traj, spheres):
-    from aubo_env.collision import _SPEED_WEIGHTS, first_pass
+    from aubo_env.collision import CollisionModel
+    from aubo_env.continuous import first_pass
 
     vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
-    seg, tau, _ = first_pass(traj.durations, (_SPEED_WEIGHTS @ vel[0].T)[0], ClearanceCheck())
+    seg, tau, _ = first_pass(traj.durations, CollisionModel(spheres, 0.05).fastest @ vel[0].T, ClearanceCheck())
     return configuration_clearances(traj.sample(traj.breakpoints[seg] + tau)[0], spheres, 0.05)
 
 

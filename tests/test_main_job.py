@@ -83,7 +83,7 @@ def check_csv(out):
     # acceleration (TOPP-RA's jumps between its limits inside a step).
     step_error = (1 / 250) ** 2 / 4 * sc.limits.acceleration.max()
     np.testing.assert_allclose(np.diff(q, axis=0)[:-1], trapezoid[:-1], atol=step_error)
-    scene = BulletScene(sc.link_radius)
+    scene = BulletScene(sc.collision.envelope, sc.tool)
     scene.set_obstacles(sc.obstacles)
     for pose in q:
         scene.set_joint_angles(pose)

@@ -24,7 +24,7 @@ def test_paper_scenario_obstacle_and_endpoints_are_clear():
 def test_paper_direct_cubic_hits_the_obstacle_per_pybullet():
     sc = paper_scenario()
     direct = direct_cubic(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
-    scene = BulletScene(sc.link_radius)
+    scene = BulletScene(sc.collision.envelope, sc.tool)
     scene.set_obstacles(sc.obstacles)
     lowest = np.inf
     for pose in direct.sample(np.linspace(0, direct.duration, 400))[0]:

@@ -1,5 +1,5 @@
 """The URDF cache: the file PyBullet loads is the current model's text, a changed model
-gets a new file, the shipped file stands for the default radius."""
+gets a new file, the shipped file stands for the default (fitted) envelope."""
 
 import tempfile
 
@@ -21,7 +21,7 @@ def test_cached_file_is_the_built_urdf(cache):
         assert path.read_text() == urdf.build_urdf(radius)
         assert urdf.urdf_path(radius) == path  # cached: the same file on the next call
     assert len(list(cache.iterdir())) == 2  # one per radius, no temp files left over
-    assert urdf.urdf_path(urdf.DEFAULT_LINK_RADIUS) == urdf.SHIPPED
+    assert urdf.urdf_path(None) == urdf.SHIPPED
 
 
 def test_a_changed_model_writes_a_new_file(cache, monkeypatch):
@@ -29,10 +29,10 @@ def test_a_changed_model_writes_a_new_file(cache, monkeypatch):
     original = urdf.build_urdf
     changed = original(0.03).replace('effort="100"', 'effort="90"')
     assert changed != original(0.03)
-    monkeypatch.setattr(urdf, "build_urdf", lambda radius=0.05, limits=None: changed)
+    monkeypatch.setattr(urdf, "build_urdf", lambda envelope=None, limits=None: changed)
     after = urdf.urdf_path(0.03)
     assert after != before and after.read_text() == changed
     assert before.read_text() == original(0.03)  # the old file is left as it was
     # The shipped file is only used while it is the current model.
-    assert urdf.urdf_path(urdf.DEFAULT_LINK_RADIUS) != urdf.SHIPPED
-    assert urdf.urdf_path(urdf.DEFAULT_LINK_RADIUS).read_text() == changed
+    assert urdf.urdf_path(None) != urdf.SHIPPED
+    assert urdf.urdf_path(None).read_text() == changed

@@ -1,8 +1,9 @@
 """AuboTrajectory-v0: plan one whole cubic joint trajectory of the AUBO-i5 per episode.
 
 ## Description
-The arm must go from ``scenario.start`` to ``scenario.goal`` (rad) without any link
-(a capsule of ``link_radius``) touching an obstacle (spheres, boxes, cylinders, half-space
+The arm must go from ``scenario.start`` to ``scenario.goal`` (rad) without any link (the
+scenario's envelope: capsules fitted to the real AUBO-i5, or uniform ones of its
+``link_radius``) or its tool touching an obstacle (spheres, boxes, cylinders, half-space
 walls), the floor or itself, within
 the joint limits, in the least time.  One episode is one step: the action is the whole
 trajectory, a clamped cubic spline through K via points.
@@ -51,7 +52,9 @@ that holds the scenario), ``num_via_points`` (2), ``timing``
 (``"min_feasible"``: the env scales the path to the least time within the limits, the
 default; ``"optimize"``: durations come from the action, limit violations are
 penalised), ``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
-``clearance_margin`` (m), ``collision_penalty``, ``penetration_weight``,
+``clearance_margin`` (m: to obstacles and the floor, for the arm and its tool),
+``self_margin`` (m: between the arm's own links and between the tool and the arm;
+default 0, they need only stay apart), ``collision_penalty``, ``penetration_weight``,
 ``limit_penalty``, ``limit_weight``, ``via_range`` (rad), ``segment_time_range`` (s),
 ``max_duration`` (s), ``render_mode`` (``"rgb_array"`` or ``"human"``; ``"human"`` opens
 PyBullet's GUI window, which needs an X display: without one, on Linux, construction raises
@@ -68,7 +71,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..collision import ClearanceCheck
+from ..continuous import ClearanceCheck
 from ..episode import Episode, EpisodeConfig
 from ..scenario import Scenario, as_scenario, random_scenario
 from ..sim import BulletScene
@@ -80,11 +83,11 @@ RADIUS_SCALE = 0.5
 
 def episode_config(num_via_points: int = 2, timing: str = "min_feasible",
                    collision_model: str = "capsules", clearance_margin: float = 0.0,
-                   **weights: Any) -> EpisodeConfig:
-    """The :class:`EpisodeConfig` for the env's keyword arguments."""
+                   self_margin: float = 0.0, **weights: Any) -> EpisodeConfig:
+    """The :class:`EpisodeConfig` for the env's keyword arguments (margins in m)."""
     return EpisodeConfig(num_via_points=num_via_points, timing=timing,
                          collision_model=collision_model,
-                         check=ClearanceCheck(margin=clearance_margin), **weights)
+                         check=ClearanceCheck(margin=clearance_margin, self_margin=self_margin), **weights)
 
 
 #: Numbers per obstacle slot of each observation layout (see the module docstring).
@@ -241,7 +244,9 @@ class AuboTrajectoryEnv(gym.Env):
         self._observe(scenario)
         self.scenario = scenario
         self.episode = Episode(scenario, self.config)
-        if self._scene is not None and self._scene.link_radius == scenario.link_radius:
+        same_arm = (self._scene is not None and self._scene.envelope == scenario.collision.envelope
+                    and self._scene.tool == scenario.tool)
+        if same_arm:
             self._scene.set_obstacles(scenario.obstacles)
         elif self._scene is not None:
             self._scene.close()
@@ -284,7 +289,7 @@ class AuboTrajectoryEnv(gym.Env):
             gui = self.render_mode == "human"
             if gui and (problem := display_problem()) is not None:  # the display went away since
                 raise NoDisplayError(problem)
-            self._scene = BulletScene(self.scenario.link_radius, gui=gui)
+            self._scene = BulletScene(self.scenario.collision.envelope, self.scenario.tool, gui=gui)
             self._scene.set_obstacles(self.scenario.obstacles)
         return self._scene
 

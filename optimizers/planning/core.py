@@ -1,0 +1,239 @@
+"""The plan itself: optimise, replay the best action through the env, re-check with PyBullet.
+
+:func:`plan` runs an optimiser over the episode objective (choosing the inverse
+kinematics branches first when the ends are poses, :mod:`.branches`), replays the best
+float32 action through the env, re-checks it with PyBullet's exact geometry every
+:data:`EXACT_DT` s, and returns a :class:`Plan`: everything the summary
+(:mod:`.summary`) and the files (:mod:`.outputs`) need.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from aubo_env import __version__
+from aubo_env.collision import CLEARANCE_KINDS
+from aubo_env.scenario import Scenario, as_scenario
+from aubo_env.trajectory import CubicTrajectory, bang_bang_time, direct_cubic
+
+from ..base import AskTell
+from ..bka import BlackWingedKite
+from ..driver import OptimizeResult, make_optimizer, minimize
+from ..objective import EpisodeObjective
+from ..pipeline import PlanPipeline, planner_setup
+from .branches import choose_branches
+from .policy import policy_proposal
+from .verdict import by_kind, infeasible_reason
+
+EXACT_DT = 0.001  # s between PyBullet re-checks
+#: How closely PyBullet's distances agree with the analytic ones (m, tested on 1000 poses):
+#: a re-check below the margin by less than that is rounding, not a miss.
+PYBULLET_AGREEMENT = 1e-4
+#: Samples for the peak rates of a trajectory without exact peaks (a TOPP-RA re-timing).
+PEAK_SAMPLES = 20_001
+
+
+class PlanningError(RuntimeError):
+    """No feasible trajectory: the scenario cannot be planned within the budget."""
+
+
+@dataclass
+class Plan:
+    scenario: Scenario
+    result: OptimizeResult
+    action: np.ndarray  # float32, exactly what the env scored
+    info: dict
+    trajectory: CubicTrajectory
+    exact_clearances: np.ndarray  # obstacle, floor, self (m), PyBullet every EXACT_DT s
+    bound_s: float  # bang-bang lower bound
+    direct_s: float  # the direct rest-to-rest cubic's least time
+    direct_clearance: float  # its smallest clearance (m), obstacle, floor or self
+    settings: dict
+    retimed: object | None = None  # a TOPP-RA re-timing of the same path (no longer cubic)
+    retimed_exact_clearances: np.ndarray | None = None
+    direct_clearance_kind: str = "obstacle"
+    policy: dict | None = None  # what a policy proposed (``plan(policy=...)``), and whether it won
+    source: str = "optimizer"  # whose action the plan is: "optimizer" or "policy"
+    ik: dict | None = None  # which inverse kinematics branches the pose ends took, and why
+
+    @property
+    def output(self):
+        """The trajectory the files describe: the re-timed one when asked for, else the cubic."""
+        return self.retimed if self.retimed is not None else self.trajectory
+
+    @property
+    def output_exact_clearances(self) -> np.ndarray:
+        """PyBullet's obstacle, floor and self clearance minima (m) of :attr:`output`."""
+        return self.retimed_exact_clearances if self.retimed is not None else self.exact_clearances
+
+    @property
+    def peak_ratios(self) -> tuple[np.ndarray, np.ndarray]:
+        """Peak |qd| / vmax and |qdd| / amax per joint, of the cubic (exact)."""
+        return peak_ratios(self.trajectory, self.scenario.limits)
+
+    @property
+    def output_peak_ratios(self) -> tuple[np.ndarray, np.ndarray]:
+        """Peak |qd| / vmax and |qdd| / amax per joint, of :attr:`output` (exact for the
+        cubic; from :data:`PEAK_SAMPLES` samples for a re-timing)."""
+        return peak_ratios(self.output, self.scenario.limits)
+
+
+def peak_ratios(trajectory, limits) -> tuple[np.ndarray, np.ndarray]:
+    """Peak |qd| / vmax and |qdd| / amax per joint: exact for a cubic (``.peaks()``), else
+    from :data:`PEAK_SAMPLES` uniform samples."""
+    if hasattr(trajectory, "peaks"):
+        vel, acc = trajectory.peaks()
+    else:
+        _, qd, qdd = trajectory.sample(np.linspace(0.0, trajectory.duration, PEAK_SAMPLES))
+        vel, acc = np.abs(qd).max(axis=0), np.abs(qdd).max(axis=0)
+    return vel / limits.velocity, acc / limits.acceleration
+
+
+def require_toppra() -> None:
+    """ImportError, with the install line, unless ``toppra`` can be imported."""
+    try:
+        found = importlib.util.find_spec("toppra") is not None
+    except (ImportError, ValueError):  # a broken or blocked install
+        found = False
+    if not found:
+        raise ImportError("--retime toppra needs toppra, which is not installed: pip install toppra "
+                          "(or pip install -e '.[retime]')")
+
+
+#: The optimisers that place ``x0`` in their first batch (a warm start); the others ignore it.
+WARM_STARTABLE = (BlackWingedKite,)
+
+
+def _optimizer_settings(optimizer) -> dict:
+    """The hyperparameters of an optimiser (name or instance), as plain data, for the run key."""
+    opt = make_optimizer(optimizer)
+    started = {"lower", "upper", "dim", "x0_unit", "seed", "budget", "rng", "best_x", "best_f",
+               "evaluations", "history", "batch_size"}
+    plain = (int, float, str, bool, tuple, list, np.ndarray, np.number)
+    return {k: v for k, v in sorted(vars(opt).items())
+            if not k.startswith("_") and k not in started and isinstance(v, plain)}
+
+
+def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell = "pipeline",
+         budget: int = 30_030, seed: int = 0, num_via_points: int | None = None,
+         timing: str = "min_feasible", clearance_margin: float | None = None,
+         executor: Executor | None = None, progress: bool = True, retime: str | None = None,
+         checkpoint: str | Path | None = None, resume: bool = False, callback=None,
+         policy=None, self_margin: float | None = None) -> Plan:
+    """Optimise, replay, re-check.  Raises :class:`PlanningError` when nothing feasible is found.
+
+    ``optimizer``: ``"pipeline"`` (the default, :mod:`optimizers.pipeline`), a name in
+    :data:`~optimizers.driver.OPTIMIZERS` or an :class:`AskTell` instance.
+    ``num_via_points`` and ``clearance_margin`` (m, to the obstacles and the floor, for the
+    arm and its tool) default per planner (:data:`~optimizers.pipeline.PLANNER_DEFAULTS`: 6
+    via points and 1 mm for the pipeline, 2 and 0 for the others); ``self_margin`` (m,
+    between the arm's own links and the tool) defaults to 0.  ``retime="toppra"`` also re-times the best path
+    time-optimally with TOPP-RA (the files then describe that trajectory, which is no
+    longer cubic).  ``callback`` goes to :func:`~optimizers.driver.minimize`: called with
+    the optimiser after each batch.
+
+    ``checkpoint`` / ``resume``: the checkpoint records everything that defines the run
+    (the scenario, the env settings, the optimiser and its settings, seed, budget, the
+    package version, a warm start), and resuming refuses one of another run.
+
+    ``policy`` (a Stable-Baselines3 ``.zip`` or a loaded model, needs the rl extra): its
+    deterministic action for this scenario, in one forward pass, warm-starts the optimiser
+    when the two plan the same action vector and the optimiser takes warm starts (BKA);
+    otherwise (the pipeline, other via points) it is only evaluated.  Either way, when the
+    policy's own trajectory is feasible and faster than the optimiser's, it is the plan
+    (``Plan.source == "policy"``); ``Plan.policy`` says what it proposed and how it was used."""
+    if retime not in (None, "toppra"):
+        raise ValueError(f"retime must be None or 'toppra', got {retime!r}")
+    if retime == "toppra":
+        require_toppra()  # now, not after the optimisation
+    scenario = as_scenario(scenario)
+    ik_record = None
+    choices = scenario.branch_choices()
+    if len(choices) > 1:  # one choice needs no probe
+        scenario, ik_record = choose_branches(scenario, choices, optimizer, budget, seed, num_via_points,
+                                              timing, clearance_margin, executor, self_margin)
+    optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin,
+                                          self_margin)
+    margins = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
+    settings = {"optimizer": make_optimizer(optimizer).name, "budget": int(budget), "seed": int(seed),
+                **env_kwargs}
+    objective = EpisodeObjective("AuboTrajectory-v0", scenario, **env_kwargs)
+    x0 = policy_action = policy_kwargs = policy_record = None
+    if policy is not None:
+        policy_action, policy_kwargs, policy_record = policy_proposal(policy, scenario, env_kwargs)
+        opt = make_optimizer(optimizer)
+        if isinstance(opt, PlanPipeline):
+            policy_record["used_as"] = ("evaluated only: the pipeline plans in its own coordinates and "
+                                        "takes no warm start")
+        elif policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]:
+            policy_record["used_as"] = (f"evaluated only: the policy plans {policy_kwargs['num_via_points']} "
+                                        f"via points ({policy_kwargs['timing']}), the optimiser "
+                                        f"{env_kwargs['num_via_points']} ({env_kwargs['timing']})")
+        elif not isinstance(opt, WARM_STARTABLE):
+            policy_record["used_as"] = f"evaluated only: {opt.name} takes no warm start"
+        else:
+            x0 = policy_action.astype(float)
+            policy_record["used_as"] = f"warm start: one individual of {opt.name}'s first population"
+    run_key = {"scenario": {k: v for k, v in scenario.to_dict().items() if k != "name"},
+               "env": env_kwargs, "optimizer": settings["optimizer"],
+               "optimizer_settings": _optimizer_settings(optimizer), "seed": int(seed),
+               "budget": int(budget), "version": __version__, "x0": x0}
+    result = minimize(objective, objective.bounds, optimizer, budget, seed, executor, progress,
+                      checkpoint=checkpoint, resume=resume, callback=callback, x0=x0, run_key=run_key)
+    action = np.asarray(result.x, dtype=np.float32)
+    source = "optimizer"
+    limit = objective.episode.config.time_limit
+    if policy_record is not None:
+        optimizer_s = result.f if result.f <= limit else None
+        policy_record["optimizer_duration_s"] = optimizer_s
+        wins = policy_record["feasible"] and (optimizer_s is None
+                                              or policy_record["duration_s"] < optimizer_s)
+        policy_record["chosen"] = bool(wins)
+        if wins:
+            source, action, env_kwargs = "policy", policy_action, policy_kwargs
+            settings = {**settings, **policy_kwargs}
+    settings["source"] = source
+    env = gym.make("AuboTrajectory-v0", scenario=scenario, **env_kwargs).unwrapped
+    settings["time_limit_s"] = env.config.time_limit
+    try:
+        env.reset(seed=seed)
+        _, _, _, _, info = env.step(action)
+        if not info["feasible"]:
+            why = infeasible_reason(info, env_kwargs)
+            raise PlanningError(f"no feasible trajectory found within {result.evaluations} evaluations: "
+                                f"the best ({info['duration']:.3f} s) {why}. Try a larger --budget or "
+                                "more via points.")
+        trajectory = info.pop("trajectory")
+        exact = env.exact_clearances(trajectory, dt=EXACT_DT)
+        retimed = retimed_exact = None
+        if retime == "toppra":
+            from aubo_env.retime import retime_toppra
+
+            retimed = retime_toppra(trajectory, scenario.limits)
+            retimed_exact = env.exact_clearances(retimed, dt=EXACT_DT)
+            if (retimed_exact < margins - PYBULLET_AGREEMENT).any():
+                raise PlanningError(f"the TOPP-RA re-timing leaves the path: clearance "
+                                    f"{retimed_exact.min():.5f} m; not written")
+    finally:
+        env.close()
+    below = exact < margins - PYBULLET_AGREEMENT
+    if below.any():
+        k = int(np.argmax(below))
+        raise PlanningError(f"PyBullet's exact check finds the {CLEARANCE_KINDS[k]} clearance {exact[k]:.5f} m "
+                            f"below its margin {margins[k]} m; the trajectory is not written")
+    limits = scenario.limits
+    direct = direct_cubic(scenario.start, scenario.goal, limits.velocity, limits.acceleration)
+    direct_info = EpisodeObjective("AuboTrajectory-v0", scenario, num_via_points=0).episode.evaluate(
+        np.zeros(1, np.float32))
+    direct_clearances = [float(v[0]) for v in by_kind(direct_info).values()]
+    kind = int(np.argmin(direct_clearances))
+    return Plan(scenario, result, action, info, trajectory, exact,
+                bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
+                direct.duration, direct_clearances[kind], settings, retimed, retimed_exact,
+                CLEARANCE_KINDS[kind], policy_record, source, ik_record)

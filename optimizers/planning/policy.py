@@ -1,0 +1,62 @@
+"""A trained policy's proposal for a task: one deterministic forward pass, scored by the env."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from aubo_env.scenario import Scenario
+
+from ..objective import EpisodeObjective
+from .verdict import infeasible_reason
+
+
+def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.ndarray, dict, dict]:
+    """A policy's deterministic action for ``scenario`` (one forward pass), its episode
+    settings and a record of it.  ``policy``: a ``.zip`` path (:func:`optimizers.rl.load`,
+    needs the rl extra) or a loaded model (anything with ``predict`` and the two spaces)."""
+    from aubo_env.envs.trajectory_env import SLOT_SIZES, observe, obstacle_kinds_of
+
+    name = None
+    if isinstance(policy, (str, Path)):
+        from .. import rl
+
+        name = str(policy)
+        if not Path(policy).is_file():
+            raise FileNotFoundError(f"{policy}: no such policy file (a Stable-Baselines3 .zip)")
+        policy = rl.load(policy)
+    obs_size = int(np.prod(policy.observation_space.shape))
+    act_size = int(np.prod(policy.action_space.shape))
+    # The layout is read off the size: spheres-only (5 a slot) where the scenario fits it.
+    layouts = [k for k, width in SLOT_SIZES.items()
+               if (obs_size - 12) % width == 0 and obs_size >= 12 + width
+               and (k == "all" or obstacle_kinds_of(scenario) == "spheres")]
+    if not layouts or (act_size - 1) % 7:
+        raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
+                         "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "
+                         "7 x via points + 1) for this scenario")
+    if len(layouts) > 1:  # 12 + 5 x 16k = 12 + 16 x 5k: the size cannot tell
+        raise ValueError(f"the policy's observation ({obs_size}) fits both layouts: {(obs_size - 12) // 5} "
+                         f"sphere slots or {(obs_size - 12) // 16} slots of any kind; give a scenario with "
+                         "a box, cylinder or plane, or train with another number of slots")
+    kinds = layouts[0]
+    max_obstacles, num_via = (obs_size - 12) // SLOT_SIZES[kinds], (act_size - 1) // 7
+    if len(scenario.obstacles) > max_obstacles:
+        raise ValueError(f"the policy observes at most {max_obstacles} obstacles; the scenario has "
+                         f"{len(scenario.obstacles)}")
+    action, _ = policy.predict(observe(scenario, max_obstacles, kinds), deterministic=True)
+    action = np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)
+    # The policy plans its own episode: its via points, the timing it was trained with
+    # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.
+    kwargs = {"num_via_points": num_via, "timing": "min_feasible",
+              "clearance_margin": env_kwargs["clearance_margin"], "self_margin": env_kwargs["self_margin"]}
+    scores = EpisodeObjective("AuboTrajectory-v0", scenario, **kwargs).episode.evaluate(action[None])
+    feasible = bool(scores["feasible"][0])
+    info = {k: scores[k][0].item() for k in ("collision", "limit_ratio", "min_clearance", "floor_clearance",
+                                             "self_clearance")}
+    record = {"path": name, "num_via_points": num_via, "action": action.astype(float).tolist(),
+              "feasible": feasible, "duration_s": float(scores["duration"][0]) if feasible else None,
+              "infeasible_because": None if feasible else infeasible_reason(info, kwargs),
+              "min_clearance_m": float(scores["min_clearance"][0]) if scenario.obstacles else None}
+    return action, kwargs, record

@@ -244,9 +244,11 @@ class Scenario:
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
-        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file.  Every problem (a
-        missing or unreadable file, malformed JSON or YAML, a bad key or value) raises a
-        one-line ``ValueError`` (``FileNotFoundError`` for a missing file) naming the file."""
+        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file (any other suffix:
+        JSON if it parses as JSON, else YAML; see :func:`~aubo_env.files.read_mapping`).
+        Every problem (a missing or unreadable file, malformed JSON or YAML, a key given
+        twice, a bad key or value) raises a one-line ``ValueError`` (``FileNotFoundError``
+        for a missing file) naming the file."""
         path = Path(path)
         data = read_mapping(path, "scenario")
         data.setdefault("name", path.stem)

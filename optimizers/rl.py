@@ -19,9 +19,9 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import yaml
 
 import aubo_env  # noqa: F401
+from aubo_env.files import read_mapping
 from aubo_env.scenario import random_scenario
 
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
@@ -33,7 +33,7 @@ def load_hyperparams(algo: str, env_id: str, path: str | Path | None = None) -> 
     if algo not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {algo!r}")
     file = Path(path) if path else HYPERPARAMS / f"{algo}.yml"
-    table = yaml.safe_load(file.read_text())
+    table = read_mapping(file, "hyperparameter", yaml_file=True)  # 3e-4 is a number here too
     if env_id not in table:
         raise ValueError(f"{file} has no entry for {env_id!r}; it has {sorted(table)}")
     return dict(table[env_id])

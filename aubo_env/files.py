@@ -1,5 +1,6 @@
 """Files that a crash cannot leave half-written (write-then-rename, durable appends), and
-the checks every reader of a scenario-like file shares (numbers, key names)."""
+the checks every reader of a scenario-like file shares (numbers, key names, orientations,
+the JSON and YAML parsers)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,12 @@ import functools
 import json
 import numbers
 import os
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 def is_number(x) -> bool:
@@ -25,6 +29,122 @@ def unknown_keys(data: dict, known) -> list[str]:
         close = difflib.get_close_matches(str(key), list(known), n=1)
         hints.append(f"{key!r} (did you mean {close[0]!r}?)" if close else repr(key))
     return hints
+
+
+def read_numbers(value, key: str, n: int | None) -> np.ndarray:
+    """``value`` as a float array: one number (n None) or a list of n; ValueError naming
+    ``key`` and the value for anything else (strings, null, booleans, NaN, infinity)."""
+    if n is None:
+        if not is_number(value):
+            raise ValueError(f"{key} must be a number, got {value!r}")
+        array = np.asarray(float(value))
+    else:
+        if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
+            items = list(value.reshape(-1)) if value.ndim == 1 else None
+        elif isinstance(value, (list, tuple)):
+            items = list(value)
+        else:
+            items = None
+        if items is None or len(items) != n or not all(is_number(x) for x in items):
+            raise ValueError(f"{key} must be a list of {n} numbers, got {value!r}")
+        array = np.asarray(items, dtype=float)
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{key} must be finite, got {value!r}")
+    return array
+
+
+#: The keys an orientation can be given under, and their units.
+ORIENTATION_KEYS = {"rpy_deg": "degrees", "rpy": "radians", "quat": "[w, x, y, z], unit"}
+#: |rpy| (rad) above which the values must be degrees: 2 pi rounded up at the 4th decimal,
+#: so that a full turn typed as 6.2832 still reads as radians.
+RPY_RADIANS_LIMIT = 6.2832
+#: rpy_deg values that look like radians: within this of a nonzero multiple of pi/12
+#: (up to 2 pi) and not a whole number of degrees.  See :func:`read_orientation`.
+RADIANS_LIKE_STEP = np.pi / 12
+RADIANS_LIKE_TOLERANCE = 2e-3
+#: How far from 1 the norm of a quaternion may be.
+QUAT_NORM_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """An orientation as a file gave it: the ``key`` it came under (None: not given, the
+    identity), its ``values`` as given (a list, to write the file form back), ``rpy`` the
+    roll, pitch, yaw (rad) about the fixed x, y, z axes (URDF: ``R = Rz(yaw) Ry(pitch)
+    Rx(roll)``; computed for a quaternion) and ``matrix`` the rotation (3, 3), parent
+    frame from body frame."""
+
+    key: str | None
+    values: list | None
+    rpy: tuple[float, float, float]
+    matrix: np.ndarray
+
+
+def _radians_like(deg: np.ndarray) -> bool:
+    """Whether rpy_deg values look like radians typed under the degrees key."""
+    nonzero = deg[deg != 0]
+    if nonzero.size == 0:
+        return False
+    # Radians people type are fractions of pi: pi, pi/2, pi/4, pi/3, pi/6 and their
+    # multiples, to 2 decimals or more (3.14, 1.57, 0.785, 1.0472).  Degrees almost
+    # never are: they are whole numbers (90, 45, 180), and a fraction of a degree within
+    # 2e-3 of one of these 48 points below 2 pi is rare.  Both conditions on every
+    # nonzero value keep false alarms to a minimum; the warning is only a warning.
+    steps = nonzero / RADIANS_LIKE_STEP
+    near = np.abs(steps - np.round(steps)) * RADIANS_LIKE_STEP <= RADIANS_LIKE_TOLERANCE
+    small = np.abs(nonzero) <= RPY_RADIANS_LIMIT
+    whole = nonzero == np.round(nonzero)
+    return bool(np.all(near & small & ~whole))
+
+
+def read_orientation(data: dict, where: str, keys=tuple(ORIENTATION_KEYS)) -> Orientation:
+    """The orientation of the mapping ``data`` (a pose, an obstacle, a tool frame), given
+    under at most one of ``keys`` (a subset of :data:`ORIENTATION_KEYS`); none: the
+    identity.  Errors are one-line ValueErrors naming ``where`` and the key.
+
+    * ``rpy_deg``: roll, pitch, yaw in degrees.  When every nonzero value looks like
+      radians (within 2e-3 of a nonzero multiple of pi/12 up to 2 pi, such as 3.14159 or
+      1.5708, and none a whole number of degrees), a :class:`UserWarning` says so; the
+      values are still read as degrees.
+    * ``rpy``: roll, pitch, yaw in radians.  A value beyond +-2 pi (6.2832) is refused:
+      no one writes radians so, and ``rpy: [180, 0, 0]`` is degrees under the wrong key.
+    * ``quat``: [w, x, y, z], scalar first; its norm must be 1 within 1e-6 (a quaternion
+      of another length is a typo, not an orientation: ``[0, 2, 2, 0]``, ``[1e-11, 0, 0,
+      0]``); the rotation uses it normalised.
+    """
+    given = [k for k in keys if k in data]
+    if len(given) > 1:
+        forms = [f"{k} ({ORIENTATION_KEYS[k]})" for k in keys]
+        either = ", ".join(forms[:-1]) + " or " + forms[-1]
+        raise ValueError(f"{where}: give the orientation once, as {either}, not {' and '.join(given)}")
+    if not given:
+        return Orientation(None, None, (0.0, 0.0, 0.0), np.eye(3))
+    key = given[0]
+    name = f"{where}.{key}"
+    values = read_numbers(data[key], name, 4 if key == "quat" else 3)
+    shown = values.tolist()
+    if key == "quat":
+        norm = float(np.linalg.norm(values))
+        if not abs(norm - 1.0) <= QUAT_NORM_TOLERANCE:
+            raise ValueError(f"{name} = {shown} has norm {norm:.9g}, not 1 (within {QUAT_NORM_TOLERANCE:g}): "
+                             "give a unit quaternion [w, x, y, z]")
+        rotation = Rotation.from_quat(np.roll(values / norm, -1))  # scipy's is scalar last
+        return Orientation(key, shown, tuple(float(a) for a in rotation.as_euler("xyz")),
+                           rotation.as_matrix())
+    if key == "rpy":
+        big = np.flatnonzero(np.abs(values) > RPY_RADIANS_LIMIT)
+        if big.size:
+            raise ValueError(f"{name} = {shown} looks like degrees ({values[big[0]]:g} is beyond +-2 pi "
+                             "rad): give degrees as rpy_deg")
+        rpy = values
+    else:
+        if _radians_like(values):
+            warnings.warn(f"{name} = {shown}: every nonzero value is near a multiple of pi/12, as radians "
+                          f"would be; they are read as degrees (at most {np.abs(values).max():g} deg). Give "
+                          "radians as rpy: instead", UserWarning, stacklevel=3)
+        rpy = np.deg2rad(values)
+    rpy = tuple(float(a) for a in rpy)
+    return Orientation(key, shown, rpy, Rotation.from_euler("xyz", rpy).as_matrix())
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:

@@ -37,7 +37,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .files import is_number, unknown_keys
+from .files import read_numbers, read_orientation, unknown_keys
 
 #: Bound (m) on the error of :meth:`Cylinder.segment_distance` (bisection tolerance).
 CYLINDER_TOLERANCE = 1e-13
@@ -511,33 +511,13 @@ OBSTACLE_KEYS: dict[str, tuple[str, ...]] = {
 _OPTIONAL = ("type", "rpy_deg", "rpy")
 
 
-def _read_numbers(value, key: str, n: int | None) -> np.ndarray:
-    """``value`` as a float array: one number (n None) or a list of n; ValueError naming key."""
-    if n is None:
-        if not is_number(value):
-            raise ValueError(f"{key} must be a number, got {value!r}")
-        array = np.asarray(float(value))
-    else:
-        if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
-            items = list(value.reshape(-1)) if value.ndim == 1 else None
-        elif isinstance(value, (list, tuple)):
-            items = list(value)
-        else:
-            items = None
-        if items is None or len(items) != n or not all(is_number(x) for x in items):
-            raise ValueError(f"{key} must be a list of {n} numbers, got {value!r}")
-        array = np.asarray(items, dtype=float)
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{key} must be finite, got {value!r}")
-    return array
-
-
 def obstacle_from_dict(data: dict, where: str = "obstacle") -> Obstacle:
     """An obstacle from its scenario-file mapping.  ``type`` is one of ``sphere`` (the
     default), ``box``, ``cylinder``, ``plane``; the keys are exactly those of
     :data:`OBSTACLE_KEYS`: sphere {center, radius}; box {center, size, rpy_deg | rpy};
     cylinder {center, radius, length, rpy_deg | rpy}; plane {point, normal}.  Lengths in
-    metres, ``rpy`` in radians, ``rpy_deg`` in degrees (optional, default 0; not both).
+    metres, ``rpy`` in radians, ``rpy_deg`` in degrees (optional, default 0; not both;
+    read and checked for the wrong unit by :func:`~aubo_env.files.read_orientation`).
     Every problem is a ValueError starting with ``where`` (e.g. ``"obstacles[2]"``).
     An obstacle object is returned as it is."""
     if isinstance(data, tuple(OBSTACLE_CLASSES.values())):
@@ -557,21 +537,15 @@ def obstacle_from_dict(data: dict, where: str = "obstacle") -> Obstacle:
     missing = [k for k in known if k not in _OPTIONAL and k not in data]
     if missing:
         raise ValueError(f"{where}: a {kind} needs {' and '.join(missing)}, got {data!r}")
-    if "rpy" in data and "rpy_deg" in data:
-        raise ValueError(f"{where}: give rpy (rad) or rpy_deg (degrees), not both")
 
     def vector(key):
-        return tuple(_read_numbers(data[key], f"{where}.{key}", 3))
+        return tuple(read_numbers(data[key], f"{where}.{key}", 3))
 
     def scalar(key):
-        return float(_read_numbers(data[key], f"{where}.{key}", None))
+        return float(read_numbers(data[key], f"{where}.{key}", None))
 
     def rpy():
-        if "rpy_deg" in data:
-            return tuple(np.radians(_read_numbers(data["rpy_deg"], f"{where}.rpy_deg", 3)))
-        if "rpy" in data:
-            return vector("rpy")
-        return (0.0, 0.0, 0.0)
+        return read_orientation(data, where, ("rpy_deg", "rpy")).rpy
 
     try:
         if kind == "sphere":

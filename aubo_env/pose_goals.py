@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, configuration_clearances
-from .files import unknown_keys
+from .files import read_orientation, unknown_keys
 from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics, pose_matrix
 from .robot import JointLimits
 from .trajectory import bang_bang_time
@@ -55,7 +55,9 @@ class PoseEnd:
 
 def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
     """The pose (4, 4) of a scenario-file pose mapping, and its normalised form;
-    ``numbers(value, key)`` reads finite numbers (the scenario's reader)."""
+    ``numbers(value, key)`` reads finite numbers (the scenario's reader), the orientation
+    :func:`~aubo_env.files.read_orientation` (its rules for the wrong unit and for a
+    quaternion that is not of unit length)."""
     if not isinstance(value, dict):
         raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
     unknown = unknown_keys(value, POSE_KEYS)
@@ -64,17 +66,16 @@ def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
                          f"{', '.join(POSE_KEYS)}")
     if "xyz" not in value:
         raise ValueError(f"{where} needs xyz (the flange position, m), got {value!r}")
-    given = [k for k in ("rpy_deg", "rpy", "quat") if k in value]
-    if len(given) > 1:
-        raise ValueError(f"{where}: give one of rpy_deg, rpy, quat, not {' and '.join(given)}")
+    orientation = read_orientation(value, where)
     form = {"xyz": numbers(value["xyz"], f"{where}.xyz").tolist()}
-    for key in given:
-        form[key] = numbers(value[key], f"{where}.{key}").tolist()
-    rpy = np.deg2rad(form["rpy_deg"]) if "rpy_deg" in form else form.get("rpy")
+    if orientation.key is not None:
+        form[orientation.key] = orientation.values
     try:
-        return pose_matrix(form["xyz"], rpy=rpy, quat=form.get("quat")), form
+        pose = pose_matrix(form["xyz"])
     except ValueError as error:
         raise ValueError(f"{where}: {error}") from None
+    pose[:3, :3] = orientation.matrix
+    return pose, form
 
 
 def candidates(pose: np.ndarray, where: str, limits: JointLimits, obstacles, link_radius: float

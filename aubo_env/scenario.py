@@ -9,9 +9,11 @@ A scenario loads from and saves to JSON or YAML::
 
 Every value is validated on construction; a bad one raises ``ValueError`` naming it (and,
 from :meth:`Scenario.load`, the file): unknown keys at every level, values that are not
-numbers, NaN or infinity, start equal to goal.  Degrees under ``start``/``goal`` get a hint
-at ``start_deg``/``goal_deg``; values under ``*_deg`` that all lie within +-pi (radians,
-most likely) raise a :class:`UserWarning`.
+numbers, NaN or infinity, start equal to goal, a key given twice.  Degrees under
+``start``/``goal`` get a hint at ``start_deg``/``goal_deg``; values under ``*_deg`` that
+all lie within +-pi (radians, most likely) raise a :class:`UserWarning`.  Orientations
+(of poses and obstacles) have the same two checks, by the rules of
+:func:`~aubo_env.files.read_orientation`.
 """
 
 from __future__ import annotations

@@ -3,11 +3,15 @@ numbers in exponent form, files without a suffix), orientations in the wrong uni
 of unit length, the command line's messages and help, and guarantees that had no test."""
 
 import json
+import math
+import re
+import warnings
 
 import numpy as np
 import pytest
 
-from aubo_env.files import read_mapping
+from aubo_env.files import read_mapping, read_orientation
+from aubo_env.pose_goals import parse_pose
 from aubo_env.scenario import Scenario
 
 PAPER_ENDS = "start_deg: [45, -90, -15, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n"
@@ -24,7 +28,8 @@ def test_a_yaml_key_given_twice_is_refused_at_any_depth_naming_key_file_and_line
     assert str(top) in message and "duplicate key 'obstacles'" in message
     assert "line 5" in message and "first given at line 3" in message  # the two obstacles: lines
     deep = tmp_path / "deep.yaml"
-    deep.write_text(PAPER_ENDS + "obstacles:\n  - center: [0.3, 0.7, 0.2]\n    radius: 0.1\n    radius: 0.2\n")
+    deep.write_text(PAPER_ENDS + "obstacles:\n  - center: [0.3, 0.7, 0.2]\n"
+                    "    radius: 0.1\n    radius: 0.2\n")
     with pytest.raises(ValueError, match=r"line 6, .*duplicate key 'radius' \(first given at line 5"):
         Scenario.load(deep)
 
@@ -105,3 +110,119 @@ def test_a_json_suffix_is_read_as_json_only(tmp_path):
     path.write_text(PAPER_ENDS)
     with pytest.raises(ValueError, match="not valid JSON at line 1"):
         Scenario.load(path)
+
+
+# -- orientations: the wrong unit, and quaternions not of unit length ------------------------
+def rx(angle: float) -> np.ndarray:
+    """The rotation about x by ``angle`` (rad), written out."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rz(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+TOOL_DOWN = rx(math.pi)  # the flange's z axis straight down
+GOAL_XYZ = [0.45, 0.2, 0.3]
+START = {"start_deg": [45, -90, -15, 50, 60, 15]}
+BOX = {"type": "box", "center": [0.5, -0.5, 0.1], "size": [0.2, 0.1, 0.05]}
+
+
+def goal_pose(**orientation) -> dict:
+    return {**START, "goal_pose": {"xyz": GOAL_XYZ, **orientation}}
+
+
+def with_box(**orientation) -> dict:
+    return {**START, "goal_deg": [90, -90, 0, 60, 70, 20], "obstacles": [{**BOX, **orientation}]}
+
+
+def test_degrees_under_rpy_are_refused_for_poses_and_obstacles():
+    # rpy: [180, 0, 0] would have planned a goal 53 deg from tool-down, without a word.
+    with pytest.raises(ValueError, match=r"goal_pose\.rpy = \[180\.0, 0\.0, 0\.0\] looks like degrees.*"
+                                         r"give degrees as rpy_deg"):
+        Scenario.from_dict(goal_pose(rpy=[180, 0, 0]))
+    with pytest.raises(ValueError, match=r"obstacles\[0\]\.rpy = \[0\.0, 0\.0, 90\.0\] looks like degrees"):
+        Scenario.from_dict(with_box(rpy=[0, 0, 90]))
+    with pytest.raises(ValueError, match=r"obstacles\[0\]\.rpy.*-7 is beyond"):
+        Scenario.from_dict(with_box(rpy=[0, -7, 0]))
+
+
+def test_radians_under_rpy_up_to_a_full_turn_are_radians():
+    s = Scenario.from_dict(goal_pose(rpy=[math.pi, 0, 0]))
+    np.testing.assert_allclose(s.poses["goal"].pose[:3, :3], TOOL_DOWN, atol=1e-12)
+    box = Scenario.from_dict(with_box(rpy=[0, 0, 6.2832])).obstacles[0]  # a full turn, to 4 decimals
+    np.testing.assert_allclose(box.rotation, rz(6.2832), atol=1e-12)
+    assert box.rpy == (0.0, 0.0, 6.2832)
+
+
+def ry(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def plain_numbers(value, key):
+    return np.asarray(value, dtype=float)
+
+
+@pytest.mark.parametrize("values", [[3.14159, 0, 0], [1.5708, 0, 0.7854], [0, 3.14, 0], [-1.0472, 0.5236, 0]])
+def test_radians_under_rpy_deg_warn_naming_the_key_and_are_read_as_degrees(values):
+    with pytest.warns(UserWarning, match=r"goal_pose\.rpy_deg = .*read as degrees.*Give radians as rpy"):
+        pose, form = parse_pose({"xyz": GOAL_XYZ, "rpy_deg": values}, "goal_pose", plain_numbers)
+    roll, pitch, yaw = (math.radians(v) for v in values)
+    np.testing.assert_allclose(pose[:3, :3], rz(yaw) @ ry(pitch) @ rx(roll), atol=1e-12)
+    assert form == {"xyz": GOAL_XYZ, "rpy_deg": [float(v) for v in values]}
+    with pytest.warns(UserWarning, match=r"obstacles\[0\]\.rpy_deg = .*read as degrees"):
+        box = Scenario.from_dict(with_box(rpy_deg=values)).obstacles[0]
+    assert box.rpy == pytest.approx(tuple(math.radians(v) for v in values), abs=1e-15)
+
+
+@pytest.mark.parametrize("values", [[180, 0, 90], [0, 0, 0], [2.5, 0, 0], [3.14, 0, 90], [0.5, 0, 0],
+                                    [45.5, 0, 0], [0, 0, 360]])
+def test_degrees_under_rpy_deg_do_not_warn(values):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parse_pose({"xyz": GOAL_XYZ, "rpy_deg": values}, "goal_pose", plain_numbers)
+        Scenario.from_dict(with_box(rpy_deg=values))
+
+
+def test_the_warning_names_the_file(tmp_path):
+    path = tmp_path / "task.yaml"
+    path.write_text(PAPER_ENDS + "obstacles:\n  - {type: box, center: [0.5, -0.5, 0.1], "
+                    "size: [0.2, 0.1, 0.05], rpy_deg: [0, 0, 1.5708]}\n")
+    with pytest.warns(UserWarning, match=rf"^{re.escape(str(path))}: obstacles\[0\]\.rpy_deg"):
+        Scenario.load(path)
+
+
+@pytest.mark.parametrize("quat, norm", [([0, 2, 2, 0], "2.82842712"), ([1e-11, 0, 0, 0], "1e-11"),
+                                        ([0.7071, 0, 0, 0.7071], "0.99999"), ([1, 0, 0, 2e-3], "1.000002")])
+def test_a_quaternion_not_of_unit_length_is_refused_with_its_norm(quat, norm):
+    with pytest.raises(ValueError, match=rf"^goal_pose\.quat = .* has norm {re.escape(norm)}.*not 1"):
+        Scenario.from_dict(goal_pose(quat=quat))
+
+
+def test_a_unit_quaternion_is_the_rotation_it_names():
+    half = math.sqrt(0.5)
+    pose, form = parse_pose({"xyz": GOAL_XYZ, "quat": [0, 1, 0, 0]}, "goal_pose", plain_numbers)
+    np.testing.assert_allclose(pose[:3, :3], TOOL_DOWN, atol=1e-15)  # w = 0, x = 1: half a turn about x
+    pose, _ = parse_pose({"xyz": GOAL_XYZ, "quat": [half, 0, 0, half]}, "goal_pose", plain_numbers)
+    np.testing.assert_allclose(pose[:3, :3], rz(math.pi / 2), atol=1e-15)
+    # Within 1e-6 of unit length: accepted (rounding of a typed-in quaternion).
+    off = 1.0 + 5e-7
+    pose, form = parse_pose({"xyz": GOAL_XYZ, "quat": [0, off, 0, 0]}, "goal_pose", plain_numbers)
+    np.testing.assert_allclose(pose[:3, :3], TOOL_DOWN, atol=1e-15)
+    assert form["quat"] == [0.0, off, 0.0, 0.0]  # written back as given
+
+
+def test_one_reader_serves_every_orientation():
+    """The shared reader, as a new caller (a tool frame) would use it."""
+    orientation = read_orientation({"rpy_deg": [0, 0, 90]}, "tool")
+    np.testing.assert_allclose(orientation.matrix, rz(math.pi / 2), atol=1e-15)
+    assert orientation.key == "rpy_deg" and orientation.rpy == pytest.approx((0, 0, math.pi / 2), abs=1e-15)
+    assert read_orientation({}, "tool").key is None
+    np.testing.assert_array_equal(read_orientation({}, "tool").matrix, np.eye(3))
+    with pytest.raises(ValueError, match=r"^tool: give the orientation once.*not rpy and quat$"):
+        read_orientation({"rpy": [0, 0, 0], "quat": [1, 0, 0, 0]}, "tool")
+    with pytest.raises(ValueError, match=r"^tool\.quat must be a list of 4 numbers"):
+        read_orientation({"quat": [1, 0, 0]}, "tool")

@@ -380,7 +380,8 @@ def test_file_forms_and_round_trip():
     ({"type": "plane"}, r"a plane needs point and normal"),
     ({"radius": 0.1}, r"a sphere needs center"),
     ({"type": "box", "center": [0, 0, 0], "size": [1, 1, 1], "rpy": [0, 0, 0], "rpy_deg": [0, 0, 0]},
-     r"^obstacles\[2\]: give rpy \(rad\) or rpy_deg \(degrees\), not both"),
+     r"^obstacles\[2\]: give the orientation once, as rpy_deg \(degrees\) or rpy \(radians\), "
+     r"not rpy_deg and rpy$"),
     ({"center": [0, 0, "1"], "radius": 0.1}, r"^obstacles\[2\]\.center must be a list of 3 numbers"),
     ({"center": [0, 0, True], "radius": 0.1}, r"obstacles\[2\]\.center must be a list of 3 numbers"),
     ({"center": [0, 0], "radius": 0.1}, r"obstacles\[2\]\.center must be a list of 3 numbers"),

@@ -112,8 +112,7 @@ def test_goal_pose_in_every_form_reaches_the_pose_with_the_same_joints():
     rpy = np.deg2rad(RPY_DEG)
     quat = quat_of_rpy(*rpy)
     forms = {"rpy_deg": {"xyz": XYZ, "rpy_deg": RPY_DEG}, "rpy": {"xyz": XYZ, "rpy": rpy.tolist()},
-             "quat": {"xyz": XYZ, "quat": quat},
-             "quat, not normalised": {"xyz": XYZ, "quat": (3.0 * np.array(quat)).tolist()}}
+             "quat": {"xyz": XYZ, "quat": quat}}
     goals = {}
     for name, form in forms.items():
         s = Scenario.from_dict(task(goal_pose=form))
@@ -180,11 +179,14 @@ def test_a_named_feasible_branch_is_taken_and_written_back():
     ({"goal_pose": {"xyz": [3.0, 0.0, 0.5]}}, ["goal_pose", "[3.0, 0.0, 0.5]", "unreachable"]),
     ({"goal_pose": {"xyz": XYZ, "rpy_deg": RPY_DEG, "quat": [1, 0, 0, 0]}},
      ["goal_pose", "not rpy_deg and quat"]),
-    ({"goal_pose": {"xyz": XYZ, "quat": [0, 0, 0, 0]}}, ["goal_pose", "non-zero"]),
+    ({"goal_pose": {"xyz": XYZ, "rpy_deg": RPY_DEG, "rpy": [0.0, 0.0, 0.0]}},
+     ["goal_pose", "not rpy_deg and rpy"]),
+    ({"goal_pose": {"xyz": XYZ, "quat": [0, 0, 0, 0]}}, ["goal_pose.quat", "norm 0, not 1"]),
     ({"goal_pose": {"xyz": XYZ, "rpy_degs": RPY_DEG}}, ["goal_pose", "rpy_degs"]),
     ({"goal_pose": {"rpy_deg": RPY_DEG}}, ["goal_pose needs xyz"]),
 ], ids=["collision", "limits", "no solution", "branch 9", "bool", "not a pose end", "goal_deg too",
-        "goal too", "unreachable", "two orientations", "zero quat", "unknown key", "no xyz"])
+        "goal too", "unreachable", "two orientations", "degrees and radians", "zero quat", "unknown key",
+        "no xyz"])
 def test_bad_pose_ends_and_branches_are_named(change, says):
     with pytest.raises(ValueError) as error:
         Scenario.from_dict(task(**change))

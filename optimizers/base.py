@@ -62,8 +62,8 @@ class AskTell:
         self._pending: np.ndarray | None = None
         self._setup()
         if self.batch_size > self.budget:
-            raise ValueError(f"budget {self.budget} is below one population of {self.name} "
-                             f"({self.batch_size} evaluations)")
+            raise ValueError(f"budget {self.budget} is too small for {self.name}: the least budget is "
+                             f"{self.batch_size} (one batch: its population for {self.dim} variables)")
         return self
 
     def ask(self) -> np.ndarray:

@@ -82,8 +82,13 @@ def _seconds(value) -> str:
 
 
 def _optimize(args: argparse.Namespace) -> int:
+    from .pipeline import MIN_VIA_POINTS
     from .planning import PlanningError, plan, summary, write_outputs
 
+    if args.optimizer == "pipeline" and args.via_points is not None and args.via_points < MIN_VIA_POINTS:
+        # Said here, in the option's name: the pipeline's own check names its argument.
+        raise ValueError(f"--via-points {args.via_points}: the pipeline plans at least {MIN_VIA_POINTS} via "
+                         "point (its detours move them); 0, the direct motion, is for the other optimizers")
     checkpoint = args.out / "checkpoint.pkl"
     try:
         args.out.mkdir(parents=True, exist_ok=True)

@@ -72,6 +72,8 @@ from .peers import CMAES
 
 #: Fine via points of the default episode.
 NUM_VIA_POINTS = 6
+#: The fewest via points the pipeline plans: its detours and sine modes move via points.
+MIN_VIA_POINTS = 1
 #: Clearance margin (m) of the default episode: the optimum touches the obstacle.
 CLEARANCE_MARGIN = 0.001
 #: Peaks (phases) of the stage-1 detours.
@@ -141,8 +143,9 @@ class PlanPipeline(AskTell):
         self.goal_q = np.asarray(goal, dtype=float).copy()
         if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
             raise ValueError("start and goal must have shape (6,)")
-        if int(num_via_points) != num_via_points or num_via_points < 1:
-            raise ValueError(f"num_via_points must be a whole number >= 1, got {num_via_points}")
+        if int(num_via_points) != num_via_points or num_via_points < MIN_VIA_POINTS:
+            raise ValueError(f"num_via_points must be a whole number >= {MIN_VIA_POINTS}, "
+                             f"got {num_via_points}")
         for kind, fraction, width in stages:
             if kind not in ("bka-bumps", "cmaes-sines"):
                 raise ValueError(f"unknown stage kind {kind!r}")
@@ -176,10 +179,7 @@ class PlanPipeline(AskTell):
                              f"{7 * self.num_via + 1} dimensions, got {self.dim}")
         if not (np.all(self.lower == -1.0) and np.all(self.upper == 1.0)):
             raise ValueError("the pipeline's bounds must be the env's action box [-1, 1]")
-        fractions = np.array([f for _, f, _ in self.stages])
-        budgets = np.floor(self.budget * fractions / fractions.sum()).astype(int)
-        budgets[-1] = self.budget - budgets[:-1].sum()
-        self._budgets = [int(b) for b in budgets]
+        self._budgets = self.stage_budgets(self.budget)
         self._stage = -1
         self._stage_evals = 0
         self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
@@ -188,13 +188,41 @@ class PlanPipeline(AskTell):
         self._z = None
         self._next_stage()
         if self._sub is None:
-            raise ValueError(f"budget {self.budget} is too small for the pipeline's stages")
+            least, every = self.least_budgets()
+            raise ValueError(f"budget {self.budget} is too small for the pipeline: the least budget is "
+                             f"{least} (one batch of a stage; every stage runs from {every})")
+
+    def stage_budgets(self, budget: int) -> list[int]:
+        """Each stage's share of ``budget`` evaluations (the last takes the rounding)."""
+        fractions = np.array([f for _, f, _ in self.stages])
+        budgets = np.floor(budget * fractions / fractions.sum()).astype(int)
+        budgets[-1] = budget - budgets[:-1].sum()
+        return [int(b) for b in budgets]
+
+    def stage_batch(self, kind: str) -> int:
+        """Evaluations in one batch (population) of a stage of ``kind``."""
+        if kind == "bka-bumps":
+            return self.pop
+        dim = self.stage_basis(kind).shape[1] * 6
+        return 2 * (4 + int(3 * np.log(dim)))  # twice pycma's default
+
+    def least_budgets(self) -> tuple[int, int]:
+        """The least budget with which a stage runs a batch (a stage whose share is below
+        one batch is skipped), and the least with which every stage does."""
+        batches = [self.stage_batch(kind) for kind, _, _ in self.stages]
+        least = every = None
+        budget = 0
+        while every is None:  # each share grows without bound with the budget: this ends
+            budget += 1
+            fits = [b >= n for b, n in zip(self.stage_budgets(budget), batches, strict=True)]
+            least = least or (budget if any(fits) else None)
+            every = budget if all(fits) else None
+        return least, every
 
     def _make_sub(self, kind: str) -> AskTell:
         if kind == "bka-bumps":
-            return BlackWingedKite(pop=self.pop)
-        dim = self.stage_basis(kind).shape[1] * 6
-        return CMAES(popsize=2 * (4 + int(3 * np.log(dim))))  # twice pycma's default
+            return BlackWingedKite(pop=self.stage_batch(kind))
+        return CMAES(popsize=self.stage_batch(kind))
 
     def _next_stage(self) -> None:
         """Start the next stage that fits its budget, centred on the best so far."""

@@ -23,35 +23,51 @@ from pathlib import Path
 
 import numpy as np
 
-from aubo_env.files import append_line, read_json_lines, read_mapping
+from aubo_env.files import append_line, is_number, read_json_lines, read_mapping, unknown_keys
 from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize
 from .objective import EpisodeObjective
-from .pipeline import planner_setup
+from .pipeline import MIN_VIA_POINTS, planner_setup
 
-KNOWN_KEYS = {"scenarios", "optimizers", "seeds", "budget", "num_via_points", "timing", "clearance_margin"}
+KNOWN_KEYS = ("scenarios", "optimizers", "seeds", "budget", "num_via_points", "timing", "clearance_margin")
+
+
+def _whole(value) -> int | None:
+    """``value`` as an int when it is a whole number (YAML's ``3e4`` too), else None."""
+    return int(value) if is_number(value) and float(value).is_integer() else None
 
 
 def load_grid(path: str | Path) -> dict:
-    """Read and validate a sweep file (YAML); errors name the bad value."""
+    """Read and validate a sweep file (YAML); errors name the file, the key and the bad value."""
     path = Path(path)
     grid = read_mapping(path, "sweep", yaml_file=True)
-    unknown = set(grid) - KNOWN_KEYS
+    unknown = unknown_keys(grid, KNOWN_KEYS)
     if unknown:
-        raise ValueError(f"{path}: unknown sweep keys {sorted(unknown)}")
+        raise ValueError(f"{path}: unknown sweep keys: {', '.join(unknown)}; the known keys are "
+                         f"{', '.join(KNOWN_KEYS)}")
     for key in ("scenarios", "optimizers", "seeds"):
         if not isinstance(grid.get(key), list) or not grid[key]:
             raise ValueError(f"{path}: {key} must be a non-empty list")
     bad = [o for o in grid["optimizers"] if o not in ("pipeline", *OPTIMIZERS)]
     if bad:
         raise ValueError(f"{path}: unknown optimizers {bad}; choose from {['pipeline', *sorted(OPTIMIZERS)]}")
-    if any(not isinstance(s, int) or isinstance(s, bool) or s < 0 for s in grid["seeds"]):
+    seeds = [_whole(s) for s in grid["seeds"]]
+    if any(s is None or s < 0 for s in seeds):
         raise ValueError(f"{path}: seeds must be whole numbers >= 0, got {grid['seeds']}")
-    budget = grid.get("budget", 30_030)
-    if not isinstance(budget, int) or isinstance(budget, bool) or budget < 1:
-        raise ValueError(f"{path}: budget must be a whole number >= 1, got {budget!r}")
+    grid["seeds"] = seeds
+    budget = _whole(grid.get("budget", 30_030))
+    if budget is None or budget < 1:
+        raise ValueError(f"{path}: budget must be a whole number >= 1, got {grid.get('budget')!r}")
     grid["budget"] = budget
+    if "num_via_points" in grid:
+        least = MIN_VIA_POINTS if "pipeline" in grid["optimizers"] else 0
+        count = _whole(grid["num_via_points"])
+        if count is None or count < least:
+            why = f" (the pipeline plans at least {least})" if least else ""
+            raise ValueError(f"{path}: num_via_points must be a whole number >= {least}{why}, got "
+                             f"{grid['num_via_points']!r}")
+        grid["num_via_points"] = count
     grid["base"] = str(path.parent)
     grid["tasks"] = scenario_names(grid["scenarios"], path.parent)
     return grid

@@ -226,3 +226,105 @@ def test_one_reader_serves_every_orientation():
         read_orientation({"rpy": [0, 0, 0], "quat": [1, 0, 0, 0]}, "tool")
     with pytest.raises(ValueError, match=r"^tool\.quat must be a list of 4 numbers"):
         read_orientation({"quat": [1, 0, 0]}, "tool")
+
+
+# -- the command line's messages, in the user's terms ---------------------------------------
+def refused(capsys, argv) -> str:
+    """Run the command line in this process; it must exit 2 with one line on stderr."""
+    from optimizers import cli
+
+    try:
+        code = cli.main(argv)
+    except SystemExit as done:  # argparse's own refusals
+        code = done.code
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    return err
+
+
+def test_via_points_0_for_the_pipeline_is_refused_as_the_option(capsys, tmp_path):
+    err = refused(capsys, ["optimize", "--via-points", "0", "--budget", "100", "--out", str(tmp_path),
+                           "--quiet", "--no-plots"])
+    assert "--via-points 0" in err and "at least 1" in err and "num_via_points" not in err
+    assert not (tmp_path / "result.json").exists()
+
+
+def test_via_points_0_is_the_direct_motion_for_the_other_optimizers(capsys, tmp_path):
+    from optimizers import cli
+
+    free = tmp_path / "free.yaml"  # no obstacle: the direct motion is feasible
+    free.write_text(PAPER_ENDS)
+    code = cli.main(["optimize", "--scenario", str(free), "--optimizer", "random", "--via-points", "0",
+                     "--budget", "30", "--out", str(tmp_path), "--quiet", "--no-plots"])
+    assert code == 0, capsys.readouterr().err
+    assert json.loads((tmp_path / "result.json").read_text())["num_via_points"] == 0
+
+
+def least_budget(message: str) -> int:
+    found = re.search(r"the least budget is (\d+)", message)
+    assert found, message
+    return int(found.group(1))
+
+
+def test_a_budget_too_small_for_the_pipeline_says_the_least_that_runs(capsys, tmp_path):
+    from optimizers.pipeline import make_pipeline
+
+    err = refused(capsys, ["optimize", "--budget", "1", "--out", str(tmp_path), "--quiet", "--no-plots"])
+    least = least_budget(err)
+    every = int(re.search(r"every stage runs from (\d+)", err).group(1))
+    bounds = np.tile([-1.0, 1.0], (43, 1))  # the default pipeline's action box: 7 x 6 + 1
+    with pytest.raises(ValueError, match="too small"):
+        make_pipeline().start(bounds, 0, least - 1)
+    assert make_pipeline().start(bounds, 0, least).stage == 1  # the BKA stage's share is too small
+    assert make_pipeline().start(bounds, 0, every - 1).stage == 1
+    assert make_pipeline().start(bounds, 0, every).stage == 0  # both stages run
+
+
+@pytest.mark.parametrize("optimizer, dim, batch", [
+    ("bka", 15, 30),  # the seed's population
+    # pycma's default population, 4 + floor(3 ln d), for d = 7 x 2 + 1 (2 via points)
+    ("cmaes", 15, 4 + math.floor(3 * math.log(15))),
+])
+def test_a_budget_too_small_for_an_optimiser_says_the_least_that_runs(capsys, tmp_path, optimizer, dim,
+                                                                      batch):
+    from optimizers.driver import minimize
+
+    err = refused(capsys, ["optimize", "--optimizer", optimizer, "--budget", "1", "--out", str(tmp_path),
+                           "--quiet", "--no-plots"])
+    least = least_budget(err)
+    assert least == batch
+    bounds = np.tile([-1.0, 1.0], (dim, 1))
+    result = minimize(lambda x: (x**2).sum(axis=1), bounds, optimizer, least, progress=False)
+    assert result.evaluations == least  # one batch runs
+    with pytest.raises(ValueError, match=f"the least budget is {least}"):
+        minimize(lambda x: (x**2).sum(axis=1), bounds, optimizer, least - 1, progress=False)
+
+
+def write_grid(tmp_path, text):
+    path = tmp_path / "grid.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_an_unknown_sweep_key_gets_a_did_you_mean(tmp_path):
+    from optimizers.sweep import load_grid
+
+    path = write_grid(tmp_path, "scenarios: [paper]\noptimisers: [bka]\nseeds: [0]\n")
+    with pytest.raises(ValueError, match=r"unknown sweep keys: 'optimisers' \(did you mean 'optimizers'\?\); "
+                                         r"the known keys are scenarios, optimizers"):
+        load_grid(path)
+
+
+def test_sweep_numbers_in_exponent_form_and_the_pipelines_via_points(tmp_path):
+    from optimizers.sweep import load_grid
+
+    grid = load_grid(write_grid(tmp_path, "scenarios: [paper]\noptimizers: [bka]\nseeds: [0, 1]\n"
+                                          "budget: 3e4\nnum_via_points: 0\n"))
+    assert grid["budget"] == 30_000 and isinstance(grid["budget"], int) and grid["num_via_points"] == 0
+    with pytest.raises(ValueError, match=r"grid\.yaml: num_via_points must be a whole number >= 1 "
+                                         r"\(the pipeline"):
+        load_grid(write_grid(tmp_path, "scenarios: [paper]\noptimizers: [pipeline]\nseeds: [0]\n"
+                                       "num_via_points: 0\n"))
+    with pytest.raises(ValueError, match=r"budget must be a whole number >= 1, got 2\.5"):
+        load_grid(write_grid(tmp_path, "scenarios: [paper]\noptimizers: [bka]\nseeds: [0]\nbudget: 2.5\n"))

@@ -97,7 +97,7 @@ def test_ask_tell_contract():
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"bounds": [[0, 1], [2, 2]]}, r"bounds\[1\]: lower 2.0 must be below upper 2.0"),
-    ({"budget": 10}, "below one population"),
+    ({"budget": 10}, r"budget 10 is too small for bka: the least budget is 30 \(one batch"),
     ({"optimizer": "simplex"}, "unknown optimizer 'simplex'"),
     ({"bounds": [[0, np.inf]]}, "finite"),
 ])

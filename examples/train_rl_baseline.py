@@ -1,6 +1,6 @@
 """Train the Stable-Baselines3 baseline on the trajectory environment.
 
-    python examples/train_rl_baseline.py                                   # SAC, paper task
+    python examples/train_rl_baseline.py                                   # PPO, paper task
     python examples/train_rl_baseline.py --algo ppo --env AuboTrajectoryRandom-v0 --out models/ppo
 
 The same as ``aubo-kite train``.  Hyperparameters: optimizers/hyperparams/<algo>.yml.

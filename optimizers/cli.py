@@ -106,6 +106,18 @@ def _optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _warm_start(saved: float | None) -> str:
+    """The median evaluations the warm start saved (negative: cost) to come within 5% of
+    the cold run's time, in words."""
+    if saved is None:
+        return "the warm start: n/a (no task where both runs came within 5%)"
+    if saved > 0:
+        return f"the warm start saved {saved:,.0f} evaluations (median) to come within 5%"
+    if saved < 0:
+        return f"the warm start cost {-saved:,.0f} more evaluations (median) to come within 5%"
+    return "the warm start saved no evaluations (median) to come within 5%"
+
+
 def _train(args: argparse.Namespace) -> int:
     import json
 
@@ -129,12 +141,10 @@ def _train(args: argparse.Namespace) -> int:
         seeds = range(100_000, 100_000 + args.eval_tasks)  # never drawn in training
         report = rl.held_out_report(model, seeds, args.bka_budget, progress=not args.quiet)
         record["held_out"] = report
-        saved = report["median_evals_saved"]
-        saved = "n/a (no task where both runs came within 5%)" if saved is None else f"{saved:,.0f}"
         print(f"held-out tasks ({report['tasks']}): policy feasible {report['policy_feasible_rate']:.0%}, "
               f"median {_seconds(report['policy_median_s'])}; BKA median {_seconds(report['bka_median_s'])}; "
               f"one fixed action feasible {report['fixed_mean_policy_action']['feasible_rate']:.0%}; "
-              f"warm start saves {saved} evaluations (median)")
+              f"{_warm_start(report['median_evals_saved'])}")
     atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
     return 0
 
@@ -149,7 +159,7 @@ def _compare(args: argparse.Namespace) -> int:
         raise ValueError(f"--methods: unknown methods {sorted(unknown)}; choose from {', '.join(every)}"
                          if unknown else f"--methods: name at least one of {', '.join(every)}")
     result = compare.run(args.out, args.budget, args.seeds, args.rl_seeds, args.rl_tasks, args.tasks,
-                         methods, progress=not args.quiet, scenarios=args.scenario)
+                         methods, progress=not args.quiet, scenarios=args.scenario or [])
     print(compare.table(result["summary"], args.budget))
     print(f"wrote {args.out}/table.md, compare.json, convergence.png")
     return 0
@@ -166,7 +176,29 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The envs and algorithms ``train`` trains, the first of each its default.
+TRAIN_ENVS = ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0", "AuboTrajectoryRandomCell-v0")
+TRAIN_ALGORITHMS = ("ppo", "sac", "td3")
+
+
+def _shipped_steps() -> str:
+    """The shipped hyperparameter files' n_timesteps per env and algorithm, for the help."""
+    from .rl import load_hyperparams
+
+    described: dict[str, list[str]] = {}
+    for env in TRAIN_ENVS:
+        by_count: dict[int, list[str]] = {}
+        for algo in TRAIN_ALGORITHMS:
+            by_count.setdefault(int(load_hyperparams(algo, env)["n_timesteps"]), []).append(algo)
+        text = (f"{next(iter(by_count)):,}" if len(by_count) == 1 else
+                ", ".join(f"{' and '.join(algos)} {count:,}" for count, algos in by_count.items()))
+        described.setdefault(text, []).append(env)
+    return "; ".join(f"{' and '.join(envs)}: {text}" for text, envs in described.items())
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from .compare import SUITE
+
     fmt = {"formatter_class": _HelpFormatter}
     parser = _Parser(prog="aubo-kite", description=DESCRIPTION, **fmt)
     parser.add_argument("--version", action="version", version=f"aubo-kite {_version()}")
@@ -184,7 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="pipeline: BKA, then a CMA-ES refinement, on a 6-via-point spline; or one "
                      "optimiser alone on a 2-via-point spline")
     opt.add_argument("--budget", type=_whole(1), default=30_030,
-                     help="episode evaluations (30,030: the seed's pop 30 x (1 + 2 x 500 iterations))")
+                     help="episode evaluations (default: 30,030, the seed's pop 30 x (1 + 2 x 500 "
+                     "iterations))")
     opt.add_argument("--seed", type=_whole(0), default=0, help="random seed: same seed, same result")
     opt.add_argument("--via-points", type=_whole(0), default=None,
                      help="via points of the spline (default: 6 for the pipeline, 2 for the others)")
@@ -210,16 +243,17 @@ def build_parser() -> argparse.ArgumentParser:
     opt.set_defaults(run=_optimize)
 
     train = sub.add_parser("train", help="train the Stable-Baselines3 baseline (needs the rl extra)",
-                           description="Train SAC, PPO or TD3 on an AuboTrajectory env and save the model "
+                           description="Train PPO, SAC or TD3 on an AuboTrajectory env and save the model "
                            "as OUT/<algo>_<env>.zip; needs the rl extra.", **fmt)
-    train.add_argument("--algo", default="sac", choices=("sac", "ppo", "td3"), help="the algorithm")
-    train.add_argument("--env", default="AuboTrajectory-v0",
-                       choices=("AuboTrajectory-v0", "AuboTrajectoryRandom-v0",
-                                "AuboTrajectoryRandomCell-v0"),
+    # PPO by default: on two cores it runs about five times as many steps a second as SAC
+    # (README), and the kept random-task policy is PPO's.
+    train.add_argument("--algo", default=TRAIN_ALGORITHMS[0], choices=TRAIN_ALGORITHMS, help="the algorithm")
+    train.add_argument("--env", default=TRAIN_ENVS[0], choices=TRAIN_ENVS,
                        help="the paper task, a new random task of spheres, or a new random work cell "
                             "each episode")
     train.add_argument("--steps", type=_whole(1), default=None,
-                       help="training steps (default: the hyperparameter file's n_timesteps)")
+                       help="training steps (default: the hyperparameter file's n_timesteps; "
+                            f"{_shipped_steps()})")
     train.add_argument("--seed", type=_whole(0), default=0, help="random seed")
     train.add_argument("--hyperparams", type=Path, default=None,
                        help="a zoo-style YAML file (default: optimizers/hyperparams/<algo>.yml)")
@@ -239,9 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--rl-seeds", type=_whole(0), default=2, help="seeds per RL method (minutes a run)")
     cmp.add_argument("--rl-tasks", type=_whole(0), default=1, help="how many tasks RL runs on (paper first)")
     cmp.add_argument("--tasks", type=_whole(0), default=None,
-                     help="how many suite tasks beside the paper's (default: all of them)")
+                     help=f"how many suite tasks beside the paper's (default: all {len(SUITE)} of them)")
     cmp.add_argument("--methods", default=None, help="comma-separated subset (default: every method)")
-    cmp.add_argument("--scenario", type=Path, action="append", default=[], metavar="FILE",
+    cmp.add_argument("--scenario", type=Path, action="append", default=None, metavar="FILE",
                      help="a task of your own after the suite's, under its name (the file's name key, "
                           "else its stem; repeatable)")
     cmp.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder")
@@ -250,8 +284,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser("sweep", help="run a grid of scenarios x optimisers x seeds on Dask",
                            description="Run a grid of scenarios x optimisers x seeds on a Dask cluster "
-                           "(the sweep extra) or, with --sequential, in this process.", **fmt)
-    sweep.add_argument("grid", type=Path, help="the sweep's YAML file")
+                           "(the sweep extra) or, with --sequential, in this process. The grid is a YAML "
+                           "file with the keys scenarios (a list; each one of: paper, the paper task; "
+                           "random:N, N random tasks of spheres, seeds 0..N-1; cell:N, N random work "
+                           "cells; or a scenario file, relative to the grid file), optimizers (a list of "
+                           f"{', '.join(['pipeline', *sorted(OPTIMIZERS)])}), seeds (a list of whole "
+                           "numbers), "
+                           "budget (episodes a job, default 30,030) and, optional, num_via_points, timing "
+                           "and clearance_margin (m), as optimize's --via-points, --timing and --margin.",
+                           **fmt)
+    sweep.add_argument("grid", type=Path, help="the sweep's YAML file (see above)")
     sweep.add_argument("--results", type=Path, default=Path("results/sweep.jsonl"),
                        help="JSON-lines results; a sweep over an existing file runs only what is missing")
     sweep.add_argument("--address", default=None, help="a Dask scheduler address (default: a LocalCluster)")

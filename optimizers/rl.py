@@ -1,4 +1,4 @@
-"""The RL baseline: Stable-Baselines3 (SAC by default, PPO, TD3) on the same environment.
+"""The RL baseline: Stable-Baselines3 (PPO by default, SAC, TD3) on the same environment.
 
 Two uses.  On ``AuboTrajectory-v0`` (one fixed task) RL is a black-box optimiser: every
 training episode is one trajectory tried, and :class:`BestSoFar` keeps the best feasible
@@ -107,7 +107,7 @@ class TrainResult:
     steps: int = 0
 
 
-def train(algo: str = "sac", env_id: str = "AuboTrajectory-v0", steps: int | None = None, seed: int = 0,
+def train(algo: str = "ppo", env_id: str = "AuboTrajectory-v0", steps: int | None = None, seed: int = 0,
           out: str | Path = "results/rl", eval_freq: int | None = None, n_eval_episodes: int = 10,
           progress: bool = True, env_kwargs: dict | None = None, hyperparams: str | Path | None = None
           ) -> TrainResult:
@@ -232,17 +232,20 @@ def policy_report(model, scenario_seeds, bka_budget: int = 30_030, progress: boo
                      "bka_feasible": bool(cold.f <= limit), "bka_s": cold.f if cold.f <= limit else None,
                      "warm_bka_s": warm.f if warm.f <= limit else None,
                      "evals_to_5pct_cold": reach_cold, "evals_to_5pct_warm": reach_warm})
-    feasible = [r for r in rows if r["policy_feasible"]]
     both = [r for r in rows if r["evals_to_5pct_cold"] and r["evals_to_5pct_warm"]]
     return {
         "tasks": len(rows),
-        "policy_feasible_rate": len(feasible) / max(1, len(rows)),
-        "policy_median_s": float(np.median([r["policy_s"] for r in feasible])) if feasible else None,
-        "bka_median_s": float(np.median([r["bka_s"] for r in rows if r["bka_s"]])) if rows else None,
-        "median_evals_saved": float(np.median([r["evals_to_5pct_cold"] - r["evals_to_5pct_warm"]
-                                               for r in both])) if both else None,
+        "policy_feasible_rate": sum(r["policy_feasible"] for r in rows) / max(1, len(rows)),
+        "policy_median_s": _median([r["policy_s"] for r in rows if r["policy_feasible"]]),
+        "bka_median_s": _median([r["bka_s"] for r in rows if r["bka_feasible"]]),
+        "median_evals_saved": _median([r["evals_to_5pct_cold"] - r["evals_to_5pct_warm"] for r in both]),
         "rows": rows,
     }
+
+
+def _median(values: list) -> float | None:
+    """The median, or None for no values (numpy's is NaN, with a RuntimeWarning)."""
+    return float(np.median(values)) if values else None
 
 
 def fixed_action_report(scenario_seeds, action: np.ndarray, model=None) -> dict:
@@ -256,8 +259,7 @@ def fixed_action_report(scenario_seeds, action: np.ndarray, model=None) -> dict:
         rows.append((info["feasible"], info["duration"]))
         env.close()
     feasible = [d for f, d in rows if f]
-    return {"feasible_rate": len(feasible) / max(1, len(rows)),
-            "median_s": float(np.median(feasible)) if feasible else None}
+    return {"feasible_rate": len(feasible) / max(1, len(rows)), "median_s": _median(feasible)}
 
 
 def held_out_report(model, scenario_seeds, bka_budget: int = 30_030, progress: bool = True) -> dict:

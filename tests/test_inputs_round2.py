@@ -6,6 +6,7 @@ import json
 import math
 import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -328,3 +329,69 @@ def test_sweep_numbers_in_exponent_form_and_the_pipelines_via_points(tmp_path):
                                        "num_via_points: 0\n"))
     with pytest.raises(ValueError, match=r"budget must be a whole number >= 1, got 2\.5"):
         load_grid(write_grid(tmp_path, "scenarios: [paper]\noptimizers: [bka]\nseeds: [0]\nbudget: 2.5\n"))
+
+
+# -- help texts ------------------------------------------------------------------------------
+def help_of(command: str, dest: str) -> str:
+    from optimizers import cli
+
+    sub = cli.build_parser()._subparsers._group_actions[0].choices[command]
+    action = next(a for a in sub._actions if a.dest == dest)
+    return sub.formatter_class(command)._get_help_string(action)
+
+
+def test_the_budget_help_says_its_default_once():
+    text = help_of("optimize", "budget")
+    assert text.count("default") == 1 and text.count("30,030") + text.count("30030") == 1, text
+
+
+def test_compare_help_gives_the_suites_size_and_no_empty_default():
+    from optimizers.compare import SUITE
+
+    assert "default" not in help_of("compare", "scenario")  # no "(default: [])"
+    assert f"all {len(SUITE)} of them" in help_of("compare", "tasks")
+
+
+def test_the_sweep_help_describes_its_grid_file():
+    from optimizers import cli
+
+    sweep = cli.build_parser()._subparsers._group_actions[0].choices["sweep"]
+    for word in ("scenarios", "optimizers", "seeds", "budget", "paper", "random:N", "cell:N", "scenario file",
+                 "num_via_points", "timing", "clearance_margin"):
+        assert word in sweep.description, word
+
+
+def test_train_defaults_to_ppo_and_shows_the_step_counts_of_the_shipped_files():
+    import yaml
+
+    from optimizers import cli
+
+    assert cli.build_parser().parse_args(["train"]).algo == "ppo"
+    text = " ".join(help_of("train", "steps").split())
+    folder = Path(cli.__file__).parent / "hyperparams"
+    for algo in ("ppo", "sac", "td3"):
+        table = yaml.safe_load((folder / f"{algo}.yml").read_text())  # read here, not by the code
+        for env in ("AuboTrajectory-v0", "AuboTrajectoryRandom-v0", "AuboTrajectoryRandomCell-v0"):
+            assert f"{table[env]['n_timesteps']:,}" in text, (algo, env, text)
+    ppo = yaml.safe_load((folder / "ppo.yml").read_text())
+    assert f"ppo {ppo['AuboTrajectoryRandom-v0']['n_timesteps']:,}" in text
+
+
+@pytest.mark.parametrize("saved, says", [
+    (-120.0, "the warm start cost 120 more evaluations (median)"),
+    (250.0, "the warm start saved 250 evaluations (median)"),
+    (0.0, "the warm start saved no evaluations"),
+])
+def test_train_says_what_the_warm_start_saved_or_cost_in_words(capsys, tmp_path, monkeypatch, saved, says):
+    from optimizers import cli, rl
+
+    model = tmp_path / "ppo_AuboTrajectoryRandom-v0.zip"
+    monkeypatch.setattr(rl, "train", lambda *a, **k: rl.TrainResult(model, 1.5, None, seconds=1.0, steps=300))
+    monkeypatch.setattr(rl, "load", lambda path: object())
+    monkeypatch.setattr(rl, "held_out_report", lambda *a, **k: {
+        "tasks": 2, "policy_feasible_rate": 0.5, "policy_median_s": 2.0, "bka_median_s": 1.8,
+        "median_evals_saved": saved, "rows": [], "fixed_mean_policy_action": {"feasible_rate": 0.0}})
+    code = cli.main(["train", "--env", "AuboTrajectoryRandom-v0", "--eval-tasks", "2", "--out", str(tmp_path),
+                     "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0 and says in out and "-120" not in out, out

@@ -68,12 +68,17 @@ def test_training_repeats_bit_for_bit_with_its_seed_and_not_with_another(algo, t
         assert not np.array_equal(x["action"], z["action"])
 
 
+# BKA finds nothing feasible in 330 episodes here: the medians of no runs must be None,
+# not numpy's NaN with a "Mean of empty slice" RuntimeWarning.
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_warm_start_report_runs(tmp_path):
     model = rl.load(rl.train("ppo", ENV, steps=200, seed=0, out=tmp_path, eval_freq=200, n_eval_episodes=1,
                              progress=False).model_path)
     report = rl.policy_report(model, [100_000], bka_budget=330, progress=False)
     assert report["tasks"] == 1 and 0 <= report["policy_feasible_rate"] <= 1
     assert report["rows"][0]["bka_feasible"] in (True, False)
+    if not report["rows"][0]["bka_feasible"]:
+        assert report["bka_median_s"] is None
 
 
 def strip_wall_time(table: str) -> list[str]:

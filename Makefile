@@ -5,19 +5,24 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip --disable-pip-version-check -q
+# An editable install of this project.  setuptools' editable build warns, in a block of
+# asterisks that pip prints even with -q, that folders named like the package may shadow
+# it; here those folders are the package.  Only messages starting "Editable installation"
+# are silenced (in pip and in the build backend it starts): every other warning shows.
+EDITABLE := PYTHONWARNINGS="ignore:Editable installation" $(PIP) install -e
 
 .PHONY: optimize test bench clean
 
 $(VENV)/.core: pyproject.toml
 	python3 -m venv $(VENV)
 	$(PIP) install --upgrade pip
-	$(PIP) install -e .
+	$(EDITABLE) .
 	touch $@
 
 # The RL extra needs torch; its CPU build goes in first, or pip takes a CUDA build of GBs.
 $(VENV)/.full: $(VENV)/.core
 	$(PIP) install torch==2.13.0
-	$(PIP) install -e ".[dev,rl]"
+	$(EDITABLE) ".[dev,rl]"
 	touch $@
 
 optimize: $(VENV)/.core
@@ -28,7 +33,7 @@ test: $(VENV)/.full
 	$(PY) -m pytest -q
 
 $(VENV)/.bench: $(VENV)/.core
-	$(PIP) install -e ".[bench]"
+	$(EDITABLE) ".[bench]"
 	touch $@
 
 bench: $(VENV)/.bench

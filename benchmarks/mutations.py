@@ -125,6 +125,23 @@ MUTATIONS = [
              '"box": lambda o: 0.5 * np.asarray(o.size),',
              '"box": lambda o: np.asarray(o.size),',
              ("tests/test_cells.py",)),
+    # Guarantees of issue 21 that no test held.
+    Mutation("a box accepts NaN or inf in its size", "aubo_env/obstacles.py",
+             "        if not np.all(np.isfinite(size)) or np.any(size <= 0.0):\n",
+             "        if np.any(size <= 0.0):  # NaN and inf are not <= 0: they pass\n",
+             ("tests/test_obstacles.py",)),
+    Mutation("an orientation given twice (rpy_deg and rpy) is taken", "aubo_env/files.py",
+             "    if len(given) > 1:\n",
+             "    if False:  # the first of the keys given wins\n",
+             ("tests/test_pose_goals.py", "tests/test_obstacles.py")),
+    Mutation("a checkpoint with no run key is resumed as this run", "optimizers/driver.py",
+             '        stored = state.get("run_key")\n',
+             '        stored = state.get("run_key") or run_key  # an older checkpoint taken as this run\'s\n',
+             ("tests/test_optimizers.py",)),
+    Mutation("the pipeline's CMA-ES stage starts from the base motion", "optimizers/pipeline.py",
+             "            self._center = self._best_offsets.copy()\n",
+             "            self._center = base_offsets(self.start_q, self.goal_q, self.num_via)\n",
+             ("tests/test_pipeline.py",)),
 ]
 
 

@@ -323,6 +323,14 @@ def test_rpy_is_rz_ry_rx_about_fixed_axes():
      r"box size must be three positive numbers of metres, got \[1.0, 0.0, 1.0\]"),
     (lambda: Box((0, 0, 0), (1, -1, 1)), "box size must be three positive"),
     (lambda: Box((0, 0, 0), (1, 1)), r"box size must have shape \(3,\)"),
+    # Not a size at all: NaN is not <= 0, nor is infinity.
+    (lambda: Box((0, 0, 0), (1, np.nan, 1)), r"box size must be three positive numbers of metres, "
+                                             r"got \[1.0, nan"),
+    (lambda: Box((0, 0, 0), (np.inf, 1, 1)), r"box size must be three positive numbers of metres, got \[inf"),
+    (lambda: Sphere((0, 0, 0), np.inf), "obstacle radius must be a positive number"),
+    (lambda: Cylinder((0, 0, 0), np.nan, 1.0), "cylinder radius must be a positive"),
+    (lambda: Cylinder((0, 0, 0), np.inf, 1.0), "cylinder radius must be a positive"),
+    (lambda: Cylinder((0, 0, 0), 0.1, np.inf), "cylinder length must be a positive"),
     (lambda: Box((0, 0, 0), (1, 1, 1), (0, np.nan, 0)), "box rpy"),
     (lambda: Cylinder((0, 0, 0), -0.1, 1.0), "cylinder radius must be a positive number of metres, got -0.1"),
     (lambda: Cylinder((0, 0, 0), 0.1, 0.0), "cylinder length must be a positive"),

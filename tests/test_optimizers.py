@@ -186,6 +186,24 @@ def test_a_run_that_crashes_resumes_from_its_checkpoint_to_the_same_result(name,
     assert resumed.history == whole.history
 
 
+def test_a_checkpoint_that_records_no_run_is_not_resumed_as_this_run(tmp_path):
+    """A checkpoint of an older version holds no run key: it cannot show it is this run's,
+    so resuming with a run key refuses it instead of continuing someone else's run."""
+    import pickle
+
+    key = {"task": "paper", "version": "this one"}
+    path = tmp_path / "state.pkl"
+    minimize(sphere(SHIFT), BOUNDS, "bka", 630, seed=0, progress=False, checkpoint=path, run_key=key)
+    state = pickle.loads(path.read_bytes())
+    del state["run_key"]  # as the older versions wrote it
+    path.write_bytes(pickle.dumps(state))
+    calls = counting(sphere(SHIFT))
+    with pytest.raises(ValueError, match=r"state\.pkl belongs to another run: it does not record what run "
+                                         r"wrote it \(an older version's\); remove it or change --out"):
+        minimize(calls, BOUNDS, "bka", 630, seed=0, progress=False, checkpoint=path, resume=True, run_key=key)
+    assert calls.calls == 0  # refused before anything ran
+
+
 def test_callback_sees_the_optimiser_after_every_batch():
     seen = []
     fn = counting(sphere(SHIFT))

@@ -147,3 +147,30 @@ def test_the_margin_never_exceeds_the_tasks_own_clearance():
     assert planner_setup("pipeline", sc)[1]["clearance_margin"] == max(0.0, own - 0.001)
     with pytest.raises(ValueError, match=r"goal's own self clearance"):
         planner_setup("pipeline", sc, clearance_margin=0.001)
+
+
+def test_the_cmaes_stage_starts_from_the_best_of_the_bka_stage():
+    """Through ask/tell, on a cheap objective whose optimum is a detour 0.4 (in action units)
+    off the base motion: the first stage-2 population is centred on stage 1's best action,
+    not on the base motion."""
+    sc = paper_scenario()
+    s = np.arange(1, K + 1) / (K + 1)
+    progress = np.where(s < 0.5, 2 * s**2, 1 - 2 * (1 - s) ** 2)
+    base = np.zeros(7 * K + 1)  # the rest-to-rest base motion's action, by hand
+    base[: 6 * K] = ((progress - s)[:, None] * (sc.goal - sc.start)[None]).reshape(-1) / (np.pi / 2)
+    target = base.copy()
+    target[: 6 * K] += 0.4
+
+    def cost(x):
+        return ((x - target) ** 2).sum(axis=1)
+
+    opt = PlanPipeline(sc.start, sc.goal, K).start(np.tile([-1.0, 1.0], (7 * K + 1, 1)), 0, 3000)
+    while opt.stage == 0:
+        x = opt.ask()
+        opt.tell(x, cost(x))
+    best = opt.best_x.copy()  # the base class's record of the best action told
+    assert np.linalg.norm(best - base) > 1.0  # stage 1 went well away from the base motion
+    population = opt.ask()
+    assert opt.stage == 1 and len(population) == 28
+    centre = population.mean(axis=0)
+    assert np.linalg.norm(centre - best) < 0.25 * np.linalg.norm(best - base)

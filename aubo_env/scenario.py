@@ -10,9 +10,11 @@ A scenario loads from and saves to JSON or YAML::
 
 Every value is validated on construction; a bad one raises ``ValueError`` naming it (and,
 from :meth:`Scenario.load`, the file): unknown keys at every level, values that are not
-numbers, NaN or infinity, start equal to goal.  Degrees under ``start``/``goal`` get a hint
-at ``start_deg``/``goal_deg``; values under ``*_deg`` that all lie within +-pi (radians,
-most likely) raise a :class:`UserWarning`.
+numbers, NaN or infinity, start equal to goal, a key given twice.  Degrees under
+``start``/``goal`` get a hint at ``start_deg``/``goal_deg``; values under ``*_deg`` that
+all lie within +-pi (radians, most likely) raise a :class:`UserWarning`.  Orientations
+(of poses and obstacles) have the same two checks, by the rules of
+:func:`~aubo_env.files.read_orientation`.
 """
 
 from __future__ import annotations
@@ -249,9 +251,11 @@ class Scenario:
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
-        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file.  Every problem (a
-        missing or unreadable file, malformed JSON or YAML, a bad key or value) raises a
-        one-line ``ValueError`` (``FileNotFoundError`` for a missing file) naming the file."""
+        """Read a scenario from a ``.json`` or ``.yaml``/``.yml`` file (any other suffix:
+        JSON if it parses as JSON, else YAML; see :func:`~aubo_env.files.read_mapping`).
+        Every problem (a missing or unreadable file, malformed JSON or YAML, a key given
+        twice, a bad key or value) raises a one-line ``ValueError`` (``FileNotFoundError``
+        for a missing file) naming the file."""
         path = Path(path)
         data = read_mapping(path, "scenario")
         data.setdefault("name", path.stem)

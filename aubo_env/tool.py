@@ -33,7 +33,6 @@ import numpy as np
 
 from .envelope import Capsule
 from .files import unknown_keys
-from .ik import pose_matrix
 from .obstacles import Box, Cylinder, Sphere, obstacle_from_dict
 
 TOOL_KEYS = ("name", "tcp", "shapes")
@@ -171,8 +170,9 @@ class Tool:
 
 
 def _read_tcp(value, where: str) -> tuple[np.ndarray, dict]:
-    """The TCP transform (4, 4) and its normalised form."""
-    from .scenario import _numbers  # the scenario's number reader (one rule for every file)
+    """The TCP transform (4, 4) and its normalised form (the shared orientation reader:
+    degrees under ``rpy`` refused, a quaternion of another length than 1 refused)."""
+    from .files import read_numbers, read_orientation
 
     if not isinstance(value, dict):
         raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
@@ -180,17 +180,13 @@ def _read_tcp(value, where: str) -> tuple[np.ndarray, dict]:
     if hints:
         raise ValueError(f"unknown keys in {where}: {', '.join(hints)}; the known keys are "
                          f"{', '.join(TCP_KEYS)}")
-    given = [k for k in ("rpy_deg", "rpy", "quat") if k in value]
-    if len(given) > 1:
-        raise ValueError(f"{where}: give one of rpy_deg, rpy, quat, not {' and '.join(given)}")
-    form = {"xyz": _numbers(value.get("xyz", [0.0, 0.0, 0.0]), f"{where}.xyz").tolist()}
-    for key in given:
-        form[key] = _numbers(value[key], f"{where}.{key}").tolist()
-    rpy = np.deg2rad(form["rpy_deg"]) if "rpy_deg" in form else form.get("rpy")
-    try:
-        return pose_matrix(form["xyz"], rpy=rpy, quat=form.get("quat")), form
-    except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
+    orientation = read_orientation(value, where)
+    form = {"xyz": read_numbers(value.get("xyz", [0.0, 0.0, 0.0]), f"{where}.xyz", 3).tolist()}
+    if orientation.key is not None:
+        form[orientation.key] = orientation.values
+    tcp = np.eye(4)
+    tcp[:3, :3], tcp[:3, 3] = orientation.matrix, form["xyz"]
+    return tcp, form
 
 
 def _read_shape(data, where: str):
@@ -201,7 +197,7 @@ def _read_shape(data, where: str):
                          f"got {data!r}")
     kind = data.get("type", "sphere")
     if kind == "capsule":
-        from .scenario import _numbers
+        from .files import read_numbers
 
         hints = unknown_keys(data, CAPSULE_KEYS)
         if hints:
@@ -211,8 +207,8 @@ def _read_shape(data, where: str):
         if missing:
             raise ValueError(f"{where}: a capsule needs {' and '.join(missing)}, got {data!r}")
         try:
-            a, b = (tuple(_numbers(data[k], f"{where}.{k}")) for k in ("a", "b"))
-            return ToolCapsule(a, b, float(_numbers(data["radius"], f"{where}.radius")))
+            a, b = (tuple(read_numbers(data[k], f"{where}.{k}", 3)) for k in ("a", "b"))
+            return ToolCapsule(a, b, float(read_numbers(data["radius"], f"{where}.radius", None)))
         except ValueError as error:
             raise ValueError(f"{where}: {error}") from None
     if kind not in SHAPE_TYPES:

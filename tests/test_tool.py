@@ -41,6 +41,8 @@ def test_the_issue_example_reads_and_its_tcp_is_where_it_says():
     ({"shapes": [{"type": "capsule", "a": [0, 0, 0], "radius": 0.01}]}, "needs b"),
     ({"tcp": {"xyz": [0, 0, "a"]}}, "tool.tcp.xyz"),
     ({"tcp": {"xyz": [0, 0, 0.1], "rpy": [0, 0, 0], "quat": [1, 0, 0, 0]}}, "not rpy and quat"),
+    ({"tcp": {"xyz": [0, 0, 0.1], "rpy": [0, 0, 90]}}, "looks like degrees"),
+    ({"tcp": {"xyz": [0, 0, 0.1], "quat": [0, 2, 2, 0]}}, "not 1"),
 ])
 def test_bad_tools_are_refused_naming_the_value(data, message):
     with pytest.raises(ValueError, match=message):

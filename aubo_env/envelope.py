@@ -136,7 +136,8 @@ def fitted() -> Envelope:
             capsules.append(Capsule(link["link"], tuple(c["a"]), tuple(c["b"]), c["radius"]))
     pairs = tuple((index[tuple(p[0])], index[tuple(p[1])]) for p in data["self_pairs"])
     source = data["source"]
-    return Envelope(f"fitted to AUBO's collision meshes ({source['package']})", tuple(capsules), pairs)
+    return Envelope(f"fitted to AUBO's collision meshes ({source['package']} {source['version']})",
+                    tuple(capsules), pairs)
 
 
 def envelope_for(link_radius: float | None) -> Envelope:

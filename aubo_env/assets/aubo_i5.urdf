@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <robot name="aubo_i5">
   <material name="grey"><color rgba="0.75 0.75 0.78 1"/></material>
-  <!-- collision envelope: fitted to AUBO's collision meshes (aubo_description) -->
+  <!-- collision envelope: fitted to AUBO's collision meshes (aubo_description 1.3.3) -->
   <link name="base_link">
     <inertial><mass value="1.0"/><origin xyz="0 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
     <visual><origin xyz="0 0 -0.002977" rpy="0 0 0"/><geometry><sphere radius="0.087444"/></geometry><material name="grey"/></visual>

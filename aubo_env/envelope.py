@@ -85,6 +85,11 @@ class Envelope:
     capsules: tuple[Capsule, ...]
     self_pairs: tuple[tuple[int, int], ...]
     link_radius: float | None = None
+    #: Non-adjacent link pairs whose capsules overlap at every pose (a stand-in's artefact,
+    #: not a collision: e.g. the fitted base's ball and the upper arm's capsules round the
+    #: shoulder housing, where the meshes are 16 mm apart), with the reason; no check
+    #: measures them, PyBullet's re-check included.
+    overlapping: tuple[tuple[int, int], ...] = ()
 
     def __post_init__(self) -> None:
         for i, j in self.self_pairs:
@@ -136,8 +141,28 @@ def fitted() -> Envelope:
             capsules.append(Capsule(link["link"], tuple(c["a"]), tuple(c["b"]), c["radius"]))
     pairs = tuple((index[tuple(p[0])], index[tuple(p[1])]) for p in data["self_pairs"])
     source = data["source"]
+    # Of the link pairs left out, those whose capsules overlap already at q = 0 overlap at
+    # every pose (tests/test_envelope_fit.py measures it); the others merely never meet.
+    from .robot import frame_transforms
+
+    rest = world_capsules(Envelope("", tuple(capsules), ()), frame_transforms(np.zeros(NUM_JOINTS)))
+    overlapping = []
+    for key in data["self_pairs_left_out"]:
+        i, j = (int(k) for k in key.split("-"))
+        gaps = [_segment_gap(a1, b1, a2, b2) - r1 - r2
+                for (a1, b1, r1), c1 in zip(rest, capsules, strict=True) if c1.link == i
+                for (a2, b2, r2), c2 in zip(rest, capsules, strict=True) if c2.link == j]
+        if min(gaps) < 0:
+            overlapping.append((i, j))
     return Envelope(f"fitted to AUBO's collision meshes ({source['package']} {source['version']})",
-                    tuple(capsules), pairs)
+                    tuple(capsules), pairs, None, tuple(overlapping))
+
+
+def _segment_gap(a1, b1, a2, b2) -> float:
+    """Distance (m) between segments a1-b1 and a2-b2 (3,) each."""
+    from .collision import segment_segment_distance
+
+    return float(segment_segment_distance(*(np.asarray(v, float) for v in (a1, b1, a2, b2))))
 
 
 def envelope_for(link_radius: float | None) -> Envelope:

@@ -277,8 +277,8 @@ class BulletScene:
     def clearances(self) -> np.ndarray:
         """Obstacle, floor and self clearance (m) of the current pose, as in
         :mod:`aubo_env.collision` (self: every non-adjacent pair of links,
-        :data:`NON_ADJACENT_LINK_PAIRS`, and the tool against links 0..4); 1e6 where there is
-        nothing to measure."""
+        :data:`NON_ADJACENT_LINK_PAIRS`, but those the envelope's capsules overlap at every pose,
+        and the tool against links 0..4); 1e6 where there is nothing to measure."""
         # PyBullet numbers links from -1 (base): link k of the model is k - 1.
         tool = [name for name, _ in self.tool_bodies]
         parts = [ROBOT] + tool
@@ -287,7 +287,7 @@ class BulletScene:
         floor = min([self.closest_distance(ROBOT, FLOOR, link_a=k) for k in range(1, NUM_LINKS - 1)]
                     + [self.closest_distance(name, FLOOR) for name in tool])
         arm = [self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1)
-               for i, j in NON_ADJACENT_LINK_PAIRS]
+               for i, j in NON_ADJACENT_LINK_PAIRS if (i, j) not in self.envelope.overlapping]
         held = [self.closest_distance(name, ROBOT, link_b=k - 1) for name in tool for k in CHECKED_LINKS]
         own = min(arm + held)
         return np.minimum(np.array([obstacle, floor, own]), 1.0e6)

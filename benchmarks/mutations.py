@@ -60,7 +60,7 @@ MUTATIONS = [
              "UNIFORM_SELF_PAIRS = ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5))\n",
              COLLISION_TESTS + ("tests/test_scenario.py",)),
     Mutation("PyBullet re-check asks only the planner's old pair list", "aubo_env/sim.py",
-             "for i, j in NON_ADJACENT_LINK_PAIRS]\n",
+             "for i, j in NON_ADJACENT_LINK_PAIRS if (i, j) not in self.envelope.overlapping]\n",
              "for i, j in ((0, 5), (1, 3), (1, 4), (1, 5), (2, 4), (2, 5))]\n",
              COLLISION_TESTS),
     Mutation("resume ignores the checkpoint", "optimizers/driver.py",

@@ -299,3 +299,31 @@ def test_the_planners_envelope_holds_every_hull_vertex(hulls, link):
 
     capsules = [{"a": c.a, "b": c.b, "radius": c.radius} for c in fitted().link_capsules(link)]
     assert capsules and _outside_by(hulls[link], capsules) <= 0.0
+
+
+def test_the_pairs_no_check_measures_overlap_at_every_pose():
+    """The link pairs the envelope marks as overlapping (the base's ball and the upper arm's
+    capsules, round the shoulder housing) overlap at every one of 20,000 random poses, so
+    leaving them out of every check, PyBullet's included, hides no collision of the
+    envelope; the pairs left out for never meeting stay clear."""
+    from aubo_env.collision import segment_segment_distance
+    from aubo_env.envelope import fitted, world_capsules
+
+    envelope = fitted()
+    assert envelope.overlapping == ((0, 2),)
+    q = _random_poses(20_000, 7)
+    frames = frame_transforms(q)
+    links = [c.link for c in envelope.capsules]
+    ends = np.array([[np.concatenate([a, b]) for a, b, _ in world_capsules(envelope, f)] for f in frames])
+    radii = np.array([c.radius for c in envelope.capsules])
+
+    def gap(i, j):
+        return (segment_segment_distance(ends[:, i, :3].T, ends[:, i, 3:].T, ends[:, j, :3].T, ends[:, j, 3:].T)
+                - radii[i] - radii[j])
+
+    for a, b in envelope.overlapping:
+        per_pose = np.min([gap(i, j) for i in range(len(links)) for j in range(len(links))
+                           if links[i] == a and links[j] == b], axis=0)
+        assert per_pose.max() < 0
+    wrist = [i for i, link in enumerate(links) if link == 4], [j for j, link in enumerate(links) if link == 6]
+    assert min(gap(i, j).min() for i in wrist[0] for j in wrist[1]) > 0.004  # 4-6: never closer than 4.4 mm

@@ -110,7 +110,7 @@ def test_csv_has_units_its_last_row_at_the_end_time_and_a_sidecar(cubic):
     assert "last row at t = duration_s" in side["timing"]
     assert "(0.0000, -0.2155, 0.9850) m" in side["joint_zero"]
     assert "[180, -90, 0, -90, 0, 0]" in side["joint_zero"]
-    assert side["payload"].startswith("none")
+    assert side["payload"].startswith("not modelled") and side["tool"].startswith("none")
     np.testing.assert_allclose(side["end_accelerations_rad_s2"]["last_row"], qdd[-1])
     result = json.loads((out / "result.json").read_text())
     assert result["segment_durations_s"] == p.trajectory.durations.tolist() and "cubic_spline" not in result
@@ -122,14 +122,16 @@ def test_path_plot_is_to_scale_keyed_and_shows_capsules_floor_and_base(cubic):
     spans = [np.diff(lim)[0] for lim in (ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d())]
     np.testing.assert_allclose(spans, spans[0], rtol=1e-9)
     np.testing.assert_allclose(ax.get_box_aspect() / ax.get_box_aspect()[0], 1.0)
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    top = figs["path3d.png"].axes[1]  # the view from above, beside it, keyed
+    labels = [t.get_text() for t in top.get_legend().get_texts()]
     assert sum(label.startswith("arm at t = ") for label in labels) == 5
     assert any("(start)" in label for label in labels) and any("(goal)" in label for label in labels)
-    for needed in ("flange at the start", "flange at the goal", "obstacle", "floor (z = 0)", "base"):
+    for needed in ("flange at the start", "flange at the goal", "obstacles[0] (sphere)", "floor (z = 0)",
+                   "base"):
         assert needed in labels, needed
     surfaces = [c for c in ax.collections if isinstance(c, matplotlib.collections.PolyCollection)]
     assert len(surfaces) >= 5 * 6  # a capsule per link and instant, besides the sphere and floor
-    assert f"{p.scenario.link_radius * 100:g} cm" in ax.get_title()
+    assert "collision shapes" in ax.get_title() and top.get_aspect() == 1.0
 
 
 def test_joint_plot_labels_every_limit_and_keeps_its_legend_off_the_title(cubic):
@@ -168,14 +170,25 @@ def test_summary_without_obstacles_says_so(tmp_path):
 
 
 def test_a_clearance_under_the_margin_is_not_called_a_collision():
-    # The wrist fold rides at 2.5 mm at the paper task's ends: a 2 mm margin can be kept,
-    # and 630 episodes of BKA end 1.5 mm from it, clear but under the margin.
-    with pytest.raises(PlanningError) as caught:
-        plan(None, "bka", 630, 0, progress=False, clearance_margin=0.002)
-    message = str(caught.value)
-    assert "below the 0.002 m margin" in message and "collides" not in message
+    """An episode of the paper task whose wrist fold keeps 2.5 mm under a 3 mm self margin
+    (the obstacle clear by more than its 1 mm): infeasible, and the words say it does not
+    collide, but comes within 2.5 mm of itself."""
+    import aubo_env  # noqa: F401
+    from optimizers.objective import EpisodeObjective
+    from optimizers.planning.verdict import infeasible_reason
+
+    kwargs = {"num_via_points": 2, "timing": "min_feasible", "clearance_margin": 0.001, "self_margin": 0.003}
+    action = np.zeros((1, 15), np.float32)
+    action[0, [1, 7]], action[0, [2, 8]] = 0.6, -0.5  # the README's worked example: clear of the sphere
+    scores = EpisodeObjective("AuboTrajectory-v0", None, **kwargs).episode.evaluate(action)
+    info = {k: scores[k][0].item() for k in ("collision", "limit_ratio", "min_clearance", "floor_clearance",
+                                             "self_clearance")}
+    assert info["collision"] and 0 < info["self_clearance"] < 0.003 and info["min_clearance"] > 0
+    message = infeasible_reason(info, kwargs)
+    assert "below the 0.003 m margin" in message and "(self)" in message and "collides" not in message
 
 
 def test_a_margin_the_tasks_own_ends_cannot_keep_is_refused_up_front():
-    with pytest.raises(ValueError, match=r"margin 0.5 m is more than the start.s own self clearance"):
+    with pytest.raises(ValueError, match=r"margin 0.5 m is more than the start.s own floor clearance "
+                                         r"0.0485 m: no motion can keep it; at most 0.0475 m"):
         plan(None, "bka", 630, 0, progress=False, clearance_margin=0.5)

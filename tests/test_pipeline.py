@@ -124,29 +124,43 @@ def test_planner_setup_defaults_per_planner_and_refuses_free_timing():
     sc = paper_scenario()
     opt, kwargs = planner_setup("pipeline", sc)
     assert isinstance(opt, PlanPipeline) and opt.num_via == 6
-    assert kwargs == {"num_via_points": 6, "timing": "min_feasible", "clearance_margin": 0.001}
+    assert kwargs == {"num_via_points": 6, "timing": "min_feasible", "clearance_margin": 0.001,
+                      "self_margin": 0.0}
     assert planner_setup("bka", sc) == ("bka", {"num_via_points": 2, "timing": "min_feasible",
-                                                "clearance_margin": 0.0})
+                                                "clearance_margin": 0.0, "self_margin": 0.0})
     assert planner_setup("pipeline", sc, 4, clearance_margin=0.0)[1]["num_via_points"] == 4
     with pytest.raises(ValueError, match="min_feasible"):
         planner_setup("pipeline", sc, timing="optimize")
 
 
 def test_the_margin_never_exceeds_the_tasks_own_clearance():
-    """A goal 0.7 mm from the wrist fold (q4 = 100, q5 = -161 deg, a valid pose): the default
-    1 mm margin shrinks to what the goal allows less half the check's 2 mm tolerance (0 here);
-    asking for 1 mm is refused, naming why."""
+    """A goal 0.7 mm from the wrist fold (q4 = 100, q5 = -161 deg, a valid pose; 5 cm
+    capsules): the obstacle margin is not the arm's own, so the default 1 mm stays; a self
+    margin of 1 mm is refused, naming why; a floor 0.5 mm below the flange's capsule at the
+    goal shrinks the default obstacle margin to what the goal allows, less half the check's
+    2 mm tolerance (0 here), and refuses 1 mm asked for."""
     from aubo_env.collision import configuration_clearances
+    from aubo_env.obstacles import HalfSpace
     from aubo_env.scenario import Scenario
     from optimizers.pipeline import planner_setup
 
-    goal = np.deg2rad([-60, 47, 56, 100, -161, -80])
-    sc = Scenario(np.deg2rad([17, 93, 83, 0, -26, 110]), goal)
-    own = configuration_clearances(goal, [], 0.05).min()
+    start, goal = np.deg2rad([17, 93, 83, 0, -26, 110]), np.deg2rad([-60, 47, 56, 100, -161, -80])
+    sc = Scenario(start, goal, (), 0.05)
+    own = configuration_clearances(goal, [], 0.05)[2]
     assert 0 < own < 0.001
-    assert planner_setup("pipeline", sc)[1]["clearance_margin"] == max(0.0, own - 0.001)
+    assert planner_setup("pipeline", sc)[1]["clearance_margin"] == 0.001
     with pytest.raises(ValueError, match=r"goal's own self clearance"):
-        planner_setup("pipeline", sc, clearance_margin=0.001)
+        planner_setup("pipeline", sc, self_margin=0.001)
+    # A wall 0.5 mm beyond the arm's farthest capsule in +x at the start or the goal.
+    probe = HalfSpace((0.0, 0.0, 0.0), (-1.0, 0.0, 0.0))  # "clearance" = -x - 5 cm: the farthest x
+    farthest = -configuration_clearances(np.stack([start, goal]), [probe], 0.05)[:, 0].min() - 0.05
+    wall = HalfSpace((farthest + 0.05 + 0.0005, 0.0, 0.0), (-1.0, 0.0, 0.0))
+    near = Scenario(start, goal, (wall,), 0.05)
+    closest = configuration_clearances(np.stack([start, goal]), near.collision)[:, :2].min()
+    assert closest == pytest.approx(0.0005, abs=1e-9)
+    assert planner_setup("pipeline", near)[1]["clearance_margin"] == max(0.0, closest - 0.001)
+    with pytest.raises(ValueError, match=r"own obstacle clearance"):
+        planner_setup("pipeline", near, clearance_margin=0.001)
 
 
 def test_the_cmaes_stage_starts_from_the_best_of_the_bka_stage():

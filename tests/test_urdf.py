@@ -15,7 +15,7 @@ def cache(tmp_path, monkeypatch):
 
 
 def test_cached_file_is_the_built_urdf(cache):
-    for radius in (0.03, 0.07):
+    for radius in (0.03, 0.06):
         path = urdf.urdf_path(radius)
         assert path.parent == cache
         assert path.read_text() == urdf.build_urdf(radius)

@@ -134,15 +134,14 @@ def joint_points(radius: float) -> Envelope:
 def fitted() -> Envelope:
     """The real AUBO-i5, fitted to AUBO's collision meshes (``aubo_i5_envelope.json``)."""
     data = json.loads(FITTED_FILE.read_text())
-    capsules, index = [], {}
+    capsules = []
     for link in data["links"]:
-        for n, c in enumerate(link["capsules"]):
-            index[(link["link"], n)] = len(capsules)
+        for c in link["capsules"]:
             capsules.append(Capsule(link["link"], tuple(c["a"]), tuple(c["b"]), c["radius"]))
-    pairs = tuple((index[tuple(p[0])], index[tuple(p[1])]) for p in data["self_pairs"])
     source = data["source"]
-    # Of the link pairs left out, those whose capsules overlap already at q = 0 overlap at
-    # every pose (tests/test_envelope_fit.py measures it); the others merely never meet.
+    # Of the link pairs the fit leaves out, those whose capsules overlap already at q = 0
+    # overlap at every pose (tests/test_envelope_fit.py measures it): no check measures them.
+    # Every other pair of capsules on non-adjacent links is checked, as PyBullet checks them.
     from .robot import frame_transforms
 
     rest = world_capsules(Envelope("", tuple(capsules), ()), frame_transforms(np.zeros(NUM_JOINTS)))
@@ -154,6 +153,9 @@ def fitted() -> Envelope:
                 for (a2, b2, r2), c2 in zip(rest, capsules, strict=True) if c2.link == j]
         if min(gaps) < 0:
             overlapping.append((i, j))
+    pairs = tuple((i, j) for i in range(len(capsules)) for j in range(i + 1, len(capsules))
+                  if capsules[j].link - capsules[i].link >= 2
+                  and (capsules[i].link, capsules[j].link) not in overlapping)
     return Envelope(f"fitted to AUBO's collision meshes ({source['package']} {source['version']})",
                     tuple(capsules), pairs, None, tuple(overlapping))
 

@@ -71,7 +71,7 @@ def functions(seeds: int, budget: int, dim: int = 10) -> str:
 def tasks(seeds: int, budget: int) -> str:
     log = ResultLog(RESULTS / "bka_tasks.jsonl")
     paper = paper_scenario()
-    free = Scenario(paper.start, paper.goal, (), name="paper, no obstacle")
+    free = Scenario(paper.start, paper.goal, (), paper.link_radius, name="paper, no obstacle")
     bound = bang_bang_time(paper.start, paper.goal, paper.limits.velocity, paper.limits.acceleration)
     table = []
     for scenario in (free, paper):

@@ -74,13 +74,13 @@ def _blocked(name: str, start_deg, goal_deg, link: tuple[int, int], fraction: fl
              radius: float) -> Scenario:
     """A sphere centred on link (frame a to frame b, its midpoint) of the direct cubic at
     ``fraction`` of its duration: the direct motion collides."""
-    sc = Scenario(np.deg2rad(start_deg), np.deg2rad(goal_deg), name=name)
+    sc = Scenario(np.deg2rad(start_deg), np.deg2rad(goal_deg), link_radius=0.05, name=name)
     direct = direct_cubic(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
     q = direct.sample([fraction * direct.duration])[0][0]
     frames = forward_kinematics(q)
     centre = 0.5 * (frames[link[0]] + frames[link[1]])
     return Scenario(sc.start, sc.goal, ({"center": centre.round(4).tolist(), "radius": radius},),
-                    name=name)
+                    link_radius=0.05, name=name)
 
 
 def own_tasks() -> list[Scenario]:

@@ -266,7 +266,7 @@ def test_the_example_cell_plans_end_to_end_and_compares(tmp_path):
     assert [o.get("type", "sphere") for o in result["scenario"]["obstacles"]].count("box") == 5
     sc = Scenario.load(path)
     rows = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
-    ours = configuration_clearances(rows[:, 1:7], sc.obstacles, sc.link_radius)
+    ours = configuration_clearances(rows[:, 1:7], sc.collision)
     scene = BulletScene(sc.collision.envelope, sc.tool)
     scene.set_obstacles(sc.obstacles)
     theirs = []

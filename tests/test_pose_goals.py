@@ -32,8 +32,9 @@ PROBE = 3_030  # the pipeline's stages need about this many episodes
 
 
 def task(obstacles=(), **extra) -> dict:
+    """The branch tests' task, on the uniform 5 cm capsules their obstacles were placed for."""
     return {"start_deg": START_DEG, "goal_pose": {"xyz": XYZ, "rpy_deg": RPY_DEG},
-            "obstacles": [dict(o) for o in obstacles], **extra}
+            "obstacles": [dict(o) for o in obstacles], "link_radius": 0.05, **extra}
 
 
 # -- independent facts -------------------------------------------------------------------

@@ -37,7 +37,8 @@ HARD_02 = {"name": "hard-02", "start_deg": [33.325, 36.846, 70.127, 41.264, -70.
            "goal_deg": [-106.53, 37.488, 145.396, -18.648, 82.511, -53.285],
            "obstacles": [{"center": [-0.2722, 0.0112, 0.528], "radius": 0.1068},
                          {"center": [-0.115, -0.0811, 0.4441], "radius": 0.0523},
-                         {"center": [-0.2462, -0.0344, 0.4755], "radius": 0.0828}]}
+                         {"center": [-0.2462, -0.0344, 0.4755], "radius": 0.0828}],
+           "link_radius": 0.05}
 # The first two, one of each kind, are what the README's comparison ran (--tasks 2).
 SUITE = {"hard-02 (3 spheres)": HARD_02, "random 2012 (+24%)": 2012}
 OPTIMIZER_METHODS = ("pipeline", "bka", "bka-corrected", "cmaes", "de", "pso", "random")

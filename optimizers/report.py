@@ -241,7 +241,7 @@ def plot_path(plan, path: Path) -> Path:
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     what = "tool and links" if tool is not None else "links"
-    ax.set_title(f"{point_name.capitalize()} path, {_kind(plan)}, {traj.duration:.3f} s\n"
+    ax.set_title(f"{point_name[0].upper() + point_name[1:]} path, {_kind(plan)}, {traj.duration:.3f} s\n"
                  f"{what} drawn as their collision shapes; equal axis scales")
     top.set_xlim(centre[0] - half, centre[0] + half)
     top.set_ylim(centre[1] - half, centre[1] + half)

@@ -65,6 +65,13 @@ __all__ = ["CLEARANCE_KINDS", "MAX_LINK_RADIUS", "MODELS", "CollisionModel", "Sp
            "configuration_clearances", "point_segment_distance", "segment_segment_distance"]
 
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
+#: In the continuous check (:mod:`aubo_env.continuous`), which passes ``cull`` = its
+#: threshold + CULL_SLACK: a box or cylinder more than CULL_SLACK beyond the threshold may
+#: stand in by its bounding ball or capsule, and against a tool's box, more than
+#: SEPARATION_SLACK beyond it, by the separating-axis gap (within 1% of the truth mostly);
+#: all three are lower bounds, and every value nearer the threshold is exact.
+CULL_SLACK = 0.1
+SEPARATION_SLACK = 0.02
 MODELS = ("capsules", "joint_points")
 _FAR = 1.0e6  # clearance reported where a kind has nothing to check
 #: The shoulder joint, where the moving links begin: nothing nearer the base moves in height.
@@ -133,6 +140,10 @@ class _Hull:
         center = np.asarray(shape.center)
         self.center, self.ball = center, float(shape.bounding_radius)
         self.p, self.q, self.radius = center - half * axis, center + half * axis, float(radius)
+        # A box holding it (itself, or a cylinder's square prism): centre, rotation, half sizes.
+        halves = (np.asarray(shape.size) / 2 if shape.kind == "box"
+                  else np.array([shape.radius, shape.radius, 0.5 * shape.length]))
+        self.box = (center, shape.rotation, halves)
 
 
 class CollisionModel:
@@ -520,10 +531,14 @@ class CollisionModel:
                 n = np.asarray(shape.normal)
                 reach = np.abs(np.einsum("i,ijm->jm", n, rotation)).T @ half  # the box's extent along n
                 value = n @ center - float(n @ np.asarray(shape.point)) - reach
-            else:
+            else:  # the balls first, then the separating axes, then the exact distance
                 value = np.linalg.norm(center - hull.center[:, None], axis=0) - ball - hull.ball
-                near = value < (np.inf if cull is None else cull)
-                if near.any():
+                limit = np.inf if cull is None else cull
+                near = np.flatnonzero(value < limit)
+                if near.size and cull is not None:
+                    value[near] = _separating_gap(center[:, near], rotation[:, :, near], half, hull.box)
+                    near = near[value[near] < limit - (CULL_SLACK - SEPARATION_SLACK)]
+                if near.size:
                     value[near] = _box_solid(center[:, near], rotation[:, :, near], half, shape)
             nearest = np.minimum(nearest, value)
         return nearest
@@ -543,12 +558,43 @@ def _box_point(local: np.ndarray, half: np.ndarray) -> np.ndarray:
     return outside + np.minimum(q.max(axis=0), 0.0)
 
 
+def _separating_gap(center, rotation, half, box) -> np.ndarray:
+    """A lower bound (m') of the distance between moving boxes (centre (3, m'), rotation
+    (3, 3, m'), half sizes (3,)) and a fixed box ``box`` (centre, rotation, half sizes): the
+    largest gap between their projections onto the 15 axes of the separating-axis test
+    (each box's 3 face normals and the 9 cross products of their edges).  Projections onto
+    a unit axis are never farther apart than the sets themselves; negative where every
+    axis overlaps (the boxes then touch)."""
+    b_center, b_rotation, b_half = box
+    d = b_center[:, None] - center  # (3, m)
+    # r[i, j] = A_i . B_j, the cosines between the axes of the moving box and the fixed one.
+    r = np.einsum("kim,kj->ijm", rotation, b_rotation)
+    ar = np.abs(r)
+    ta = np.einsum("kim,km->im", rotation, d)  # d along A's axes
+    tb = b_rotation.T @ d  # d along B's axes
+    gap = (np.abs(ta) - half[:, None] - np.einsum("ijm,j->im", ar, b_half)).max(axis=0)
+    gap = np.maximum(gap, (np.abs(tb) - b_half[:, None] - np.einsum("ijm,i->jm", ar, half)).max(axis=0))
+    for i in range(3):
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            # Along A_i x B_j (of length sin of their angle; skipped where they are parallel).
+            along = np.abs(ta[i2] * r[i1, j] - ta[i1] * r[i2, j])
+            reach = (half[i1] * ar[i2, j] + half[i2] * ar[i1, j] + b_half[j1] * ar[i, j2] + b_half[j2] * ar[i, j1])
+            length = np.sqrt(np.maximum(1.0 - r[i, j] ** 2, 0.0))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                gap = np.maximum(gap, np.where(length > 1e-6, (along - reach) / length, -np.inf))
+    return gap
+
+
 def _box_segments(center, rotation, half, a, b) -> np.ndarray:
     """Signed distance (C, m') of segments a-b (3, C, m', world) to moving boxes (centre
     (3, m'), rotation (3, 3, m'))."""
-    p0 = np.einsum("jim,jcm->icm", rotation, a - center[:, None])
-    d = np.einsum("jim,jcm->icm", rotation, b - a)
-    return _box_segment(p0.reshape(3, -1), d.reshape(3, -1), half).reshape(a.shape[1:])
+    rel, d = a - center[:, None], b - a
+    # Into each box's frame: R^T v, written out (einsum is slow on these shapes).
+    p0 = np.stack([rotation[0, i] * rel[0] + rotation[1, i] * rel[1] + rotation[2, i] * rel[2] for i in range(3)])
+    dl = np.stack([rotation[0, i] * d[0] + rotation[1, i] * d[1] + rotation[2, i] * d[2] for i in range(3)])
+    return _box_segment(p0.reshape(3, -1), dl.reshape(3, -1), half).reshape(a.shape[1:])
 
 
 def _box_corners(center, rotation, half) -> np.ndarray:

@@ -27,12 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import _FAR, CollisionModel, as_model
+from .collision import _FAR, CULL_SLACK, CollisionModel, as_model
 from .trajectory import peak_rates
 
-#: Boxes and cylinders this much beyond the threshold (m) report the distance to their
-#: bounding ball or capsule in the continuous check, a lower bound; nearer ones are exact.
-CULL_SLACK = 0.1
 _CHUNK = 4096  # samples per numpy pass: large enough to amortise, small enough for the cache
 
 

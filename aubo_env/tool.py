@@ -27,6 +27,7 @@ radius at its rim.  PyBullet's re-check uses the shapes themselves.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -227,7 +228,9 @@ def world_shapes(tool: Tool, flange: np.ndarray) -> list:
         return tuple(rotation @ np.asarray(p) + origin)
 
     def turn(r):
-        return tuple(Rotation.from_matrix(rotation @ r).as_euler("xyz"))
+        with warnings.catch_warnings():  # a 90 deg pitch is a gimbal lock, and harmless here
+            warnings.simplefilter("ignore", UserWarning)
+            return tuple(Rotation.from_matrix(rotation @ r).as_euler("xyz"))
 
     out = []
     for s in tool.shapes:

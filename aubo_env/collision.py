@@ -185,6 +185,7 @@ class CollisionModel:
         self._sphere_r = np.array([s.radius for s in self.spheres], dtype=float)[:, None, None]
         self._hulls = [None if s.kind == "plane" else _Hull(s) for s in self.shapes]
         solid = [h for h in self._hulls if h is not None]
+        self._solid = [(s, h) for s, h in zip(self.shapes, self._hulls, strict=True) if h is not None]
         self._balls = None if not solid else (np.array([h.center for h in solid]).T[:, :, None, None],
                                               np.array([h.ball for h in solid])[:, None, None])
         self._has_planes = len(solid) < len(self.shapes)
@@ -399,8 +400,7 @@ class CollisionModel:
         """Smallest clearance (m') of capsules with axes a-b (3, C, m') to every obstacle."""
         nearest = np.full(a.shape[2], _FAR)
         if self.spheres:
-            d = point_segment_distance(self._centers, a[:, None], b[:, None], lengths[None, :, None])
-            nearest = (d - self._sphere_r - radii[None, :, None]).min(axis=(0, 1))
+            nearest = _ball_clearances(self._centers, self._sphere_r, a, b, radii, lengths, cull).min(axis=0)
         if self.shapes:
             nearest = np.minimum(nearest, self._shapes(a, b, radii, lengths, cull))
         return nearest
@@ -415,14 +415,27 @@ class CollisionModel:
         if cull is None or self._balls is None:
             return self._shape_loop(a, b, rr, None, planes=None)
         centers, balls = self._balls
-        d = point_segment_distance(centers, a[:, None], b[:, None], lengths[None, :, None])
-        value = (d - balls - radii[None, :, None]).min(axis=(0, 1))
-        near = value < cull
-        if near.any():
-            value[near] = self._shape_loop(a[:, :, near], b[:, :, near], rr, cull, planes=False)
+        per_shape = _ball_clearances(centers, balls, a, b, radii, lengths, cull, exact=False)  # (B, m')
+        for n, (shape, hull) in enumerate(self._solid):
+            near = np.flatnonzero(per_shape[n] < cull)  # only where this shape's ball is near
+            if near.size:
+                per_shape[n, near] = self._stand_in(shape, hull, a[:, :, near], b[:, :, near], rr, cull)
+        value = per_shape.min(axis=0)
         if self._has_planes:
             value = np.minimum(value, self._shape_loop(a, b, rr, None, planes=True))
         return value
+
+    @staticmethod
+    def _stand_in(shape, hull, a, b, rr, cull) -> np.ndarray:
+        """A box's or cylinder's clearance (m') to capsules a-b (3, C, m'): its bounding
+        capsule where that is farther than ``cull``, else the exact distance."""
+        rn = np.broadcast_to(rr, a.shape[1:])
+        tighter = segment_segment_distance(a, b, hull.p[:, None, None], hull.q[:, None, None])
+        tighter -= hull.radius + rn
+        exact = tighter < cull
+        if exact.any():
+            tighter[exact] = shape.segment_distance(a[:, exact], b[:, exact]) - rn[exact]
+        return tighter.min(axis=0)
 
     def _shape_loop(self, a, b, rr, cull, planes) -> np.ndarray:
         """The shapes one by one (``planes``: True the half-spaces only, False the others
@@ -544,6 +557,28 @@ class CollisionModel:
         return nearest
 
 
+def _ball_clearances(centers, ball_r, a, b, radii, lengths, cull, exact: bool = True) -> np.ndarray:
+    """Clearance (O, m') of each ball (centres (3, O, 1, 1), radii (O, 1, 1)) to the nearest
+    of the capsules a-b (3, C, m'), radii (C,), lengths (C,).  A segment lies within half
+    its length of its midpoint, so ``|c - mid| - length / 2`` is a lower bound of the point's
+    distance to it (a third of the work): with ``cull``, where that bound is at or above it,
+    it is the value; below it, the exact distance (``exact``) or the bound again."""
+    reach = ball_r + radii[None, :, None]  # (O, C, 1)
+    if cull is None:
+        d = point_segment_distance(centers, a[:, None], b[:, None], lengths[None, :, None])
+        return (d - reach).min(axis=1)
+    mid = 0.5 * (a + b)
+    gap = centers - mid[:, None]
+    bound = np.sqrt(_dot(gap, gap)) - (0.5 * lengths)[None, :, None] - reach  # (O, C, m')
+    if exact:
+        near = bound < cull
+        if near.any():
+            o, c, m = np.nonzero(near)
+            d = point_segment_distance(centers[:, o, 0, 0], a[:, c, m], b[:, c, m], lengths[c])
+            bound[o, c, m] = d - reach[o, c, 0]
+    return bound.min(axis=1)
+
+
 # -- boxes that move ----------------------------------------------------------------------------
 _CORNER_SIGNS = np.array(np.meshgrid([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], indexing="ij")).reshape(3, -1).T
 #: The 12 edges of a box as pairs of corner indices (corners differing in one sign).
@@ -580,11 +615,17 @@ def _separating_gap(center, rotation, half, box) -> np.ndarray:
             j1, j2 = (j + 1) % 3, (j + 2) % 3
             # Along A_i x B_j (of length sin of their angle; skipped where they are parallel).
             along = np.abs(ta[i2] * r[i1, j] - ta[i1] * r[i2, j])
-            reach = (half[i1] * ar[i2, j] + half[i2] * ar[i1, j] + b_half[j1] * ar[i, j2] + b_half[j2] * ar[i, j1])
+            reach = half[i1] * ar[i2, j] + half[i2] * ar[i1, j]
+            reach += b_half[j1] * ar[i, j2] + b_half[j2] * ar[i, j1]
             length = np.sqrt(np.maximum(1.0 - r[i, j] ** 2, 0.0))
             with np.errstate(divide="ignore", invalid="ignore"):
                 gap = np.maximum(gap, np.where(length > 1e-6, (along - reach) / length, -np.inf))
     return gap
+
+
+def _turned_back(rotation, v, i: int) -> np.ndarray:
+    """Component i of R^T v for rotations (3, 3, m') and vectors (3, C, m')."""
+    return rotation[0, i] * v[0] + rotation[1, i] * v[1] + rotation[2, i] * v[2]
 
 
 def _box_segments(center, rotation, half, a, b) -> np.ndarray:
@@ -592,8 +633,8 @@ def _box_segments(center, rotation, half, a, b) -> np.ndarray:
     (3, m'), rotation (3, 3, m'))."""
     rel, d = a - center[:, None], b - a
     # Into each box's frame: R^T v, written out (einsum is slow on these shapes).
-    p0 = np.stack([rotation[0, i] * rel[0] + rotation[1, i] * rel[1] + rotation[2, i] * rel[2] for i in range(3)])
-    dl = np.stack([rotation[0, i] * d[0] + rotation[1, i] * d[1] + rotation[2, i] * d[2] for i in range(3)])
+    p0 = np.stack([_turned_back(rotation, rel, i) for i in range(3)])
+    dl = np.stack([_turned_back(rotation, d, i) for i in range(3)])
     return _box_segment(p0.reshape(3, -1), dl.reshape(3, -1), half).reshape(a.shape[1:])
 
 

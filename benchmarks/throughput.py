@@ -127,6 +127,45 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def far_spheres(count: int = 500) -> tuple:
+    """``count`` spheres of 5-15 cm on a shell 2.5-3 m from the base: out of every reach."""
+    from aubo_env.obstacles import Sphere
+
+    rng = np.random.default_rng(500)
+    directions = rng.normal(size=(count, 3))
+    directions[:, 2] = np.abs(directions[:, 2])
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    return tuple(Sphere(tuple(d * rng.uniform(2.5, 3.0)), float(rng.uniform(0.05, 0.15))) for d in directions)
+
+
+def crowd(scenario, count: int = 50) -> tuple:
+    """``count`` boxes, cylinders and spheres of 4-12 cm scattered 0.5-1.3 m from the base
+    axis, 0-1.2 m up, none touching the scenario's start or goal: a cluttered cell."""
+    from aubo_env.collision import configuration_clearances
+    from aubo_env.obstacles import Box, Cylinder, Sphere
+
+    rng = np.random.default_rng(50)
+    shapes = []
+    while len(shapes) < count:
+        bearing, radius = rng.uniform(-np.pi, np.pi), rng.uniform(0.5, 1.3)
+        center = (radius * np.cos(bearing), radius * np.sin(bearing), rng.uniform(0.0, 1.2))
+        size, rpy = rng.uniform(0.04, 0.12, 3), tuple(rng.uniform(-np.pi, np.pi, 3))
+        shape = (Box(center, tuple(size), rpy), Cylinder(center, size[0] / 2, size[1] * 2, rpy),
+                 Sphere(center, size[0]))[len(shapes) % 3]
+        ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), [shape],
+                                        scenario.link_radius)
+        if ends[:, 0].min() > 0.02:
+            shapes.append(shape)
+    return tuple(shapes)
+
+
+def gripper():
+    """The example cell's parallel gripper (``examples/work_cell.yaml``)."""
+    from aubo_env.scenario import Scenario
+
+    return Scenario.load(Path(__file__).resolve().parents[1] / "examples" / "work_cell.yaml").tool
+
+
 def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
     """Batched evaluations/s of both workloads as via points, obstacles and the check's
     settings change, and on a process pool of 2 workers; ratios to the default
@@ -159,6 +198,15 @@ def scaling(batch: int = 1000, min_time: float = 2.0) -> str:
          EpisodeConfig()),
         ("1 sphere + 1 wall (half-space)",
          Scenario(base.start, base.goal, base.obstacles + (wall,), base.link_radius), EpisodeConfig()),
+        # Obstacles that cannot matter, and many that could.
+        ("500 spheres beyond the arm's reach", Scenario(base.start, base.goal, base.obstacles + far_spheres(),
+                                                        base.link_radius), EpisodeConfig()),
+        ("a cell of 50 shapes around the arm", Scenario(base.start, base.goal, base.obstacles + crowd(base),
+                                                        base.link_radius), EpisodeConfig()),
+        # The real arm's envelope, and with the example cell's gripper.
+        ("the fitted AUBO-i5 envelope", Scenario(base.start, base.goal, base.obstacles), EpisodeConfig()),
+        ("the fitted envelope and the example gripper",
+         Scenario(base.start, base.goal, base.obstacles, tool=gripper()), EpisodeConfig()),
         ("denser first pass: 5 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.05, max_pieces=16))),
         ("sparser first pass: 20 cm", base, EpisodeConfig(check=ClearanceCheck(spacing=0.2, max_pieces=4))),
         ("finer certificate: 0.5 mm tolerance", base, EpisodeConfig(check=ClearanceCheck(tolerance=0.0005))),

@@ -14,11 +14,20 @@ can change it (:attr:`~aubo_env.collision.CollisionModel.kinds`).
 The check samples each spline segment uniformly so that no point moves more than about
 ``spacing`` between samples, then halves every interval whose bound is below the kind's
 threshold (``margin`` for obstacles and the floor, ``self_margin`` for the arm's own
-pairs, plus ``band``), until its D is below ``tolerance``.  The result is a *certified
-lower bound* of the continuous minimum clearance, within ``tolerance / 2`` of it wherever
-it is below the threshold: no contact falls between samples.  A trajectory with a sample
-below a threshold is in contact for certain and reports its sampled minima (real
-penetrations).
+pairs, plus ``band``), until its D is below ``tolerance``; an interval whose bound is
+still below the margin itself (the verdict at stake) is halved on until its D is below
+``contact_tolerance``.  The result is a *certified lower bound* of the continuous minimum
+clearance, within ``tolerance / 2`` of it wherever it is below the threshold (within
+``contact_tolerance / 2`` where the bound is below the margin): no contact falls between
+samples.  A trajectory with a sample below a threshold is in contact for certain and
+reports its sampled minima (real penetrations).
+
+Why the second, finer stage: at D <= ``tolerance`` the bound can sit up to
+``tolerance / 2`` below the truth, so an interval next to a sample clear by less than
+that (a task's start 0.3 mm from the wrist fold) could read as "in contact" however the
+motion leaves it, and every motion from such a start was infeasible.  Only intervals that
+would otherwise decide "in contact" pay for it, at most ``log2(tolerance /
+contact_tolerance)`` halvings each.
 """
 
 from __future__ import annotations
@@ -42,11 +51,14 @@ class ClearanceCheck:
 
     ``spacing``: target motion of any point between first-pass samples, with at most
     ``max_pieces`` samples a spline segment; ``tolerance``: intervals are halved until no
-    point moves more than this on them; ``band``: intervals whose bound is below the
-    threshold + ``band`` are refined, so reported clearances near it are exact to
-    ``tolerance``; ``margin``: the clearance to obstacles and the floor a trajectory needs
-    to count as free; ``self_margin``: the same for the arm's own pairs and its tool
-    against the arm (default 0: they only need to stay apart).
+    point moves more than this on them; ``contact_tolerance``: an interval whose bound is
+    still below the margin is halved on until no point moves more than this (at most
+    ``tolerance``), so that a sample clear of the margin by more than about that is not
+    read as contact; ``band``: intervals whose bound is below the threshold + ``band`` are
+    refined, so reported clearances near it are exact to ``tolerance``; ``margin``: the
+    clearance to obstacles and the floor a trajectory needs to count as free;
+    ``self_margin``: the same for the arm's own pairs and its tool against the arm
+    (default 0: they only need to stay apart).
     """
 
     spacing: float = 0.1
@@ -55,12 +67,16 @@ class ClearanceCheck:
     band: float = 0.0
     margin: float = 0.0
     self_margin: float = 0.0
+    contact_tolerance: float = 1e-5
 
     def __post_init__(self) -> None:
-        for name in ("spacing", "tolerance"):
+        for name in ("spacing", "tolerance", "contact_tolerance"):
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive number of metres, got {value}")
+        if self.contact_tolerance > self.tolerance:
+            raise ValueError(f"contact_tolerance must be at most tolerance ({self.tolerance} m), got "
+                             f"{self.contact_tolerance}")
         for name in ("margin", "self_margin", "band"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
@@ -128,8 +144,10 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
                                  np.take(speed_slope, seg, axis=1))
         bound = 0.5 * (ends[:kinds] - motion)
         # Kinds whose bound is below the threshold on an interval still above the
-        # tolerance are computed again on its halves; the others settle here.
-        deferred = (bound < threshold) & (motion > check.tolerance)
+        # tolerance are computed again on its halves, and so are those whose bound is
+        # below the margin on one above the contact tolerance; the others settle here.
+        deferred = (((bound < threshold) & (motion > check.tolerance))
+                    | ((bound < margin) & (motion > check.contact_tolerance)))
         deferred &= (sampled >= margin).all(axis=0)[traj]  # a trajectory in contact is done
         _group_min(lower, traj, np.where(deferred, _FAR, bound))
         refine = deferred.any(axis=0)

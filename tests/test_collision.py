@@ -438,3 +438,55 @@ def test_near_contact_of_every_kind_between_first_pass_samples(case, scene):
         else:  # certified free: a lower bound; at the margin, exact to tolerance / 2
             assert 0 <= ours <= truth + 1e-9
             assert truth - tolerance / 2 - 1e-9 <= exact <= truth + 1e-9
+
+
+def _fold_start(gap):
+    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
+    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose (2.5 mm)."""
+    from scipy.optimize import brentq
+
+    base = np.deg2rad([10, -20, 30, 60, 40, 0])
+
+    def fold(q4):
+        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
+
+    q = base.copy()
+    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
+    return q
+
+
+#: An ordinary goal for the fold starts: the direct motion opens the wrist fold from the start.
+FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
+
+
+@pytest.mark.parametrize("gap", [3e-4, 3e-5])
+def test_a_motion_away_from_a_start_closer_to_the_fold_than_the_tolerance_is_certified(gap):
+    """At D <= tolerance the bound sits up to tolerance / 2 below the truth: from a start
+    0.3 mm (or 0.03 mm) from the wrist fold every motion read as contact.  The motion that
+    opens the fold is certified free, with a bound below the dense truth."""
+    start = _fold_start(gap)
+    traj = direct_cubic(start, FOLD_GOAL, LIMITS.velocity, LIMITS.acceleration)
+    _, dense = _dense(traj, [])
+    truth = dense[:, 2].min()
+    assert truth == pytest.approx(gap, abs=1e-9)  # the start is the closest the motion comes
+    assert gap < ClearanceCheck().tolerance / 2
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, [], 0.05)[0, 2]
+    assert 0 <= ours <= truth + 1e-12
+
+
+@pytest.mark.parametrize("gap", [-2e-4, -2e-5])
+def test_wrist_fold_contact_shallower_than_the_tolerance_between_samples_is_caught(gap, scene):
+    """The finer stage halves on below the tolerance: a contact of 0.2 mm (0.02 mm) between
+    first-pass samples still reads as contact, a real penetration."""
+    traj, spheres, truth, column = _grazing_case("self: wrist fold", gap, scene)
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, spheres, 0.05)[0, column]
+    assert truth - 1e-9 <= ours < 0
+
+
+def test_the_contact_tolerance_is_a_positive_length_no_coarser_than_the_tolerance():
+    for value, says in ((0.0, "contact_tolerance must be a positive"), (np.nan, "contact_tolerance must be"),
+                        (0.003, "contact_tolerance must be at most tolerance")):
+        with pytest.raises(ValueError, match=says):
+            ClearanceCheck(contact_tolerance=value)

@@ -1,9 +1,12 @@
-"""Time-optimal re-timing of a trajectory's geometric path with TOPP-RA (``toppra``).
+"""Re-timing of a trajectory's geometric path with TOPP-RA (``toppra``).
 
-The result follows the same path in joint space (so the same clearances) as fast as the
-velocity and acceleration limits allow; it is no longer a cubic spline.  TOPP-RA is the
-reference for the gap between our cubic and the limit of the path itself.
-``pip install toppra`` (the ``retime`` extra).
+The result follows the same path in joint space (so the same clearances), time-optimal on
+TOPP-RA's grid of path points and then stretched until a 20x denser check keeps the
+velocity and acceleration limits between them; it is no longer a cubic spline.  Because of
+that grid and stretch it is near, not at, the path's optimum: a cubic already at its limits
+can be faster (the paper plan: 0.7058 s, its re-timing 0.7066 s).  TOPP-RA is the reference
+for the gap between our cubic and the limit of the path itself.  ``pip install toppra``
+(the ``retime`` extra).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ class RetimedTrajectory:
 
 def retime_toppra(trajectory: CubicTrajectory, limits: JointLimits, samples: int = 400,
                   gridpoints: int = 1000) -> RetimedTrajectory:
-    """The fastest motion along ``trajectory``'s path within ``limits``.
+    """A near-fastest motion along ``trajectory``'s path within ``limits`` (durations in s).
 
     The path is the spline itself, resampled at ``samples`` instants of its own time and
     interpolated by toppra's spline (path error well under a micrometre for our motions);

@@ -232,8 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="clearance (m) the arm's own links and its tool keep from each other (default: 0, "
                      "they need only stay apart)")
     opt.add_argument("--retime", choices=("toppra",), default=None,
-                     help="also re-time the best path time-optimally with TOPP-RA (needs toppra); the "
-                     "files then hold that trajectory, no longer cubic")
+                     help="also re-time the best path with TOPP-RA (needs toppra; time-optimal on its grid "
+                     "of path points, stretched to keep the limits between them); the files hold the faster "
+                     "of the re-timing (no longer cubic) and the cubic, and say which")
     opt.add_argument("--policy", type=Path, default=None, metavar="PATH.zip",
                      help="a trained policy (aubo-kite train; needs the rl extra): its one-forward-pass "
                      "action warm-starts BKA, or is evaluated beside the pipeline and the other optimisers; "

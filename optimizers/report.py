@@ -335,11 +335,14 @@ def plot_convergence(plan, path: Path) -> Path:
     ax.set_ylabel("best motion time (s)")
     ax.set_ylim(bottom=0.0)
     ax.ticklabel_format(axis="y", style="plain", useOffset=False)
-    title = f"{plan.settings['optimizer']}: {plan.result.f:.4f} s after {plan.result.evaluations} evaluations"
+    found = "nothing feasible" if plan.optimizer_s is None else f"{plan.optimizer_s:.4f} s"
+    title = f"{plan.settings['optimizer']}: {found} after {plan.result.evaluations} evaluations"
+    if plan.source == "policy":
+        title += f"\nthe policy's {plan.trajectory.duration:.4f} s is the plan"
+    elif plan.source == "direct cubic":
+        title += f"\nthe direct cubic's {plan.trajectory.duration:.4f} s is the plan"
     if plan.retimed is not None:
         title += f"\nre-timed by TOPP-RA to {plan.retimed.duration:.4f} s"
-    if getattr(plan, "source", "optimizer") == "policy":
-        title += f"\nthe policy's {plan.trajectory.duration:.4f} s is the plan"
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend()

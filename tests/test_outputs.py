@@ -73,6 +73,10 @@ def test_a_retimed_result_describes_the_retimed_motion_and_keeps_the_cubic_apart
     assert cubic["segment_durations_s"] == p.trajectory.durations.tolist()
     assert cubic["peak_velocity_ratio"] == p.peak_ratios[0].tolist() != result["peak_velocity_ratio"]
     assert json.loads((out / "trajectory.json").read_text())["trajectory"].startswith("TOPP-RA")
+    # Kept because it is the faster: the record says so, and by how much.
+    assert result["retiming"]["kept"] == "toppra"
+    assert result["retiming"]["saved_s"] == pytest.approx(p.trajectory.duration - p.retimed.duration)
+    assert result["retiming"]["saved_s"] > 0
 
 
 def test_retimed_plots_show_the_retimed_motion(retimed):

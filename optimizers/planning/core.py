@@ -29,7 +29,7 @@ from ..objective import EpisodeObjective
 from ..pipeline import PlanPipeline, planner_setup
 from .branches import choose_branches
 from .policy import policy_proposal
-from .verdict import by_kind, infeasible_reason
+from .verdict import by_kind, infeasible_reason, near_contact_end
 
 EXACT_DT = 0.001  # s between PyBullet re-checks
 #: How closely PyBullet's distances agree with the analytic ones (m, tested on 1000 poses):
@@ -59,8 +59,11 @@ class Plan:
     retimed_exact_clearances: np.ndarray | None = None
     direct_clearance_kind: str = "obstacle"
     policy: dict | None = None  # what a policy proposed (``plan(policy=...)``), and whether it won
-    source: str = "optimizer"  # whose action the plan is: "optimizer" or "policy"
+    source: str = "optimizer"  # whose action the plan is: "optimizer", "policy" or "direct cubic"
     ik: dict | None = None  # which inverse kinematics branches the pose ends took, and why
+    direct_feasible: bool = False  # the direct cubic, under the plan's own episode settings and margins
+    optimizer_s: float | None = None  # the optimiser's best feasible time (s), None: nothing feasible
+    retiming: dict | None = None  # with retime="toppra": both times, and which one the files hold
 
     @property
     def output(self):
@@ -133,10 +136,19 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     ``num_via_points`` and ``clearance_margin`` (m, to the obstacles and the floor, for the
     arm and its tool) default per planner (:data:`~optimizers.pipeline.PLANNER_DEFAULTS`: 6
     via points and 1 mm for the pipeline, 2 and 0 for the others); ``self_margin`` (m,
-    between the arm's own links and the tool) defaults to 0.  ``retime="toppra"`` also re-times the best path
-    time-optimally with TOPP-RA (the files then describe that trajectory, which is no
-    longer cubic).  ``callback`` goes to :func:`~optimizers.driver.minimize`: called with
-    the optimiser after each batch.
+    between the arm's own links and the tool) defaults to 0.  ``retime="toppra"`` also re-times
+    the best path with TOPP-RA (time-optimal on its grid of path points, then stretched to
+    keep the limits between them, so it can come out slower than a cubic already at its
+    limits); when the re-timing is the faster of the two the files describe it (no longer
+    cubic), else the cubic, and ``Plan.retiming`` says which and by how much.
+    ``callback`` goes to :func:`~optimizers.driver.minimize`: called with the optimiser
+    after each batch.
+
+    The direct rest-to-rest cubic (no via point, the least time within the limits) is
+    scored under the same episode settings and margins: when it is feasible and faster than
+    the optimiser's best (and the policy's), it is the plan (``Plan.source == "direct
+    cubic"``, ``Plan.optimizer_s`` the optimiser's best), so a small budget never returns
+    a motion slower than one known to be free.
 
     ``checkpoint`` / ``resume``: the checkpoint records everything that defines the run
     (the scenario, the env settings, the optimiser and its settings, seed, budget, the
@@ -189,8 +201,9 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     action = np.asarray(result.x, dtype=np.float32)
     source = "optimizer"
     limit = objective.episode.config.time_limit
+    optimizer_s = float(result.f) if result.f <= limit else None
+    best_s = optimizer_s
     if policy_record is not None:
-        optimizer_s = result.f if result.f <= limit else None
         policy_record["optimizer_duration_s"] = optimizer_s
         wins = policy_record["feasible"] and (optimizer_s is None
                                               or policy_record["duration_s"] < optimizer_s)
@@ -198,6 +211,19 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
         if wins:
             source, action, env_kwargs = "policy", policy_action, policy_kwargs
             settings = {**settings, **policy_kwargs}
+            best_s = policy_record["duration_s"]
+    # The direct cubic under this plan's own margins and check: the motion a user can
+    # always have, so no plan may be slower than it when it is free.
+    direct_action = np.zeros(1, np.float32)
+    direct_kwargs = {**env_kwargs, "num_via_points": 0, "timing": "min_feasible"}
+    direct_info = EpisodeObjective("AuboTrajectory-v0", scenario, **direct_kwargs).episode.evaluate(
+        direct_action[None])
+    direct_feasible = bool(direct_info["feasible"][0])
+    if direct_feasible and (best_s is None or float(direct_info["duration"][0]) < best_s):
+        source, action, env_kwargs = "direct cubic", direct_action, direct_kwargs
+        settings = {**settings, **direct_kwargs}
+        if policy_record is not None:
+            policy_record["chosen"] = False
     settings["source"] = source
     env = gym.make("AuboTrajectory-v0", scenario=scenario, **env_kwargs).unwrapped
     settings["time_limit_s"] = env.config.time_limit
@@ -206,34 +232,40 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
         _, _, _, _, info = env.step(action)
         if not info["feasible"]:
             why = infeasible_reason(info, env_kwargs)
+            hint = near_contact_end(scenario, info, env_kwargs) or "Try a larger --budget or more via points."
             raise PlanningError(f"no feasible trajectory found within {result.evaluations} evaluations: "
-                                f"the best ({info['duration']:.3f} s) {why}. Try a larger --budget or "
-                                "more via points.")
+                                f"the best ({info['duration']:.3f} s) {why}. {hint}")
         trajectory = info.pop("trajectory")
         exact = env.exact_clearances(trajectory, dt=EXACT_DT)
-        retimed = retimed_exact = None
+        retimed = retimed_exact = retiming = None
         if retime == "toppra":
             from aubo_env.retime import retime_toppra
 
-            retimed = retime_toppra(trajectory, scenario.limits)
-            retimed_exact = env.exact_clearances(retimed, dt=EXACT_DT)
-            if (retimed_exact < margins - PYBULLET_AGREEMENT).any():
-                raise PlanningError(f"the TOPP-RA re-timing leaves the path: clearance "
-                                    f"{retimed_exact.min():.5f} m; not written")
+            candidate = retime_toppra(trajectory, scenario.limits)
+            faster = candidate.duration < trajectory.duration
+            retiming = {"method": "toppra", "duration_s": candidate.duration,
+                        "cubic_duration_s": trajectory.duration,
+                        "saved_s": trajectory.duration - candidate.duration,
+                        "kept": "toppra" if faster else "cubic"}
+            if faster:  # a slower re-timing is not checked: the files hold the cubic
+                retimed, retimed_exact = candidate, env.exact_clearances(candidate, dt=EXACT_DT)
+                if (retimed_exact < margins - PYBULLET_AGREEMENT).any():
+                    raise PlanningError(f"the TOPP-RA re-timing leaves the path: clearance "
+                                        f"{retimed_exact.min():.5f} m; not written")
     finally:
         env.close()
     below = exact < margins - PYBULLET_AGREEMENT
     if below.any():
         k = int(np.argmax(below))
-        raise PlanningError(f"PyBullet's exact check finds the {CLEARANCE_KINDS[k]} clearance {exact[k]:.5f} m "
-                            f"below its margin {margins[k]} m; the trajectory is not written")
+        raise PlanningError(f"PyBullet's exact check finds the {CLEARANCE_KINDS[k]} clearance "
+                            f"{exact[k]:.5f} m below its margin {margins[k]} m; the trajectory is not "
+                            "written")
     limits = scenario.limits
     direct = direct_cubic(scenario.start, scenario.goal, limits.velocity, limits.acceleration)
-    direct_info = EpisodeObjective("AuboTrajectory-v0", scenario, num_via_points=0).episode.evaluate(
-        np.zeros(1, np.float32))
     direct_clearances = [float(v[0]) for v in by_kind(direct_info).values()]
     kind = int(np.argmin(direct_clearances))
     return Plan(scenario, result, action, info, trajectory, exact,
                 bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
                 direct.duration, direct_clearances[kind], settings, retimed, retimed_exact,
-                CLEARANCE_KINDS[kind], policy_record, source, ik_record)
+                CLEARANCE_KINDS[kind], policy_record, source, ik_record, direct_feasible, optimizer_s,
+                retiming)

@@ -70,8 +70,8 @@ def trajectory_sidecar(p: Plan, times: np.ndarray, qdd: np.ndarray) -> dict:
         "tool": (p.scenario.tool.describe() + ". The files give joint angles: where the TCP is follows "
                  "from the tool's TCP frame (result.json: scenario.tool.tcp)") if p.scenario.tool is not None
         else "none: the plan is for the bare flange (its collision envelope is the arm's alone)",
-        "payload": "not modelled: the limits are the arm's own joint limits; check them against the payload's "
-                   "mass before playing the file",
+        "payload": "not modelled: the limits are the arm's own joint limits; check them against the "
+                   "payload's mass before playing the file",
         "collision_envelope": p.scenario.collision.envelope.describe(),
         "limits": p.scenario.limits.to_dict(),
     }
@@ -103,6 +103,9 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         "cubic": cubic,
         "cubic_duration_s": p.trajectory.duration,
         "retimed": None if cubic else "toppra",
+        # Which of the cubic and its re-timing the files hold, both times and the gain (s).
+        "retiming": p.retiming,
+        "optimizer_duration_s": p.optimizer_s,
         "feasible": bool(p.info["feasible"]),
         # Certified lower bounds on the path (the re-timing follows the cubic's path); None:
         # no obstacle to be clear of.
@@ -115,6 +118,7 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         "bang_bang_bound_s": p.bound_s,
         "direct_cubic_s": p.direct_s,
         "direct_cubic_clearance_m": {"kind": p.direct_clearance_kind, "value": p.direct_clearance},
+        "direct_cubic_feasible": p.direct_feasible,
         "action": p.action.astype(float).tolist(),
         "via_points_rad": p.trajectory.via_points.tolist(),
         "segment_durations_s": p.trajectory.durations.tolist() if cubic else None,

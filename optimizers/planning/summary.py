@@ -8,6 +8,12 @@ from .core import EXACT_DT, Plan
 from .verdict import margins_of
 
 
+def _s(seconds: float) -> str:
+    """A time in seconds: 4 decimals, or 3 significant digits below a millisecond (a tiny
+    move's 3.18e-05 s is not "0.0000 s")."""
+    return f"{seconds:.4f} s" if abs(seconds) >= 1e-3 or seconds == 0 else f"{seconds:.3g} s"
+
+
 def _clearance_text(clearance: float, scenario: Scenario) -> str:
     return "no obstacles" if not scenario.obstacles else f"obstacle {clearance:.4f} m"
 
@@ -33,6 +39,9 @@ def summary(p: Plan) -> str:
     margin, own_margin = margins["obstacle"], margins["self"]
     sc = p.scenario
     kind = "cubic spline" if p.retimed is None else "TOPP-RA re-timing of the cubic's path: no longer cubic"
+    if p.source == "direct cubic":
+        kind = ("the direct rest-to-rest cubic, no via point" if p.retimed is None
+                else "TOPP-RA re-timing of the direct cubic's path: no longer cubic")
     lines = [
         f"scenario            {sc.name}: {len(sc.obstacles) or 'no'} obstacle"
         f"{'' if len(sc.obstacles) == 1 else 's'}{_kinds(sc)}",
@@ -49,12 +58,13 @@ def summary(p: Plan) -> str:
                    else f"infeasible: it {pol['infeasible_because']}")
         best = pol["optimizer_duration_s"]
         other = "nothing feasible" if best is None else f"{best:.4f} s"
-        chosen = ("the policy's trajectory is the plan" if pol["chosen"]
-                  else "the optimiser's trajectory is the plan")
+        chosen = {"policy": "the policy's trajectory is the plan",
+                  "optimizer": "the optimiser's trajectory is the plan",
+                  "direct cubic": "the direct cubic is the plan"}[p.source]
         lines.append(f"policy              {pol['path'] or 'given model'}: {verdict}; {pol['used_as']}; "
                      f"optimiser {other}: {chosen}")
     lines += [
-        f"motion time         {out.duration:.4f} s ({kind})",
+        f"motion time         {_s(out.duration)} ({kind})",
         "verdict             feasible: collision-free and within the joint limits"
         + (f", clear of obstacles and the floor by the {margin:g} m margin" if margin > 0 else "")
         + (f", of itself by {own_margin:g} m" if own_margin > 0 else ""),
@@ -65,10 +75,10 @@ def summary(p: Plan) -> str:
         "bounds, as tight as the verdict needs" + (", on the path" if p.retimed is not None else "") + ")",
         f"peak velocity       {vel.max():.3f} of the limit (joint {int(vel.argmax()) + 1})",
         f"peak acceleration   {acc.max():.3f} of the limit (joint {int(acc.argmax()) + 1})",
-        f"lower bound         {p.bound_s:.4f} s (each joint alone, bang-bang at its limits); "
+        f"lower bound         {_s(p.bound_s)} (each joint alone, bang-bang at its limits); "
         f"ours is {out.duration / p.bound_s:.3f}x",
     ]
-    direct = f"direct cubic        {p.direct_s:.4f} s, "
+    direct = f"direct cubic        {_s(p.direct_s)}, "
     direct_margin = margins[p.direct_clearance_kind]
     if p.direct_clearance < 0:
         direct += f"collides ({p.direct_clearance_kind} clearance {p.direct_clearance:.4f} m)"
@@ -77,10 +87,21 @@ def summary(p: Plan) -> str:
                    f"clearance {p.direct_clearance:.4f} m)")
     else:
         direct += "collision-free"
+    if p.source == "direct cubic":
+        best = ("nothing feasible" if p.optimizer_s is None
+                else f"nothing faster (its best: {p.optimizer_s:.4f} s)")
+        direct += f": it is the plan; the optimiser found {best}"
     lines.append(direct)
+    if p.retiming is not None and p.retimed is None:
+        r = p.retiming
+        lines.append(f"re-timing           TOPP-RA on the same path: {r['duration_s']:.4f} s, "
+                     f"{-r['saved_s']:.4f} s slower than the cubic (solved on a grid of path points, then "
+                     "stretched to keep the limits between them): the files hold the cubic")
     if p.retimed is not None:
         cv, ca = p.peak_ratios
         lines.append(f"the cubic itself    {p.trajectory.duration:.4f} s (cubic / TOPP-RA = "
-                     f"{p.trajectory.duration / p.retimed.duration:.3f}), peak velocity {cv.max():.3f}, "
-                     f"acceleration {ca.max():.3f}; PyBullet {_clearance_text(p.exact_clearances[0], sc)}")
+                     f"{p.trajectory.duration / p.retimed.duration:.3f}: the re-timing saves "
+                     f"{p.retiming['saved_s']:.4f} s and is what the files hold), peak velocity "
+                     f"{cv.max():.3f}, acceleration {ca.max():.3f}; PyBullet "
+                     f"{_clearance_text(p.exact_clearances[0], sc)}")
     return "\n".join(lines)

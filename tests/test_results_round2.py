@@ -1,0 +1,155 @@
+"""Issue 21, round 2, the results: a small budget never returns a motion slower than the free
+direct cubic, the re-timing is kept only when faster, a start a fraction of a millimetre
+from the wrist fold plans (and one too close to certify is named as the cause)."""
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from aubo_env.collision import Sphere, configuration_clearances
+from aubo_env.robot import forward_kinematics
+from aubo_env.scenario import Scenario, paper_scenario
+from aubo_env.trajectory import CubicTrajectory, direct_cubic
+from optimizers.base import AskTell
+from optimizers.planning import PlanningError, plan, summary, write_outputs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def read_csv(path):
+    with open(path) as fh:
+        reader = csv.reader(fh)
+        next(reader)
+        return np.array([[float(v) for v in row] for row in reader])
+
+
+def joint_6_move(degrees: float) -> Scenario:
+    """The paper's start, joint 6 turned by ``degrees``, nothing in the way (5 cm links)."""
+    start = paper_scenario().start
+    goal = start.copy()
+    goal[5] += np.deg2rad(degrees)
+    return Scenario(start, goal, (), link_radius=0.05, name="joint 6")
+
+
+def test_a_small_budget_returns_the_free_direct_cubic_when_the_optimiser_finds_nothing_faster(tmp_path):
+    """The issue's case: joint 6 moved 0.5 deg; at 600 episodes the pipeline's best is
+    slower than the direct rest-to-rest cubic, which is free: the cubic is the plan, and
+    every file (a trajectory with no via point) says so."""
+    sc = joint_6_move(0.5)
+    direct = direct_cubic(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
+    p = plan(sc, "pipeline", 600, 0, progress=False)
+    assert p.output.duration == pytest.approx(direct.duration, rel=1e-12)
+    assert p.optimizer_s is not None and p.optimizer_s > direct.duration  # the optimiser alone is slower
+    assert p.source == "direct cubic" and p.settings["num_via_points"] == 0
+    # One joint alone: the cubic's least time is sqrt(6)/2 of the bang-bang bound.
+    assert p.output.duration / p.bound_s == pytest.approx(np.sqrt(6) / 2, rel=1e-9)
+    text = summary(p)
+    assert "it is the plan; the optimiser found nothing faster" in text
+    assert f"(its best: {p.optimizer_s:.4f} s)" in text and "no via point" in text
+    paths = write_outputs(p, tmp_path)
+    assert {path.name for path in paths} >= {"path3d.png", "joints.png", "convergence.png"}
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["source"] == "direct cubic" and result["via_points_rad"] == []
+    assert result["duration_s"] == pytest.approx(direct.duration, rel=1e-12)
+    assert result["optimizer_duration_s"] == pytest.approx(p.optimizer_s) and result["direct_cubic_feasible"]
+    rows = read_csv(tmp_path / "trajectory.csv")
+    assert rows[-1, 0] == pytest.approx(direct.duration, abs=1e-9)
+    np.testing.assert_allclose(rows[:, 1:7], direct.sample(rows[:, 0])[0], atol=1e-8)
+
+
+def test_a_1e_7_degree_move_is_not_thousands_of_times_its_bound():
+    sc = joint_6_move(1e-7)
+    p = plan(sc, "pipeline", 600, 0, progress=False)
+    assert p.output.duration / p.bound_s == pytest.approx(np.sqrt(6) / 2, rel=1e-6)
+    assert "0.0000 s" not in summary(p)  # 3.18e-05 s, said as such
+
+
+class Replay(AskTell):
+    """An optimiser that asks one known action, batch after batch."""
+
+    name = "replay"
+
+    def __init__(self, action) -> None:
+        self.action = np.asarray(action, dtype=float)
+
+    def _setup(self) -> None:
+        self.batch_size = 1
+
+    def _ask_unit(self) -> np.ndarray:
+        return ((self.action - self.lower) / (self.upper - self.lower))[None]
+
+    def _tell_unit(self, unit, f) -> None:
+        pass
+
+
+def test_a_retiming_slower_than_its_cubic_is_not_what_the_files_hold(tmp_path):
+    """The committed main-job plan (benchmarks/results/main_job) is at its limits: TOPP-RA's
+    re-timing of its path, measured here, is slower.  The files hold the cubic and say by
+    how much the re-timing was slower."""
+    pytest.importorskip("toppra")
+    from aubo_env.retime import retime_toppra
+
+    committed = json.loads((ROOT / "benchmarks/results/main_job/result.json").read_text())
+    sc = paper_scenario()
+    cubic = CubicTrajectory(np.vstack([sc.start, committed["via_points_rad"], sc.goal]),
+                            np.array(committed["segment_durations_s"]))
+    slower = retime_toppra(cubic, sc.limits).duration
+    assert slower > cubic.duration  # the fact the test stands on
+    p = plan(sc, Replay(committed["action"]), 1, num_via_points=6, clearance_margin=0.001, progress=False,
+             retime="toppra")
+    assert p.trajectory.duration == pytest.approx(cubic.duration, rel=1e-9)
+    assert p.retimed is None and p.output is p.trajectory
+    assert p.retiming["kept"] == "cubic" and p.retiming["duration_s"] == pytest.approx(slower, rel=1e-9)
+    write_outputs(p, tmp_path, plots=False)
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["cubic"] and result["duration_s"] == pytest.approx(cubic.duration, rel=1e-12)
+    assert result["retiming"]["saved_s"] == pytest.approx(cubic.duration - slower, rel=1e-9)
+    assert result["retiming"]["saved_s"] < 0
+    assert read_csv(tmp_path / "trajectory.csv")[-1, 0] == pytest.approx(cubic.duration, abs=1e-9)
+    assert "slower than the cubic" in summary(p) and "the files hold the cubic" in summary(p)
+
+
+def fold_start(gap: float) -> np.ndarray:
+    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
+    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose."""
+    base = np.deg2rad([10, -20, 30, 60, 40, 0])
+
+    def fold(q4):
+        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
+
+    q = base.copy()
+    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
+    return q
+
+
+FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
+
+
+def test_a_start_0_3_mm_from_the_wrist_fold_plans_by_moving_away_first():
+    """The issue's hidden task in small: the start 0.3 mm from the wrist fold, a sphere on
+    the direct motion's wrist (so the optimiser has to find the way itself).  It plans
+    within 630 episodes of BKA, and PyBullet's re-check (inside ``plan``) agrees."""
+    start = fold_start(3e-4)
+    limits = paper_scenario().limits
+    free = direct_cubic(start, FOLD_GOAL, limits.velocity, limits.acceleration)
+    wrist = forward_kinematics(free.sample([0.5 * free.duration])[0][0])[4]
+    sc = Scenario(start, FOLD_GOAL, (Sphere(tuple(wrist), 0.08),), link_radius=0.05, name="fold")
+    assert configuration_clearances(start, sc.collision)[2] == pytest.approx(3e-4, abs=1e-12)
+    dense = configuration_clearances(free.sample(np.linspace(0, free.duration, 2001))[0], sc.collision)
+    assert dense[:, 0].min() < 0  # the direct motion hits the sphere
+    p = plan(sc, "bka", 630, 0, progress=False)
+    assert p.source == "optimizer" and p.info["feasible"]
+    assert 0 <= p.info["self_clearance"] <= 3e-4
+
+
+def test_a_start_too_close_to_the_fold_to_certify_is_named_as_the_cause():
+    sc = Scenario(fold_start(1e-8), FOLD_GOAL, (), link_radius=0.05, name="fold")
+    with pytest.raises(PlanningError) as caught:
+        plan(sc, "bka", 630, 0, progress=False)
+    message = str(caught.value)
+    assert "The cause is the start itself" in message and "wrist fold" in message and "1e-08 m" in message
+    assert "larger --budget" not in message

@@ -82,14 +82,32 @@ def _seconds(value) -> str:
 
 
 def _optimize(args: argparse.Namespace) -> int:
+    """The main job, and what it does to the files in ``--out``: they always belong to one run.
+
+    Refused input (bad options or scenario, a checkpoint of another run) leaves the folder
+    as it was.  A checkpoint of an unfinished run in the folder is refused without
+    ``--resume`` (which continues it) or ``--fresh`` (which starts over and overwrites it at
+    its own first checkpoint, so refused input still leaves it), so a crashed run
+    is never lost by a rerun; ``--resume`` with no checkpoint says so on stderr and starts
+    from the beginning, because a run killed before its first checkpoint (every 20
+    batches) leaves none, and resuming it must still give the uninterrupted run's result.
+    A run that finds no plan removes the plan files a previous run left (result.json,
+    trajectory.csv, trajectory.json, the plots; nothing else) and writes a result.json that
+    says it failed and why; ``--no-plots`` removes a previous run's plots."""
     from .pipeline import MIN_VIA_POINTS
-    from .planning import PlanningError, plan, summary, write_outputs
+    from .planning import PlanningError, plan, summary, write_failure, write_outputs
 
     if args.optimizer == "pipeline" and args.via_points is not None and args.via_points < MIN_VIA_POINTS:
         # Said here, in the option's name: the pipeline's own check names its argument.
         raise ValueError(f"--via-points {args.via_points}: the pipeline plans at least {MIN_VIA_POINTS} via "
                          "point (its detours move them); 0, the direct motion, is for the other optimizers")
     checkpoint = args.out / "checkpoint.pkl"
+    if checkpoint.exists() and not (args.resume or args.fresh):
+        raise ValueError(f"{checkpoint} holds an unfinished run: --resume continues it, --fresh starts over "
+                         "(and overwrites it)")
+    if args.resume and not checkpoint.exists():
+        print(f"aubo-kite: note: no checkpoint to resume in {args.out} (a run leaves one only when stopped "
+              "after its 20th batch): the run starts from the beginning", file=sys.stderr)
     try:
         args.out.mkdir(parents=True, exist_ok=True)
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
@@ -98,7 +116,10 @@ def _optimize(args: argparse.Namespace) -> int:
                       self_margin=args.self_margin)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
         checkpoint.unlink(missing_ok=True)
-        print(f"aubo-kite: cannot plan this scenario: {error}", file=sys.stderr)
+        removed = write_failure(args.out, str(error), {"command": "aubo-kite " + " ".join(args.argv)})
+        gone = (f" (removed the previous run's {', '.join(removed)} from {args.out}; result.json records "
+                "this failure)") if removed else ""
+        print(f"aubo-kite: cannot plan this scenario: {error}{gone}", file=sys.stderr)
         return 2
     print(summary(result))
     paths = write_outputs(result, args.out, plots=not args.no_plots)
@@ -240,10 +261,16 @@ def build_parser() -> argparse.ArgumentParser:
                      "action warm-starts BKA, or is evaluated beside the pipeline and the other optimisers; "
                      "the faster feasible trajectory is the plan")
     opt.add_argument("--out", type=Path, default=Path("results"), help="output folder")
-    opt.add_argument("--resume", action="store_true",
-                     help="continue the same run from OUT/checkpoint.pkl (written every 20 batches, removed "
-                     "when the run finishes) after a crash")
-    opt.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    start = opt.add_mutually_exclusive_group()
+    start.add_argument("--resume", action="store_true",
+                       help="continue the same run from OUT/checkpoint.pkl (written every 20 batches, "
+                       "removed when the run finishes) after a crash; without one, say so and start from "
+                       "the beginning")
+    start.add_argument("--fresh", action="store_true",
+                       help="start over in a folder holding an unfinished run's OUT/checkpoint.pkl, "
+                       "overwriting it (without --resume or --fresh such a checkpoint is refused)")
+    opt.add_argument("--no-plots", action="store_true",
+                     help="skip the PNG plots (and remove those a previous run left in OUT)")
     opt.add_argument("--quiet", action="store_true", help="no progress bar")
     opt.set_defaults(run=_optimize)
 

@@ -350,5 +350,9 @@ def plot_convergence(plan, path: Path) -> Path:
 
 
 def plot_all(plan, out: Path) -> list[Path]:
-    return [plot_path(plan, out / "path3d.png"), plot_joints(plan, out / "joints.png"),
-            plot_convergence(plan, out / "convergence.png")]
+    """The three plots into ``out``, under the names of
+    :data:`~optimizers.planning.outputs.PLOT_FILES`."""
+    from .planning.outputs import PLOT_FILES
+
+    path3d, joints, convergence = (out / name for name in PLOT_FILES)
+    return [plot_path(plan, path3d), plot_joints(plan, joints), plot_convergence(plan, convergence)]

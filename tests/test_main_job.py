@@ -97,7 +97,9 @@ def test_unplannable_scenario_fails_cleanly(tmp_path):
                "--quiet")
     assert done.returncode == 2
     assert "no feasible trajectory" in done.stderr
-    assert not (tmp_path / "x" / "result.json").exists() and not (tmp_path / "x" / "trajectory.csv").exists()
+    assert not (tmp_path / "x" / "trajectory.csv").exists()
+    result = json.loads((tmp_path / "x" / "result.json").read_text())  # says it failed, and why
+    assert result["failed"] and not result["feasible"] and "no feasible trajectory" in result["error"]
 
 
 def test_invalid_scenario_file_fails_cleanly(tmp_path):
@@ -197,3 +199,73 @@ def test_a_finished_run_leaves_no_checkpoint_and_resume_of_the_same_run_continue
                  "--out", str(tmp_path), "--resume"])
     assert code == 0, capsys.readouterr().err
     assert (tmp_path / "result.json").exists() and not (tmp_path / "checkpoint.pkl").exists()
+
+
+OLD_FILES = ("result.json", "trajectory.csv", "trajectory.json", "path3d.png", "joints.png",
+             "convergence.png")
+
+
+def previous_run(out):
+    """A folder as another run left it (its plan files, with content of its own), and a file
+    of the user's that no run may touch."""
+    out.mkdir(parents=True, exist_ok=True)
+    for name in OLD_FILES:
+        (out / name).write_text('{"feasible": true, "duration_s": 0.5}\n' if name == "result.json" else "old")
+    (out / "notes.txt").write_text("mine")
+
+
+def test_a_failed_run_leaves_no_other_run_s_files_passing_for_its_result(tmp_path, capsys):
+    from optimizers.cli import main
+
+    previous_run(tmp_path)
+    # With no via point the only trajectory is the direct cubic, which hits the obstacle.
+    code = main(["optimize", "--optimizer", "bka", "--budget", "60", "--via-points", "0", "--quiet",
+                 "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "no feasible trajectory" in err and len(err.strip().splitlines()) == 1
+    assert "removed the previous run's" in err
+    for name in OLD_FILES[1:]:
+        assert not (tmp_path / name).exists(), name
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["failed"] and not result["feasible"] and "no feasible trajectory" in result["error"]
+    assert "duration_s" not in result and set(result["previous_files_removed"]) == set(OLD_FILES)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_no_plots_removes_the_plots_a_previous_run_left(tmp_path, capsys):
+    from optimizers.cli import main
+
+    previous_run(tmp_path)
+    code = main(["optimize", "--optimizer", "bka", "--budget", "630", "--quiet", "--no-plots",
+                 "--out", str(tmp_path)])
+    assert code == 0, capsys.readouterr().err
+    assert not [name for name in OLD_FILES[3:] if (tmp_path / name).exists()]
+    assert json.loads((tmp_path / "result.json").read_text())["evaluations"] == 630
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_an_unfinished_run_s_checkpoint_is_refused_without_resume_or_fresh(tmp_path, capsys):
+    from optimizers.cli import main
+
+    leave_checkpoint(tmp_path)
+    kept = (tmp_path / "checkpoint.pkl").read_bytes()
+    argv = ["optimize", "--optimizer", "bka", "--budget", "630", "--seed", "1", "--quiet", "--no-plots",
+            "--out", str(tmp_path)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "unfinished run" in err and "--resume" in err and "--fresh" in err
+    assert (tmp_path / "checkpoint.pkl").read_bytes() == kept and not (tmp_path / "result.json").exists()
+    assert main([*argv, "--fresh"]) == 0, capsys.readouterr().err
+    assert not (tmp_path / "checkpoint.pkl").exists()
+    assert json.loads((tmp_path / "result.json").read_text())["seed"] == 1
+
+
+def test_resume_without_a_checkpoint_says_so_and_runs_from_the_beginning(tmp_path, capsys):
+    from optimizers.cli import main
+
+    code = main(["optimize", "--optimizer", "bka", "--budget", "630", "--quiet", "--no-plots",
+                 "--out", str(tmp_path), "--resume"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "no checkpoint to resume" in err and "starts from the beginning" in err
+    assert json.loads((tmp_path / "result.json").read_text())["evaluations"] == 630

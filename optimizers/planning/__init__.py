@@ -19,9 +19,18 @@ from .core import (
     plan,
     require_toppra,
 )
-from .outputs import CSV_COLUMNS, CSV_RATE_HZ, trajectory_sidecar, write_outputs
+from .outputs import (
+    CSV_COLUMNS,
+    CSV_RATE_HZ,
+    DATA_FILES,
+    PLOT_FILES,
+    trajectory_sidecar,
+    write_failure,
+    write_outputs,
+)
 from .summary import summary
 
-__all__ = ["CSV_COLUMNS", "CSV_RATE_HZ", "EXACT_DT", "PEAK_SAMPLES", "PROBE_BUDGET", "PYBULLET_AGREEMENT",
-           "WARM_STARTABLE", "Plan", "PlanningError", "choose_branches", "peak_ratios", "plan",
-           "require_toppra", "summary", "trajectory_sidecar", "write_outputs"]
+__all__ = ["CSV_COLUMNS", "CSV_RATE_HZ", "DATA_FILES", "EXACT_DT", "PEAK_SAMPLES", "PLOT_FILES",
+           "PROBE_BUDGET", "PYBULLET_AGREEMENT", "WARM_STARTABLE", "Plan", "PlanningError", "choose_branches",
+           "peak_ratios", "plan", "require_toppra", "summary", "trajectory_sidecar", "write_failure",
+           "write_outputs"]

@@ -2,7 +2,10 @@
 
 Every file describes the one trajectory the CSV holds: the cubic, or its TOPP-RA
 re-timing with ``retime="toppra"`` (the cubic's own figures are then kept in
-``result.json["cubic_spline"]``); each is written atomically.
+``result.json["cubic_spline"]``); each is written atomically.  A folder never mixes runs:
+:func:`write_outputs` without plots removes the plots a previous run left, and
+:func:`write_failure` (a run that found no plan) removes every plan file a previous run
+left and writes a ``result.json`` that says this run failed and why.
 """
 
 from __future__ import annotations
@@ -19,6 +22,9 @@ from aubo_env.scenario import Scenario
 from .core import Plan
 
 CSV_RATE_HZ = 250.0
+#: The files a plan writes (:func:`write_outputs`): its data, and the plots unless told not to.
+DATA_FILES = ("result.json", "trajectory.csv", "trajectory.json")
+PLOT_FILES = ("path3d.png", "joints.png", "convergence.png")
 #: The columns of trajectory.csv: time (s), angles (rad), velocities (rad/s), accelerations (rad/s^2).
 CSV_COLUMNS = ("t_s", *(f"q{j}_rad" for j in range(1, 7)), *(f"qd{j}_rad_s" for j in range(1, 7)),
                *(f"qdd{j}_rad_s2" for j in range(1, 7)))
@@ -86,7 +92,9 @@ def _branch_name(branch: int) -> str:
 def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
     """Write result.json, trajectory.csv, trajectory.json and the PNG plots into ``out``;
     returns the paths.  Every figure in them is of :attr:`Plan.output`, the trajectory the
-    CSV holds; with a re-timing, ``result.json["cubic_spline"]`` keeps the cubic's."""
+    CSV holds; with a re-timing, ``result.json["cubic_spline"]`` keeps the cubic's.  With
+    ``plots=False`` the plots of :data:`PLOT_FILES` that a previous run left in ``out`` are
+    removed (they would show another motion); no other file is touched."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     sc = p.scenario
@@ -154,4 +162,34 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         from .. import report
 
         paths += report.plot_all(p, out)
+    else:
+        _remove(out, PLOT_FILES)
     return paths
+
+
+def _remove(out: Path, names) -> list[str]:
+    """Remove the files ``names`` from ``out`` where they exist; returns the names removed."""
+    removed = []
+    for name in names:
+        path = out / name
+        if path.is_file():
+            path.unlink()
+            removed.append(name)
+    return removed
+
+
+def write_failure(out: str | Path, error: str, run: dict | None = None) -> list[str]:
+    """A run that found no plan: remove the plan files (:data:`DATA_FILES`,
+    :data:`PLOT_FILES`) a previous run left in ``out``, so that none of them passes for this
+    run's result, and write a ``result.json`` that says this run failed, why (``error``),
+    what it was (``run``: settings such as the command line) and which files it removed.
+    No other file in ``out`` is touched.  Returns the names removed."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    removed = _remove(out, DATA_FILES + PLOT_FILES)
+    from aubo_env import __version__
+
+    record = {"feasible": False, "failed": True, "error": error, **(run or {}), "version": __version__,
+              "previous_files_removed": removed}
+    atomic_write_text(out / "result.json", json.dumps(record, indent=2) + "\n")
+    return removed

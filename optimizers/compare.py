@@ -32,17 +32,35 @@ from .driver import minimize
 from .objective import EpisodeObjective
 from .pipeline import planner_setup
 
-#: hard-02 of the hard development tasks (degrees, metres, 5 cm links).
+#: hard-02 of the hard development tasks (degrees, metres, 5 cm links: the task as it was
+#: made and measured; without the radius it would take the fitted arm, whose capsules put
+#: its start in collision with the second sphere).
 HARD_02 = {"name": "hard-02", "start_deg": [33.325, 36.846, 70.127, 41.264, -70.068, 41.208],
            "goal_deg": [-106.53, 37.488, 145.396, -18.648, 82.511, -53.285],
            "obstacles": [{"center": [-0.2722, 0.0112, 0.528], "radius": 0.1068},
                          {"center": [-0.115, -0.0811, 0.4441], "radius": 0.0523},
-                         {"center": [-0.2462, -0.0344, 0.4755], "radius": 0.0828}]}
+                         {"center": [-0.2462, -0.0344, 0.4755], "radius": 0.0828}],
+           "link_radius": 0.05}
 # The first two, one of each kind, are what the README's comparison ran (--tasks 2).
 SUITE = {"hard-02 (3 spheres)": HARD_02, "random 2012 (+24%)": 2012}
 OPTIMIZER_METHODS = ("pipeline", "bka", "bka-corrected", "cmaes", "de", "pso", "random")
 RL_METHODS = ("sac", "ppo")
 CURVE_POINTS = 200
+#: The best known strict time (s) of each suite task and where it comes from (a committed
+#: result): "within 5% of best known" is measured against it, or against this run's best
+#: where that is faster.  A task without a record (your own) falls back to this run's best,
+#: and the table says which reference each task used.
+BEST_KNOWN = {
+    "paper": {"time_s": 0.6998,
+              "source": "benchmarks/results/main_job.md: aubo-kite optimize --budget 60030 (the pipeline, "
+                        "6 via points, seed 0), re-checked by PyBullet every 1 ms"},
+    "hard-02 (3 spheres)": {"time_s": 1.5218,
+                            "source": "benchmarks/hard_tasks.json, hard-02's peer.T_best_s: VP-STO's best of 5 "
+                                      "strict seeds (PyBullet every 1 ms) at 30,025 evaluations"},
+    "random 2012 (+24%)": {"time_s": 1.4520576748122902,
+                           "source": "benchmarks/results/compare/compare.json: the pipeline, seed 4, 30,000 "
+                                     "episodes"},
+}
 
 
 def suite(count: int | None = None) -> dict[str, Scenario]:
@@ -149,11 +167,35 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     return {"summary": summary, "runs": rows}
 
 
-def summarise(rows: list[dict], budget: int) -> list[dict]:
-    best_known = {}
+def references(rows: list[dict], records: dict | None = None) -> dict[str, tuple[float | None, str]]:
+    """Per task of ``rows``, the best known time (s) that "within 5%" is measured against and
+    where it comes from: the record of ``records`` (default :data:`BEST_KNOWN`), or this
+    run's best where that is faster or there is no record (None: nothing feasible)."""
+    records = BEST_KNOWN if records is None else records
+    run_best: dict[str, dict] = {}
     for r in rows:
-        if r["best_s"] is not None:
-            best_known[r["task"]] = min(best_known.get(r["task"], np.inf), r["best_s"])
+        if r["best_s"] is not None and r["best_s"] < run_best.get(r["task"], {"best_s": np.inf})["best_s"]:
+            run_best[r["task"]] = r
+    out = {}
+    for task in dict.fromkeys(r["task"] for r in rows):
+        record, best = records.get(task), run_best.get(task)
+        ours = None if best is None else f"this run's best ({best['method']}, seed {best['seed']})"
+        if record is not None and (best is None or record["time_s"] <= best["best_s"]):
+            out[task] = (float(record["time_s"]), record["source"])
+        elif record is not None:
+            out[task] = (float(best["best_s"]), f"{ours}, faster than the record {record['time_s']:.4f} s "
+                                                 f"({record['source']})")
+        else:
+            out[task] = (None if best is None else float(best["best_s"]),
+                         f"{ours or 'this run: nothing feasible'}; no recorded best known for this task")
+    return out
+
+
+def summarise(rows: list[dict], budget: int, records: dict | None = None) -> list[dict]:
+    """Per task and method: feasibility, times, and how many runs came within 5% of the best
+    known time (:func:`references`, from ``records``, default :data:`BEST_KNOWN`) and after how
+    many evaluations."""
+    refs = references(rows, records)
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in rows:
         groups.setdefault((r["task"], r["method"]), []).append(r)
@@ -161,7 +203,8 @@ def summarise(rows: list[dict], budget: int) -> list[dict]:
     grid = np.linspace(budget / CURVE_POINTS, budget, CURVE_POINTS)
     for (task, method), runs in groups.items():
         times = [r["best_s"] for r in runs if r["best_s"] is not None]
-        target = best_known.get(task, np.inf) * 1.05
+        known, source = refs[task]
+        target = np.inf if known is None else known * 1.05
         reach = []
         for r in runs:
             hits = [g for g, c in zip(grid, r["curve"], strict=True) if c is not None and c <= target]
@@ -173,7 +216,8 @@ def summarise(rows: list[dict], budget: int) -> list[dict]:
             "median_s": float(np.median(times)) if times else None,
             "q25_s": float(np.percentile(times, 25)) if times else None,
             "q75_s": float(np.percentile(times, 75)) if times else None,
-            "best_known_s": best_known.get(task),
+            "best_known_s": known,
+            "best_known_source": source,
             "reached_5pct": f"{len(reached)}/{len(runs)}",
             "median_evals_to_5pct": float(np.median(reached)) if reached else None,
             "median_wall_s": float(np.median([r["seconds"] for r in runs])),
@@ -194,10 +238,35 @@ def table(summary: list[dict], budget: int) -> str:
         lines.append(f"| {s['task']} | {s['method']} | {s['runs']} | {s['feasible_rate']:.0%} | "
                      f"{fmt(s['median_s'])} | {iqr} | {s['reached_5pct']} | "
                      f"{fmt(s['median_evals_to_5pct'], ',.0f')} | {s['median_wall_s']:.1f} |")
+    lines += ["", "Best known time per task (the 5% bar is 1.05 times it):", ""]
+    for task, s in {s["task"]: s for s in summary}.items():
+        known = "nothing feasible" if s["best_known_s"] is None else f"{s['best_known_s']:.4f} s"
+        lines.append(f"* {task}: {known}, {s['best_known_source']}")
     return "\n".join(lines)
 
 
+def _plain_log_ticks(ax) -> None:
+    """Ticks of a log y axis in plain decimal seconds (1.5, 2, 3: not "2x10^0"): the
+    coarsest 1-2-5-like series with at least three ticks in view, and no minor labels."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    lo, hi = ax.get_ylim()
+    decades = range(int(np.floor(np.log10(lo))) - 1, int(np.ceil(np.log10(hi))) + 1)
+    ticks: list[float] = []
+    for subs in ((1,), (1, 2, 5), (1, 1.5, 2, 3, 5, 7), (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 9)):
+        ticks = [s * 10.0**k for k in decades for s in subs if lo <= s * 10.0**k <= hi]
+        if len(ticks) >= 3:
+            break
+    if len(ticks) < 3:  # a span under a fifth of a decade: three ticks, 3 significant digits
+        ticks = [float(f"{v:.3g}") for v in np.geomspace(lo, hi, 5)[1:-1]]
+    ax.yaxis.set_major_locator(FixedLocator(ticks))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def plot(rows: list[dict], budget: int, path: Path) -> None:
+    """Best feasible time (s) against episodes, median and quartile band per method, one
+    panel per task (log time axis in plain seconds)."""
     import warnings
 
     import matplotlib.pyplot as plt
@@ -205,7 +274,9 @@ def plot(rows: list[dict], budget: int, path: Path) -> None:
     from .report import save_png
 
     tasks = list(dict.fromkeys(r["task"] for r in rows))
-    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 4), squeeze=False)
+    # Constrained layout: each panel's own y label stays clear of the panel to its left.
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 4), squeeze=False,
+                             layout="constrained")
     grid = np.linspace(budget / CURVE_POINTS, budget, CURVE_POINTS)
     for ax, task in zip(axes[0], tasks, strict=True):
         for k, method in enumerate(dict.fromkeys(r["method"] for r in rows if r["task"] == task)):
@@ -222,6 +293,7 @@ def plot(rows: list[dict], budget: int, path: Path) -> None:
         ax.set_ylabel("best feasible motion time (s)")
         if any(np.isfinite(line.get_ydata()).any() for line in ax.get_lines()):
             ax.set_yscale("log")
+            _plain_log_ticks(ax)
         ax.grid(alpha=0.3, which="both")
     axes[0][0].legend(fontsize=8)
     save_png(fig, path, dpi=100)

@@ -153,3 +153,118 @@ def test_a_start_too_close_to_the_fold_to_certify_is_named_as_the_cause():
     message = str(caught.value)
     assert "The cause is the start itself" in message and "wrist fold" in message and "1e-08 m" in message
     assert "larger --budget" not in message
+
+
+# -- compare: the best known per task, and its plot ------------------------------------------
+
+
+def recorded_sources() -> dict:
+    """The best known time of each suite task read from the committed result the record
+    cites, not from the record: the main job at 60,030 episodes (main_job.md), VP-STO's best
+    strict seed on hard-02 (hard_tasks.json), the comparison's pipeline run, seed 4, on
+    random 2012 (compare.json)."""
+    rows = [line.split("|")[1:-1] for line in (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
+            if line.startswith("| 60030 | pipeline | 6 |")]
+    assert len(rows) == 1
+    hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}
+    runs = json.loads((ROOT / "benchmarks/results/compare/compare.json").read_text())["runs"]
+    random_2012 = [r["best_s"] for r in runs if (r["task"], r["method"], r["seed"]) == ("random 2012 (+24%)",
+                                                                                        "pipeline", 4)]
+    return {"paper": float(rows[0][5]), "hard-02 (3 spheres)": hard["hard-02"]["peer"]["T_best_s"],
+            "random 2012 (+24%)": random_2012[0]}
+
+
+def run_row(task, best, method="pipeline", seed=0, budget=600):
+    curve = [None] * 100 + [best] * 100
+    return {"method": method, "task": task, "seed": seed, "budget": budget, "evaluations": budget,
+            "best_s": best, "seconds": 1.0, "curve": curve}
+
+
+def test_every_suite_task_has_a_best_known_record_that_its_source_holds():
+    from optimizers import compare
+
+    sources = recorded_sources()
+    assert set(compare.BEST_KNOWN) == set(compare.suite()) == set(sources)
+    for task, record in compare.BEST_KNOWN.items():
+        assert record["time_s"] == pytest.approx(sources[task], abs=5e-5), task
+        assert record["source"].split(":")[0].split(",")[0] in {
+            "benchmarks/results/main_job.md", "benchmarks/hard_tasks.json",
+            "benchmarks/results/compare/compare.json"}
+
+
+def test_hard_02_is_the_5_cm_task_it_was_measured_on():
+    from optimizers import compare
+
+    hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}["hard-02"]
+    task = compare.suite()["hard-02 (3 spheres)"]  # the fitted arm puts its start in collision
+    assert task.link_radius == hard["link_radius"] == 0.05
+    np.testing.assert_allclose(np.rad2deg(task.start), hard["start_deg"], atol=1e-9)
+
+
+def test_within_5_percent_is_of_the_recorded_best_known_not_of_this_run():
+    """The issue's case: at a small budget a 1.26 s plan of the paper task was 'within 5%'
+    because it was this run's best; 0.70 s is known."""
+    from optimizers import compare
+
+    rows = [run_row("paper", 1.26), run_row("paper", 1.30, seed=1)]
+    (summary,) = compare.summarise(rows, 600)
+    assert summary["reached_5pct"] == "0/2"
+    assert summary["best_known_s"] == pytest.approx(recorded_sources()["paper"], abs=5e-5)
+    assert "main_job.md" in summary["best_known_source"]
+    text = compare.table([summary], 600)
+    assert "main_job.md" in text and f"{summary['best_known_s']:.4f} s" in text
+
+
+def test_a_task_without_a_record_falls_back_to_this_run_s_best_and_says_so():
+    from optimizers import compare
+
+    rows = [run_row("mine", 1.0), run_row("mine", 1.04, seed=1), run_row("mine", 1.2, seed=2)]
+    (summary,) = compare.summarise(rows, 600)
+    assert summary["reached_5pct"] == "2/3" and summary["best_known_s"] == 1.0
+    assert "this run's best (pipeline, seed 0)" in summary["best_known_source"]
+    assert "no recorded best known" in compare.table([summary], 600)
+
+
+def test_a_run_faster_than_the_record_becomes_the_reference_and_says_so():
+    from optimizers import compare
+
+    record = recorded_sources()["paper"]
+    (summary,) = compare.summarise([run_row("paper", record - 0.01, seed=3)], 600)
+    assert summary["best_known_s"] == record - 0.01
+    assert "this run's best (pipeline, seed 3), faster than the record" in summary["best_known_source"]
+
+
+def test_convergence_ticks_are_plain_seconds_and_the_panels_labels_do_not_overlap(tmp_path, monkeypatch):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from optimizers import compare, report
+
+    saved = {}
+    real = report.save_png
+
+    def keep(fig, path, dpi=110):
+        saved["fig"] = fig
+        return real(fig, path, dpi)
+
+    monkeypatch.setattr(report, "save_png", keep)
+    grid = np.linspace(0.0, 1.0, compare.CURVE_POINTS)
+    rows = []
+    for task, (first, last) in (("paper", (2.6, 0.71)), ("hard-02 (3 spheres)", (3.7, 1.61))):
+        for method, stretch in (("pipeline", 1.0), ("bka", 1.3)):
+            curve = (last * stretch + (first - last) * np.exp(-8 * grid)).tolist()
+            rows.append({**run_row(task, curve[-1], method), "curve": curve})
+    compare.plot(rows, 600, tmp_path / "convergence.png")
+    fig = saved["fig"]
+    canvas = FigureCanvasAgg(fig)  # the figure as it was saved (closed since)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    left, right = fig.axes[:2]
+    for ax in (left, right):
+        assert ax.get_yscale() == "log"
+        low, high = ax.get_ylim()
+        labels = [t for t in ax.get_yticklabels(which="both") if t.get_text() and low <= t.get_position()[1] <= high]
+        assert len(labels) >= 3
+        for t in labels:  # "1.5", "2": no "$\\mathdefault{2\\times10^{0}}$"
+            assert float(t.get_text()) == pytest.approx(t.get_position()[1], rel=1e-9), t.get_text()
+    label = right.yaxis.label.get_window_extent(renderer)
+    assert label.x0 > left.get_tightbbox(renderer).x1  # the right panel's label clears the left panel

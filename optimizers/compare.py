@@ -55,8 +55,8 @@ BEST_KNOWN = {
               "source": "benchmarks/results/main_job.md: aubo-kite optimize --budget 60030 (the pipeline, "
                         "6 via points, seed 0), re-checked by PyBullet every 1 ms"},
     "hard-02 (3 spheres)": {"time_s": 1.5218,
-                            "source": "benchmarks/hard_tasks.json, hard-02's peer.T_best_s: VP-STO's best of 5 "
-                                      "strict seeds (PyBullet every 1 ms) at 30,025 evaluations"},
+                            "source": "benchmarks/hard_tasks.json, hard-02's peer.T_best_s: VP-STO's best "
+                                      "of 5 strict seeds (PyBullet every 1 ms) at 30,025 evaluations"},
     "random 2012 (+24%)": {"time_s": 1.4520576748122902,
                            "source": "benchmarks/results/compare/compare.json: the pipeline, seed 4, 30,000 "
                                      "episodes"},
@@ -253,12 +253,13 @@ def _plain_log_ticks(ax) -> None:
     lo, hi = ax.get_ylim()
     decades = range(int(np.floor(np.log10(lo))) - 1, int(np.ceil(np.log10(hi))) + 1)
     ticks: list[float] = []
-    for subs in ((1,), (1, 2, 5), (1, 1.5, 2, 3, 5, 7), (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 9)):
-        ticks = [s * 10.0**k for k in decades for s in subs if lo <= s * 10.0**k <= hi]
+    for subs in ((1,), (1, 2, 5), (1, 1.5, 2, 3, 5, 7), (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6, 7, 8, 9),
+                 np.round(np.arange(1.0, 10.0, 0.1), 1), np.round(np.arange(1.0, 10.0, 0.02), 2)):
+        ticks = [float(f"{s * 10.0**k:.6g}") for k in decades for s in subs if lo <= s * 10.0**k <= hi]
         if len(ticks) >= 3:
             break
-    if len(ticks) < 3:  # a span under a fifth of a decade: three ticks, 3 significant digits
-        ticks = [float(f"{v:.3g}") for v in np.geomspace(lo, hi, 5)[1:-1]]
+    if len(ticks) < 3:  # a span under 2% of its value: three ticks, 4 significant digits
+        ticks = [float(f"{v:.4g}") for v in np.geomspace(lo, hi, 5)[1:-1]]
     ax.yaxis.set_major_locator(FixedLocator(ticks))
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.yaxis.set_minor_formatter(NullFormatter())

@@ -163,8 +163,8 @@ def recorded_sources() -> dict:
     cites, not from the record: the main job at 60,030 episodes (main_job.md), VP-STO's best
     strict seed on hard-02 (hard_tasks.json), the comparison's pipeline run, seed 4, on
     random 2012 (compare.json)."""
-    rows = [line.split("|")[1:-1] for line in (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
-            if line.startswith("| 60030 | pipeline | 6 |")]
+    table = (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
+    rows = [line.split("|")[1:-1] for line in table if line.startswith("| 60030 | pipeline | 6 |")]
     assert len(rows) == 1
     hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}
     runs = json.loads((ROOT / "benchmarks/results/compare/compare.json").read_text())["runs"]
@@ -262,7 +262,8 @@ def test_convergence_ticks_are_plain_seconds_and_the_panels_labels_do_not_overla
     for ax in (left, right):
         assert ax.get_yscale() == "log"
         low, high = ax.get_ylim()
-        labels = [t for t in ax.get_yticklabels(which="both") if t.get_text() and low <= t.get_position()[1] <= high]
+        labels = [t for t in ax.get_yticklabels(which="both")
+                  if t.get_text() and low <= t.get_position()[1] <= high]
         assert len(labels) >= 3
         for t in labels:  # "1.5", "2": no "$\\mathdefault{2\\times10^{0}}$"
             assert float(t.get_text()) == pytest.approx(t.get_position()[1], rel=1e-9), t.get_text()

@@ -14,20 +14,26 @@ can change it (:attr:`~aubo_env.collision.CollisionModel.kinds`).
 The check samples each spline segment uniformly so that no point moves more than about
 ``spacing`` between samples, then halves every interval whose bound is below the kind's
 threshold (``margin`` for obstacles and the floor, ``self_margin`` for the arm's own
-pairs, plus ``band``), until its D is below ``tolerance``; an interval whose bound is
-still below the margin itself (the verdict at stake) is halved on until its D is below
-``contact_tolerance``.  The result is a *certified lower bound* of the continuous minimum
-clearance, within ``tolerance / 2`` of it wherever it is below the threshold (within
-``contact_tolerance / 2`` where the bound is below the margin): no contact falls between
+pairs, plus ``band``), until its D is below ``tolerance``.  Where the trajectory's start
+(or goal) is itself within ``tolerance`` of a kind's margin, an interval of its first (last)
+segment whose bound is still below the margin (the verdict at stake) is halved on until
+its D is below ``contact_tolerance``.  The result is a *certified lower bound* of the
+continuous minimum clearance, within ``tolerance / 2`` of it wherever it is below the
+threshold (within ``contact_tolerance / 2`` on those intervals): no contact falls between
 samples.  A trajectory with a sample below a threshold is in contact for certain and
 reports its sampled minima (real penetrations).
 
-Why the second, finer stage: at D <= ``tolerance`` the bound can sit up to
+Why the finer stage, and why only there: at D <= ``tolerance`` the bound can sit up to
 ``tolerance / 2`` below the truth, so an interval next to a sample clear by less than
-that (a task's start 0.3 mm from the wrist fold) could read as "in contact" however the
-motion leaves it, and every motion from such a start was infeasible.  Only intervals that
-would otherwise decide "in contact" pay for it, at most ``log2(tolerance /
-contact_tolerance)`` halvings each.
+that could read as "in contact" however the motion leaves it.  Mid-motion the optimiser
+can keep that much farther away; the start and goal it cannot move, so from a task's
+start 0.3 mm from the wrist fold every motion read as contact.  Halving on everywhere
+would also certify motions that hug the margin mid-way, and an optimiser drives its
+population there: on the paper task it cost 2.5 times the clearance evaluations of a
+30,030-episode run.  Restricted to the end segments of ends within the tolerance, tasks
+whose ends are clear pay nothing, and the others a few halvings an interval: D shrinks at
+each (about fourfold next to the end, where the arm rests, twofold farther on) down to
+``contact_tolerance``, so about ``log2(tolerance / contact_tolerance)`` (8) at most.
 """
 
 from __future__ import annotations
@@ -51,14 +57,14 @@ class ClearanceCheck:
 
     ``spacing``: target motion of any point between first-pass samples, with at most
     ``max_pieces`` samples a spline segment; ``tolerance``: intervals are halved until no
-    point moves more than this on them; ``contact_tolerance``: an interval whose bound is
-    still below the margin is halved on until no point moves more than this (at most
-    ``tolerance``), so that a sample clear of the margin by more than about that is not
-    read as contact; ``band``: intervals whose bound is below the threshold + ``band`` are
-    refined, so reported clearances near it are exact to ``tolerance``; ``margin``: the
-    clearance to obstacles and the floor a trajectory needs to count as free;
-    ``self_margin``: the same for the arm's own pairs and its tool against the arm
-    (default 0: they only need to stay apart).
+    point moves more than this on them; ``contact_tolerance``: next to a start or goal
+    within ``tolerance`` of a margin, an interval whose bound is still below the margin is
+    halved on until no point moves more than this (at most ``tolerance``), so that an end
+    clear of the margin by more than about a third of it is not read as contact; ``band``:
+    intervals whose bound is below the threshold + ``band`` are refined, so reported
+    clearances near it are exact to ``tolerance``; ``margin``: the clearance to obstacles
+    and the floor a trajectory needs to count as free; ``self_margin``: the same for the
+    arm's own pairs and its tool against the arm (default 0: they only need to stay apart).
     """
 
     spacing: float = 0.1
@@ -131,8 +137,15 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
     values = polynomials.clearances(seg_id, tau)  # (2K, M)
     sampled = np.full((kinds, n), _FAR)
     _group_min(sampled, seg_id // num_seg, values[:kinds])
+    last = np.cumsum(pieces + 1) - 1  # each flat segment's last sample
+    # Per kind and trajectory, whether the start (goal), where the arm rests, is within the
+    # tolerance of the kind's margin: then its first (last) segment takes the finer stage.
+    near = check.margins[model.public_index][:, None] + check.tolerance
+    near_start = values[:kinds, (last - pieces)[::num_seg]] < near
+    near_goal = values[:kinds, last[num_seg - 1::num_seg]] < near
+    any_near = bool(near_start.any() or near_goal.any())
     left = np.ones(seg_id.size, dtype=bool)
-    left[np.cumsum(pieces + 1) - 1] = False
+    left[last] = False
     left = np.flatnonzero(left)
     seg, t0, t1 = seg_id[left], tau[left], tau[left + 1]
     c0, c1 = values[:, left], values[:, left + 1]
@@ -145,9 +158,13 @@ def trajectory_clearances(coefficients: np.ndarray, durations: np.ndarray, peak_
         bound = 0.5 * (ends[:kinds] - motion)
         # Kinds whose bound is below the threshold on an interval still above the
         # tolerance are computed again on its halves, and so are those whose bound is
-        # below the margin on one above the contact tolerance; the others settle here.
-        deferred = (((bound < threshold) & (motion > check.tolerance))
-                    | ((bound < margin) & (motion > check.contact_tolerance)))
+        # below the margin on one above the contact tolerance next to a near end (the
+        # first or last segment); the others settle here.
+        deferred = (bound < threshold) & (motion > check.tolerance)
+        if any_near:
+            local = seg % num_seg
+            fine = ((local == 0) & near_start[:, traj]) | ((local == num_seg - 1) & near_goal[:, traj])
+            deferred |= fine & (bound < margin) & (motion > check.contact_tolerance)
         deferred &= (sampled >= margin).all(axis=0)[traj]  # a trajectory in contact is done
         _group_min(lower, traj, np.where(deferred, _FAR, bound))
         refine = deferred.any(axis=0)

@@ -490,3 +490,56 @@ def test_the_contact_tolerance_is_a_positive_length_no_coarser_than_the_toleranc
                         (0.003, "contact_tolerance must be at most tolerance")):
         with pytest.raises(ValueError, match=says):
             ClearanceCheck(contact_tolerance=value)
+
+
+def _past_the_fold(start, q4_turn):
+    """From ``start`` the last wrist link swings to joint 5 = -10 deg (towards the forearm)
+    while joint 4 turns by ``q4_turn`` (rad), then the fold opens: the clamped spline's
+    closest approach falls inside its first segment, between first-pass samples."""
+    via = start.copy()
+    via[3] += q4_turn
+    via[4] = np.deg2rad(-10)
+    goal = start.copy()
+    goal[3] -= np.deg2rad(30)
+    from aubo_env.trajectory import CubicTrajectory
+
+    return CubicTrajectory(np.stack([start, via, goal]), np.array([0.6, 0.4]))
+
+
+@pytest.mark.parametrize("gap", [-2e-5, 1e-4])
+def test_next_to_a_start_near_the_fold_contact_is_caught_and_a_close_pass_certified(gap):
+    """The finer stage's own ground: a start 0.3 mm from the wrist fold, then a pass by the
+    fold inside the first segment, 0.02 mm into it (caught, a real penetration) or 0.1 mm
+    clear (certified, below the truth), either way between first-pass samples."""
+    from scipy.optimize import brentq
+
+    start = _fold_start(3e-4)
+    turn = brentq(lambda x: _dense(_past_the_fold(start, x), [], 4001)[1][:, 2].min() - gap,
+                  np.deg2rad(-10), np.deg2rad(-5), xtol=1e-14)
+    traj = _past_the_fold(start, turn)
+    times, dense = _dense(traj, [])
+    truth = dense[:, 2].min()
+    assert truth == pytest.approx(gap, abs=1e-7)
+    assert 0 < times[np.argmin(dense[:, 2])] < traj.breakpoints[1]  # inside the first segment
+    assert _first_pass_clearances(traj, [])[:, 2].min() > truth + 5e-6  # the samples miss it
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, [], 0.05)[0, 2]
+    if gap < 0:
+        assert truth - 1e-9 <= ours < 0
+    else:
+        assert 0 <= ours <= truth + 1e-12
+
+
+def test_the_finer_stage_stays_at_ends_near_contact(scene):
+    """Mid-motion the optimiser can keep the tolerance's distance, and halving on there would
+    cost every run that hugs a margin: a 0.1 mm pass by the wrist fold between samples of a
+    motion whose ends are clear reports what the tolerance stage alone reports."""
+    traj, spheres, truth, column = _grazing_case("self: wrist fold", 1e-4, scene)
+    ends = configuration_clearances(traj.sample([0.0, traj.duration])[0], spheres, 0.05)
+    assert ends[:, column].min() > ClearanceCheck().tolerance
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    args = (traj.coefficients[None], traj.durations[None], vel, spheres, 0.05)
+    tolerance_only = ClearanceCheck(contact_tolerance=ClearanceCheck().tolerance)
+    ours = trajectory_clearances(*args)[0]
+    np.testing.assert_array_equal(ours, trajectory_clearances(*args, check=tolerance_only)[0])
+    assert ours[column] < 0 < truth  # conservative there, as before: the verdict keeps its distance

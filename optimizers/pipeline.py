@@ -294,7 +294,8 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
     k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
     margins = {"clearance_margin": (defaults["clearance_margin"] if clearance_margin is None
                                     else float(clearance_margin), clearance_margin is not None, (0, 1)),
-               "self_margin": (0.0 if self_margin is None else float(self_margin), self_margin is not None, (2,))}
+               "self_margin": (0.0 if self_margin is None else float(self_margin), self_margin is not None,
+                               (2,))}
     ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.collision)
     slack = 0.5 * ClearanceCheck().tolerance
     kept = {}

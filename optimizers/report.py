@@ -152,8 +152,10 @@ def _top_outline(obstacle) -> np.ndarray | None:
         points = np.asarray(obstacle.center) + (signs * 0.5 * np.asarray(obstacle.size)) @ obstacle.rotation.T
     else:
         angle = np.linspace(0.0, 2 * np.pi, 32)
-        rim = np.stack([obstacle.radius * np.cos(angle), obstacle.radius * np.sin(angle), np.zeros_like(angle)], 1)
-        points = np.concatenate([np.asarray(obstacle.center) + (rim + [0, 0, h * obstacle.length]) @ obstacle.rotation.T
+        rim = np.stack([obstacle.radius * np.cos(angle), obstacle.radius * np.sin(angle),
+                        np.zeros_like(angle)], 1)
+        points = np.concatenate([np.asarray(obstacle.center)
+                                 + (rim + [0, 0, h * obstacle.length]) @ obstacle.rotation.T
                                  for h in (-0.5, 0.5)])
     hull = ConvexHull(points[:, :2])
     return points[hull.vertices, :2]
@@ -207,7 +209,8 @@ def plot_path(plan, path: Path) -> Path:
             along = np.array([-n[1], n[0]]) / np.hypot(n[0], n[1])
             foot = np.asarray(obstacle.point)[:2]
             top.plot(*np.stack([foot - 3 * along, foot + 3 * along]).T, color=color, lw=3, alpha=0.6)
-        handles.append(Patch(color=color, alpha=OBSTACLE_ALPHA + 0.15, label=f"obstacles[{i}] ({obstacle.kind})"))
+        handles.append(Patch(color=color, alpha=OBSTACLE_ALPHA + 0.15,
+                             label=f"obstacles[{i}] ({obstacle.kind})"))
     arm_handles = []
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(ARM_INSTANTS)))
     for frac, color in zip(ARM_INSTANTS, colors, strict=True):
@@ -225,7 +228,8 @@ def plot_path(plan, path: Path) -> Path:
                 _draw_tool_shape(ax, shape, color, 0.45)
         ax.plot(*pose[:, :3, 3].T, "-", color=color, lw=1)
         name = " (start)" if frac == 0.0 else " (goal)" if frac == 1.0 else ""
-        arm_handles.append(Line2D([], [], color=color, lw=6, alpha=0.6, label=f"arm at t = {instant:.3f} s{name}"))
+        arm_handles.append(Line2D([], [], color=color, lw=6, alpha=0.6,
+                                  label=f"arm at t = {instant:.3f} s{name}"))
     for axis, coords in ((ax, path_points.T), (top, path_points[:, :2].T)):
         axis.plot(*coords, color="tab:blue", lw=2)
     ax.scatter(*path_points[0], color="tab:green", edgecolor="k", marker="o", s=70, depthshade=False)
@@ -233,8 +237,10 @@ def plot_path(plan, path: Path) -> Path:
     top.scatter(*path_points[0, :2], color="tab:green", edgecolor="k", marker="o", s=70, zorder=5)
     top.scatter(*path_points[-1, :2], color="tab:red", edgecolor="k", marker="*", s=180, zorder=5)
     handles = [Line2D([], [], color="tab:blue", lw=2, label=f"{point_name} path"), *arm_handles,
-               Line2D([], [], color="tab:green", marker="o", mec="k", ls="", label=f"{point_name} at the start"),
-               Line2D([], [], color="tab:red", marker="*", mec="k", ms=11, ls="", label=f"{point_name} at the goal"),
+               Line2D([], [], color="tab:green", marker="o", mec="k", ls="",
+                      label=f"{point_name} at the start"),
+               Line2D([], [], color="tab:red", marker="*", mec="k", ms=11, ls="",
+                      label=f"{point_name} at the goal"),
                *handles, Patch(color="0.6", alpha=0.3, label="floor (z = 0)"),
                Line2D([], [], color="k", lw=2, label="base")]
     ax.set_xlabel("x (m)")

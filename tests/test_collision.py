@@ -262,7 +262,8 @@ def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it(whi
         if rng.random() < 0.3:
             t0, t1 = 0.0, h_seg
         vel, acc = peak_rates(traj.coefficients[None], traj.durations[None])
-        ends = _Polynomials(traj.coefficients[None], model).clearances(np.array([k, k]), np.array([t0, t1]))[kinds:]
+        ends = _Polynomials(traj.coefficients[None], model).clearances(np.array([k, k]),
+                                                                        np.array([t0, t1]))[kinds:]
         bound = interval_motion(ends.sum(axis=1, keepdims=True), np.array([0.5 * (t1 - t0)]),
                                 (model.speed_weights @ vel[0, k])[:, None],
                                 (model.speed_weights @ acc[0, k])[:, None])[:, 0]
@@ -373,7 +374,8 @@ def _first_pass_clearances(traj, spheres):
     from aubo_env.continuous import first_pass
 
     vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
-    seg, tau, _ = first_pass(traj.durations, CollisionModel(spheres, 0.05).fastest @ vel[0].T, ClearanceCheck())
+    fastest = CollisionModel(spheres, 0.05).fastest
+    seg, tau, _ = first_pass(traj.durations, fastest @ vel[0].T, ClearanceCheck())
     return configuration_clearances(traj.sample(traj.breakpoints[seg] + tau)[0], spheres, 0.05)
 
 

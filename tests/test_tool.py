@@ -15,7 +15,8 @@ from aubo_env.trajectory import direct_cubic, peak_rates
 LIMITS = JointLimits()
 #: A gripper-like tool of every shape kind (flange frame, m).
 SHAPES = [{"type": "box", "center": [0.01, 0, 0.07], "size": [0.09, 0.05, 0.12]},
-          {"type": "cylinder", "center": [0, 0.02, 0.15], "radius": 0.01, "length": 0.06, "rpy_deg": [10, 0, 0]},
+          {"type": "cylinder", "center": [0, 0.02, 0.15], "radius": 0.01, "length": 0.06,
+           "rpy_deg": [10, 0, 0]},
           {"type": "sphere", "center": [0.03, 0, 0.02], "radius": 0.02},
           {"type": "capsule", "a": [0, -0.02, 0.13], "b": [0, -0.03, 0.18], "radius": 0.008}]
 OBSTACLES = [Sphere((0.3, 0.4, 0.3), 0.1), Box((0.4, -0.3, 0.3), (0.2, 0.3, 0.25), (0.3, 0.2, 0.1)),
@@ -94,7 +95,8 @@ def test_tool_clearances_agree_with_pybullet(shape):
         truth = []
         for pose in q:
             scene.set_joint_angles(pose)
-            truth.append([scene.closest_distance("tool0", "obstacle0"), scene.closest_distance("tool0", "floor"),
+            truth.append([scene.closest_distance("tool0", "obstacle0"),
+                          scene.closest_distance("tool0", "floor"),
                           min(scene.closest_distance("tool0", "robot", link_b=k - 1) for k in range(5))])
         truth = np.array(truth)
         for column, name in enumerate(("obstacle: tool", "floor: tool", "self: tool")):
@@ -102,8 +104,8 @@ def test_tool_clearances_agree_with_pybullet(shape):
             gap = real > 0
             assert gap.any() and np.all(value[gap] <= real[gap] + 1e-6), (obstacle.kind, name)
             assert np.all(value[~gap] < 1e-6), (obstacle.kind, name)  # contact is never called free
-            slack = 1e-6 if exact_kinds and not (name == "obstacle: tool" and obstacle.kind == "cylinder") else (
-                0.42 * max(shape.get("radius", 0.0), getattr(obstacle, "radius", 0.0)))
+            exact = exact_kinds and not (name == "obstacle: tool" and obstacle.kind == "cylinder")
+            slack = 1e-6 if exact else 0.42 * max(shape.get("radius", 0.0), getattr(obstacle, "radius", 0.0))
             near = gap & (real < 0.3)
             assert np.all(value[near] >= real[near] - slack), (obstacle.kind, name)
     scene.close()
@@ -150,7 +152,8 @@ def test_contact_of_the_tool_between_first_pass_samples_is_caught():
             assert 0 <= ours <= truth + 1e-9
         scene.set_obstacles([sphere])
         lowest = np.argmin(configuration_clearances(dense_q, model)[:, 0])
-        assert _scene_clearances(scene, dense_q[lowest - 50:lowest + 50])[:, 0].min() == pytest.approx(truth, abs=1e-5)
+        window = dense_q[lowest - 50:lowest + 50]
+        assert _scene_clearances(scene, window)[:, 0].min() == pytest.approx(truth, abs=1e-5)
     scene.close()
 
 
@@ -194,7 +197,8 @@ def test_the_margin_keeps_obstacles_away_but_not_the_arms_own_links():
     result = Episode(sc, EpisodeConfig(num_via_points=0, check=ClearanceCheck(margin=0.01))).evaluate(action)
     assert 0.0 < result["self_clearance"][0] < 0.01 < result["min_clearance"][0]
     assert result["feasible"][0]
-    strict = Episode(sc, EpisodeConfig(num_via_points=0, check=ClearanceCheck(margin=0.01, self_margin=0.004)))
+    strict = Episode(sc, EpisodeConfig(num_via_points=0,
+                                       check=ClearanceCheck(margin=0.01, self_margin=0.004)))
     assert not strict.evaluate(action)["feasible"][0]
 
 

@@ -116,7 +116,8 @@ def _optimize(args: argparse.Namespace) -> int:
                       self_margin=args.self_margin)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
         checkpoint.unlink(missing_ok=True)
-        removed = write_failure(args.out, str(error), {"command": "aubo-kite " + " ".join(args.argv)})
+        command = "aubo-kite " + " ".join(getattr(args, "argv", ["optimize"]))
+        removed = write_failure(args.out, str(error), {"command": command})
         gone = (f" (removed the previous run's {', '.join(removed)} from {args.out}; result.json records "
                 "this failure)") if removed else ""
         print(f"aubo-kite: cannot plan this scenario: {error}{gone}", file=sys.stderr)

@@ -269,3 +269,19 @@ def test_convergence_ticks_are_plain_seconds_and_the_panels_labels_do_not_overla
             assert float(t.get_text()) == pytest.approx(t.get_position()[1], rel=1e-9), t.get_text()
     label = right.yaxis.label.get_window_extent(renderer)
     assert label.x0 > left.get_tightbbox(renderer).x1  # the right panel's label clears the left panel
+
+
+def test_a_start_within_the_tolerance_of_contact_is_named_as_the_likely_cause():
+    """The hint that replaces "Try a larger --budget" when the best episode breaks the kind
+    whose clearance the task's own end nearly closes, and only then."""
+    from optimizers.planning.verdict import near_contact_end
+
+    settings = {"clearance_margin": 0.0, "self_margin": 0.0}
+    broken_self = {"collision": True, "min_clearance": 1e6, "floor_clearance": 0.05, "self_clearance": -1e-5}
+    near = Scenario(fold_start(3e-4), FOLD_GOAL, (), link_radius=0.05)
+    hint = near_contact_end(near, broken_self, settings)
+    assert "likely cause is the start itself" in hint and "0.0003 m" in hint and "wrist fold" in hint
+    clear = Scenario(paper_scenario().start, FOLD_GOAL, (), link_radius=0.05)  # its fold: 2.5 mm
+    assert near_contact_end(clear, broken_self, settings) is None
+    broken_floor = {**broken_self, "self_clearance": 0.01, "floor_clearance": -1e-3}
+    assert near_contact_end(near, broken_floor, settings) is None  # not the kind the start nearly closes

@@ -262,7 +262,8 @@ def test_each_kinds_interval_bound_covers_the_real_motion_that_can_change_it(whi
         if rng.random() < 0.3:
             t0, t1 = 0.0, h_seg
         vel, acc = peak_rates(traj.coefficients[None], traj.durations[None])
-        ends = _Polynomials(traj.coefficients[None], model).clearances(np.array([k, k]), np.array([t0, t1]))[kinds:]
+        ends = _Polynomials(traj.coefficients[None], model).clearances(np.array([k, k]),
+                                                                        np.array([t0, t1]))[kinds:]
         bound = interval_motion(ends.sum(axis=1, keepdims=True), np.array([0.5 * (t1 - t0)]),
                                 (model.speed_weights @ vel[0, k])[:, None],
                                 (model.speed_weights @ acc[0, k])[:, None])[:, 0]
@@ -376,7 +377,8 @@ def _first_pass_clearances(traj, spheres):
     from aubo_env.continuous import first_pass
 
     vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
-    seg, tau, _ = first_pass(traj.durations, CollisionModel(spheres, 0.05).fastest @ vel[0].T, ClearanceCheck())
+    fastest = CollisionModel(spheres, 0.05).fastest
+    seg, tau, _ = first_pass(traj.durations, fastest @ vel[0].T, ClearanceCheck())
     return configuration_clearances(traj.sample(traj.breakpoints[seg] + tau)[0], spheres, 0.05)
 
 
@@ -441,3 +443,108 @@ def test_near_contact_of_every_kind_between_first_pass_samples(case, scene):
         else:  # certified free: a lower bound; at the margin, exact to tolerance / 2
             assert 0 <= ours <= truth + 1e-9
             assert truth - tolerance / 2 - 1e-9 <= exact <= truth + 1e-9
+
+
+def _fold_start(gap):
+    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
+    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose (2.5 mm)."""
+    from scipy.optimize import brentq
+
+    base = np.deg2rad([10, -20, 30, 60, 40, 0])
+
+    def fold(q4):
+        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
+
+    q = base.copy()
+    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
+    return q
+
+
+#: An ordinary goal for the fold starts: the direct motion opens the wrist fold from the start.
+FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
+
+
+@pytest.mark.parametrize("gap", [3e-4, 3e-5])
+def test_a_motion_away_from_a_start_closer_to_the_fold_than_the_tolerance_is_certified(gap):
+    """At D <= tolerance the bound sits up to tolerance / 2 below the truth: from a start
+    0.3 mm (or 0.03 mm) from the wrist fold every motion read as contact.  The motion that
+    opens the fold is certified free, with a bound below the dense truth."""
+    start = _fold_start(gap)
+    traj = direct_cubic(start, FOLD_GOAL, LIMITS.velocity, LIMITS.acceleration)
+    _, dense = _dense(traj, [])
+    truth = dense[:, 2].min()
+    assert truth == pytest.approx(gap, abs=1e-9)  # the start is the closest the motion comes
+    assert gap < ClearanceCheck().tolerance / 2
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, [], 0.05)[0, 2]
+    assert 0 <= ours <= truth + 1e-12
+
+
+@pytest.mark.parametrize("gap", [-2e-4, -2e-5])
+def test_wrist_fold_contact_shallower_than_the_tolerance_between_samples_is_caught(gap, scene):
+    """The finer stage halves on below the tolerance: a contact of 0.2 mm (0.02 mm) between
+    first-pass samples still reads as contact, a real penetration."""
+    traj, spheres, truth, column = _grazing_case("self: wrist fold", gap, scene)
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, spheres, 0.05)[0, column]
+    assert truth - 1e-9 <= ours < 0
+
+
+def test_the_contact_tolerance_is_a_positive_length_no_coarser_than_the_tolerance():
+    for value, says in ((0.0, "contact_tolerance must be a positive"), (np.nan, "contact_tolerance must be"),
+                        (0.003, "contact_tolerance must be at most tolerance")):
+        with pytest.raises(ValueError, match=says):
+            ClearanceCheck(contact_tolerance=value)
+
+
+def _past_the_fold(start, q4_turn):
+    """From ``start`` the last wrist link swings to joint 5 = -10 deg (towards the forearm)
+    while joint 4 turns by ``q4_turn`` (rad), then the fold opens: the clamped spline's
+    closest approach falls inside its first segment, between first-pass samples."""
+    via = start.copy()
+    via[3] += q4_turn
+    via[4] = np.deg2rad(-10)
+    goal = start.copy()
+    goal[3] -= np.deg2rad(30)
+    from aubo_env.trajectory import CubicTrajectory
+
+    return CubicTrajectory(np.stack([start, via, goal]), np.array([0.6, 0.4]))
+
+
+@pytest.mark.parametrize("gap", [-2e-5, 1e-4])
+def test_next_to_a_start_near_the_fold_contact_is_caught_and_a_close_pass_certified(gap):
+    """The finer stage's own ground: a start 0.3 mm from the wrist fold, then a pass by the
+    fold inside the first segment, 0.02 mm into it (caught, a real penetration) or 0.1 mm
+    clear (certified, below the truth), either way between first-pass samples."""
+    from scipy.optimize import brentq
+
+    start = _fold_start(3e-4)
+    turn = brentq(lambda x: _dense(_past_the_fold(start, x), [], 4001)[1][:, 2].min() - gap,
+                  np.deg2rad(-10), np.deg2rad(-5), xtol=1e-14)
+    traj = _past_the_fold(start, turn)
+    times, dense = _dense(traj, [])
+    truth = dense[:, 2].min()
+    assert truth == pytest.approx(gap, abs=1e-7)
+    assert 0 < times[np.argmin(dense[:, 2])] < traj.breakpoints[1]  # inside the first segment
+    assert _first_pass_clearances(traj, [])[:, 2].min() > truth + 5e-6  # the samples miss it
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    ours = trajectory_clearances(traj.coefficients[None], traj.durations[None], vel, [], 0.05)[0, 2]
+    if gap < 0:
+        assert truth - 1e-9 <= ours < 0
+    else:
+        assert 0 <= ours <= truth + 1e-12
+
+
+def test_the_finer_stage_stays_at_ends_near_contact(scene):
+    """Mid-motion the optimiser can keep the tolerance's distance, and halving on there would
+    cost every run that hugs a margin: a 0.1 mm pass by the wrist fold between samples of a
+    motion whose ends are clear reports what the tolerance stage alone reports."""
+    traj, spheres, truth, column = _grazing_case("self: wrist fold", 1e-4, scene)
+    ends = configuration_clearances(traj.sample([0.0, traj.duration])[0], spheres, 0.05)
+    assert ends[:, column].min() > ClearanceCheck().tolerance
+    vel, _ = peak_rates(traj.coefficients[None], traj.durations[None])
+    args = (traj.coefficients[None], traj.durations[None], vel, spheres, 0.05)
+    tolerance_only = ClearanceCheck(contact_tolerance=ClearanceCheck().tolerance)
+    ours = trajectory_clearances(*args)[0]
+    np.testing.assert_array_equal(ours, trajectory_clearances(*args, check=tolerance_only)[0])
+    assert ours[column] < 0 < truth  # conservative there, as before: the verdict keeps its distance

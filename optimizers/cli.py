@@ -55,6 +55,20 @@ def _metres(text: str) -> float:
     return value
 
 
+def _seconds_arg(text: str) -> float:
+    """An argparse type: a finite duration > 0 (s)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
+    return value
+
+
+_seconds_arg.__name__ = "seconds"
+
+
 class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Every option's default in its help, unless the help already says it (or there is none
     to say: a flag that is off, an option that is absent)."""
@@ -81,6 +95,12 @@ def _seconds(value) -> str:
     return "none feasible" if value is None else f"{value:.4f} s"
 
 
+def _remove_checkpoints(checkpoint: Path) -> None:
+    """The run's checkpoint and its branch probes' (``checkpoint.pkl.probe<i>``)."""
+    for path in [checkpoint, *checkpoint.parent.glob(checkpoint.name + ".probe*")]:
+        path.unlink(missing_ok=True)
+
+
 def _optimize(args: argparse.Namespace) -> int:
     """The main job, and what it does to the files in ``--out``: they always belong to one run.
 
@@ -102,10 +122,11 @@ def _optimize(args: argparse.Namespace) -> int:
         raise ValueError(f"--via-points {args.via_points}: the pipeline plans at least {MIN_VIA_POINTS} via "
                          "point (its detours move them); 0, the direct motion, is for the other optimizers")
     checkpoint = args.out / "checkpoint.pkl"
-    if checkpoint.exists() and not (args.resume or args.fresh):
+    unfinished = [checkpoint] * checkpoint.exists() + sorted(args.out.glob("checkpoint.pkl.probe*"))
+    if unfinished and not (args.resume or args.fresh):
         raise ValueError(f"{checkpoint} holds an unfinished run: --resume continues it, --fresh starts over "
                          "(and overwrites it)")
-    if args.resume and not checkpoint.exists():
+    if args.resume and not unfinished:
         print(f"aubo-kite: note: no checkpoint to resume in {args.out} (a run leaves one only when stopped "
               "after its 20th batch): the run starts from the beginning", file=sys.stderr)
     try:
@@ -113,9 +134,9 @@ def _optimize(args: argparse.Namespace) -> int:
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
                       args.timing, args.margin, progress=not args.quiet, retime=args.retime,
                       checkpoint=checkpoint, resume=args.resume, policy=args.policy,
-                      self_margin=args.self_margin)
+                      self_margin=args.self_margin, time_limit=args.time_limit)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
-        checkpoint.unlink(missing_ok=True)
+        _remove_checkpoints(checkpoint)
         command = "aubo-kite " + " ".join(getattr(args, "argv", ["optimize"]))
         removed = write_failure(args.out, str(error), {"command": command})
         gone = (f" (removed the previous run's {', '.join(removed)} from {args.out}; result.json records "
@@ -124,7 +145,7 @@ def _optimize(args: argparse.Namespace) -> int:
         return 2
     print(summary(result))
     paths = write_outputs(result, args.out, plots=not args.no_plots)
-    checkpoint.unlink(missing_ok=True)  # the run is done: its files are written
+    _remove_checkpoints(checkpoint)  # the run is done: its files are written
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
@@ -239,8 +260,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="pipeline: BKA, then a CMA-ES refinement, on a 6-via-point spline; or one "
                      "optimiser alone on a 2-via-point spline")
     opt.add_argument("--budget", type=_whole(1), default=30_030,
-                     help="episode evaluations (default: 30,030, the seed's pop 30 x (1 + 2 x 500 "
-                     "iterations))")
+                     help="episode evaluations, the branch probes of pose ends included (default: 30,030, "
+                     "the seed's pop 30 x (1 + 2 x 500 iterations))")
+    opt.add_argument("--time-limit", type=_seconds_arg, default=None, metavar="S",
+                     help="stop the search S seconds in, with the best strict plan found so far (the "
+                     "re-check and the files follow; the summary says so)")
     opt.add_argument("--seed", type=_whole(0), default=0, help="random seed: same seed, same result")
     opt.add_argument("--via-points", type=_whole(0), default=None,
                      help="via points of the spline (default: 6 for the pipeline, 2 for the others)")

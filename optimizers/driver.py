@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,6 +48,8 @@ class OptimizeResult:
     history: list[tuple[int, float]] = field(default_factory=list)
     optimizer: str = ""
     seed: int = 0
+    #: Why the run ended before its budget ("time limit"), or None.
+    stopped: str | None = None
 
 
 def _evaluate(fn, x: np.ndarray, executor: Executor | None, workers: int) -> np.ndarray:
@@ -108,7 +111,8 @@ def _load_checkpoint(path: Path, fresh: AskTell, run_key: dict | None = None) ->
 def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030, seed: int = 0,
              executor: Executor | None = None, progress: bool = True, checkpoint: str | Path | None = None,
              checkpoint_every: int = 20, resume: bool = False, x0: np.ndarray | None = None,
-             callback=None, run_key: dict | None = None) -> OptimizeResult:
+             callback=None, run_key: dict | None = None, deadline: float | None = None,
+             bar=None) -> OptimizeResult:
     """Minimise ``fn`` over the box ``bounds`` with at most ``budget`` evaluations.
 
     ``fn`` takes a batch (n, d) and returns costs (n,).  With ``executor`` (any
@@ -130,6 +134,12 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     ``callback(opt)``, when given, is called with the optimiser after each told batch (and
     after that batch's checkpoint, if one is due): to log, plot or watch a run.  Its return
     value is ignored.
+
+    ``deadline`` (a ``time.monotonic()`` instant, s): no batch but the first starts after
+    it; the result then says ``stopped="time limit"``.  ``bar``: a progress bar (tqdm) to advance instead
+    of one of the run's own (a caller running several searches on one budget).  BLAS is
+    held to one thread while the loop runs: on these small matrices its threads only add
+    CPU time.
     """
     opt = make_optimizer(optimizer).start(bounds, seed, budget, x0)
     checkpoint = None if checkpoint is None else Path(checkpoint)
@@ -141,15 +151,23 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
     if resume and checkpoint.exists():
         opt = _load_checkpoint(checkpoint, opt, run_key)
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
-    bar = None
-    if progress:
+    own_bar = bar is None and progress
+    if own_bar:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=opt.budget, initial=opt.evaluations, desc=opt.name, unit="eval", leave=False,
                    disable=None)
-    batches = 0
+    elif bar is not None and opt.evaluations:
+        bar.update(opt.evaluations)  # a resumed run's batches count on the shared bar too
+    batches, stopped = 0, None
+    from threadpoolctl import threadpool_limits
+
+    blas = threadpool_limits(limits=1, user_api="blas")
     try:
         while opt.evaluations + opt.batch_size <= opt.budget:
+            if deadline is not None and batches and time.monotonic() >= deadline:
+                stopped = "time limit"
+                break
             x = opt.ask()
             f = _evaluate(fn, x, executor, workers)
             if f.shape != (len(x),):
@@ -164,8 +182,10 @@ def minimize(fn, bounds, optimizer: str | AskTell = "bka", budget: int = 30_030,
                 bar.update(len(x))
                 bar.set_postfix(best=f"{opt.best_f:.4f}")
     finally:
-        if bar is not None:
+        blas.restore_original_limits()
+        if own_bar:
             bar.close()
     if checkpoint is not None:
         _save_checkpoint(checkpoint, opt, run_key)
-    return OptimizeResult(opt.best_x, opt.best_f, opt.evaluations, list(opt.history), opt.name, seed)
+    return OptimizeResult(opt.best_x, opt.best_f, opt.evaluations, list(opt.history), opt.name, seed,
+                          stopped)

@@ -64,3 +64,15 @@ class EpisodeObjective:
         state = self.__dict__.copy()
         state["_episode"] = None
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        # Unpickled in a worker process: there, as in minimize's loop, BLAS keeps to one
+        # thread (its threads only add CPU time on these small matrices).  Not in the main
+        # process, whose settings are the user's.
+        import multiprocessing
+
+        if multiprocessing.parent_process() is not None:
+            from threadpoolctl import threadpool_limits
+
+            threadpool_limits(limits=1, user_api="blas")
+        self.__dict__.update(state)

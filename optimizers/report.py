@@ -342,7 +342,7 @@ def plot_convergence(plan, path: Path) -> Path:
     ax.set_ylim(bottom=0.0)
     ax.ticklabel_format(axis="y", style="plain", useOffset=False)
     found = "nothing feasible" if plan.optimizer_s is None else f"{plan.optimizer_s:.4f} s"
-    title = f"{plan.settings['optimizer']}: {found} after {plan.result.evaluations} evaluations"
+    title = f"{plan.settings['optimizer']}: {found} after {plan.result.evaluations} evaluations of the search"
     if plan.source == "policy":
         title += f"\nthe policy's {plan.trajectory.duration:.4f} s is the plan"
     elif plan.source == "direct cubic":

@@ -318,8 +318,8 @@ def test_the_pairs_no_check_measures_overlap_at_every_pose():
     radii = np.array([c.radius for c in envelope.capsules])
 
     def gap(i, j):
-        return (segment_segment_distance(ends[:, i, :3].T, ends[:, i, 3:].T, ends[:, j, :3].T, ends[:, j, 3:].T)
-                - radii[i] - radii[j])
+        first, second = ends[:, i].T, ends[:, j].T
+        return segment_segment_distance(first[:3], first[3:], second[:3], second[3:]) - radii[i] - radii[j]
 
     for a, b in envelope.overlapping:
         per_pose = np.min([gap(i, j) for i in range(len(links)) for j in range(len(links))

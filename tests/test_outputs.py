@@ -11,7 +11,7 @@ import pytest
 
 from aubo_env.scenario import Scenario, paper_scenario
 from optimizers import report
-from optimizers.planning import CSV_RATE_HZ, PlanningError, plan, summary, write_outputs
+from optimizers.planning import CSV_RATE_HZ, plan, summary, write_outputs
 
 
 def read_csv(path):

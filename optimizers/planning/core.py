@@ -9,7 +9,9 @@ float32 action through the env, re-checks it with PyBullet's exact geometry ever
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
+import time
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,8 +61,13 @@ class Plan:
     retimed_exact_clearances: np.ndarray | None = None
     direct_clearance_kind: str = "obstacle"
     policy: dict | None = None  # what a policy proposed (``plan(policy=...)``), and whether it won
-    source: str = "optimizer"  # whose action the plan is: "optimizer", "policy" or "direct cubic"
+    source: str = "optimizer"  # whose action: "optimizer", "policy", "direct cubic" or "branch probe"
     ik: dict | None = None  # which inverse kinematics branches the pose ends took, and why
+
+    @property
+    def evaluations(self) -> int:
+        """Every episode the plan used: the search's and the branch probes'."""
+        return int(self.result.evaluations) + int((self.ik or {}).get("probe_episodes", 0))
     direct_feasible: bool = False  # the direct cubic, under the plan's own episode settings and margins
     optimizer_s: float | None = None  # the optimiser's best feasible time (s), None: nothing feasible
     retiming: dict | None = None  # with retime="toppra": both times, and which one the files hold
@@ -128,7 +135,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
          timing: str = "min_feasible", clearance_margin: float | None = None,
          executor: Executor | None = None, progress: bool = True, retime: str | None = None,
          checkpoint: str | Path | None = None, resume: bool = False, callback=None,
-         policy=None, self_margin: float | None = None) -> Plan:
+         policy=None, self_margin: float | None = None, time_limit: float | None = None) -> Plan:
     """Optimise, replay, re-check.  Raises :class:`PlanningError` when nothing feasible is found.
 
     ``optimizer``: ``"pipeline"`` (the default, :mod:`optimizers.pipeline`), a name in
@@ -154,6 +161,12 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     (the scenario, the env settings, the optimiser and its settings, seed, budget, the
     package version, a warm start), and resuming refuses one of another run.
 
+    ``budget`` counts every episode: the inverse kinematics branch probes of pose ends
+    (:mod:`.branches`; each checkpointed beside ``checkpoint``, on the same progress bar)
+    take their share and the winning branch the rest.  ``time_limit`` (s): no batch starts
+    later than that after the call; the plan is then the best strict one found so far (the
+    re-check and the files follow), and ``settings["stopped"]`` says so.
+
     ``policy`` (a Stable-Baselines3 ``.zip`` or a loaded model, needs the rl extra): its
     deterministic action for this scenario, in one forward pass, warm-starts the optimiser
     when the two plan the same action vector and the optimiser takes warm starts (BKA);
@@ -162,14 +175,34 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     (``Plan.source == "policy"``); ``Plan.policy`` says what it proposed and how it was used."""
     if retime not in (None, "toppra"):
         raise ValueError(f"retime must be None or 'toppra', got {retime!r}")
+    if time_limit is not None and not (np.isfinite(time_limit) and time_limit > 0):
+        raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit}")
     if retime == "toppra":
         require_toppra()  # now, not after the optimisation
+    deadline = None if time_limit is None else time.monotonic() + float(time_limit)
     scenario = as_scenario(scenario)
-    ik_record = None
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=int(budget), desc="plan", unit="eval", leave=False, disable=None)
+    try:
+        return _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_margin, executor,
+                     bar, retime, checkpoint, resume, callback, policy, self_margin, deadline, time_limit)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_margin, executor, bar, retime,
+          checkpoint, resume, callback, policy, self_margin, deadline, time_limit) -> Plan:
+    ik_record = probe_best = None
     choices = scenario.branch_choices()
     if len(choices) > 1:  # one choice needs no probe
-        scenario, ik_record = choose_branches(scenario, choices, optimizer, budget, seed, num_via_points,
-                                              timing, clearance_margin, executor, self_margin)
+        scenario, ik_record, probe_best = choose_branches(
+            scenario, choices, optimizer, budget, seed, num_via_points, timing, clearance_margin, executor,
+            self_margin, checkpoint=checkpoint, resume=resume, bar=bar, deadline=deadline)
+    search_budget = int(budget) - (ik_record or {}).get("probe_episodes", 0)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin,
                                           self_margin)
     margins = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
@@ -196,10 +229,17 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
                "env": env_kwargs, "optimizer": settings["optimizer"],
                "optimizer_settings": _optimizer_settings(optimizer), "seed": int(seed),
                "budget": int(budget), "version": __version__, "x0": x0}
-    result = minimize(objective, objective.bounds, optimizer, budget, seed, executor, progress,
-                      checkpoint=checkpoint, resume=resume, callback=callback, x0=x0, run_key=run_key)
-    action = np.asarray(result.x, dtype=np.float32)
+    result = minimize(objective, objective.bounds, optimizer, search_budget, seed, executor, progress=False,
+                      checkpoint=checkpoint, resume=resume, callback=callback, x0=x0, run_key=run_key,
+                      deadline=deadline, bar=bar)
     source = "optimizer"
+    if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better
+        result = dataclasses.replace(result, x=probe_best[0], f=probe_best[1])
+        source = "branch probe"
+    if result.stopped:
+        settings["stopped"] = (f"{result.stopped}: the search stopped {time_limit:g} s in, after "
+                               f"{result.evaluations} of its {search_budget} evaluations")
+    action = np.asarray(result.x, dtype=np.float32)
     limit = objective.episode.config.time_limit
     optimizer_s = float(result.f) if result.f <= limit else None
     best_s = optimizer_s

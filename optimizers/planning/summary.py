@@ -47,9 +47,12 @@ def summary(p: Plan) -> str:
         f"{'' if len(sc.obstacles) == 1 else 's'}{_kinds(sc)}",
         f"arm                 {sc.collision.envelope.describe()}",
         f"tool                {sc.tool.describe() if sc.tool is not None else 'none (the bare flange)'}",
-        f"optimiser           {p.settings['optimizer']}, {p.result.evaluations} evaluations, "
-        f"seed {p.settings['seed']}",
+        f"optimiser           {p.settings['optimizer']}, {p.evaluations} evaluations"
+        + (f" ({p.ik['probe_episodes']} of them branch probes)" if (p.ik or {}).get("probe_episodes") else "")
+        + f", seed {p.settings['seed']}",
     ]
+    if p.settings.get("stopped"):
+        lines.append(f"stopped early       {p.settings['stopped']}; the plan is the best strict one found")
     for end, e in sc.poses.items():
         lines.append(f"{end + ' pose':<20}{e.describe()}: {e.reason}")
     if p.policy is not None:

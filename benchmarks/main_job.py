@@ -1,6 +1,8 @@
-"""The main job's wall time and memory, as a user runs it: ``aubo-kite optimize`` in a
-fresh process (imports, optimisation, PyBullet re-check, files and plots), as the budget
-and the number of via points grow, and the paper's BKA alone.  The first row is the default run."""
+"""The main job's wall time, CPU time and memory, as a user runs it: ``aubo-kite optimize``
+in a fresh process (imports, optimisation, PyBullet re-check, files and plots), as the
+budget and the number of via points grow, and the paper's BKA alone; then where the
+seconds go, stage by stage, on the paper task and the example cells.  The first row is the
+default run."""
 
 from __future__ import annotations
 
@@ -14,24 +16,56 @@ from pathlib import Path
 
 from common import markdown_table
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+#: (label, extra arguments) of the stage table's tasks.
+STAGE_TASKS = (("paper (default)", []),
+               ("work cell, gripper, 10 mm margin", ["--scenario", str(EXAMPLES / "work_cell.yaml"),
+                                                     "--margin", "0.01"]),
+               ("shelf, gripper horizontal", ["--scenario", str(EXAMPLES / "shelf.yaml")]))
 
-def _one(budget: int, optimizer: str, via: int | None) -> list:
+
+def _run(arguments: list[str]) -> tuple[dict, float, float, float]:
+    """``aubo-kite optimize`` with ``arguments`` in a fresh process: its result.json, wall
+    and CPU seconds (user + system, children included) and peak memory (MiB)."""
     with tempfile.TemporaryDirectory() as out:
-        command = [sys.executable, "-m", "optimizers.cli", "optimize", "--quiet", "--out", out,
-                   "--budget", str(budget), "--optimizer", optimizer]
-        if via is not None:
-            command += ["--via-points", str(via)]
+        command = [sys.executable, "-m", "optimizers.cli", "optimize", "--quiet", "--out", out, *arguments]
         start = time.perf_counter()
         child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         _, status, usage = os.wait4(child.pid, 0)
         seconds = time.perf_counter() - start
-        child.returncode = os.waitstatus_to_exitcode(status)
-        if child.returncode != 0:
+        if os.waitstatus_to_exitcode(status) != 0:
             raise RuntimeError(child.stderr.read().decode())
         result = json.loads((Path(out) / "result.json").read_text())
+    return result, seconds, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+
+
+def _one(budget: int, optimizer: str, via: int | None) -> list:
+    arguments = ["--budget", str(budget), "--optimizer", optimizer]
+    if via is not None:
+        arguments += ["--via-points", str(via)]
+    result, seconds, cpu, memory = _run(arguments)
     ratio = result["duration_s"] / result["bang_bang_bound_s"]
-    return [budget, optimizer, result["num_via_points"], f"{seconds:.1f}", f"{usage.ru_maxrss / 1024:.0f}",
+    return [budget, optimizer, result["num_via_points"], f"{seconds:.1f}", f"{cpu:.1f}", f"{memory:.0f}",
             f"{result['duration_s']:.4f}", f"{ratio:.3f}"]
+
+
+def stages(quick: bool = False) -> str:
+    """Wall / CPU seconds per stage of the main job (``result.json["timing_s"]``); the rest
+    of the process (imports, files, plots) is the whole process less the stages."""
+    rows, names = [], []
+    for label, arguments in STAGE_TASKS[:1] if quick else STAGE_TASKS:
+        result, seconds, cpu, _ = _run(arguments + (["--budget", "3030"] if quick else []))
+        timing = {k: v for k, v in result["timing_s"].items() if k != "stages"}
+        names += [n for n in timing if n not in names]
+        rest = [seconds - sum(w for w, _ in timing.values()), cpu - sum(c for _, c in timing.values())]
+        rows.append((label, result, seconds, cpu, timing, rest))
+    table = []
+    for label, result, seconds, cpu, timing, rest in rows:
+        cells = [f"{timing[n][0]:.2f} / {timing[n][1]:.2f}" if n in timing else "-" for n in names]
+        table.append([label, f"{result['evaluations']:,}", *cells, f"{rest[0]:.2f} / {rest[1]:.2f}",
+                      f"{seconds:.2f} / {cpu:.2f}", f"{result['duration_s']:.4f}"])
+    return markdown_table(["task", "episodes", *names, "imports, files, plots", "whole process",
+                           "motion time (s)"], table)
 
 
 def run(quick: bool = False) -> str:
@@ -39,5 +73,6 @@ def run(quick: bool = False) -> str:
             [(30_030, "pipeline", None), (3030, "pipeline", None), (60_030, "pipeline", None),
              (30_030, "pipeline", 4), (30_030, "pipeline", 8), (30_030, "bka", None)])
     rows = [_one(budget, optimizer, via) for budget, optimizer, via in grid]
-    return markdown_table(["budget", "planner", "via points", "wall time (s)", "peak memory (MiB, RSS)",
-                           "motion time (s)", "/ bang-bang bound"], rows)
+    return (markdown_table(["budget", "planner", "via points", "wall time (s)", "CPU time (s)",
+                            "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"], rows)
+            + "\n\n### Where the seconds go (wall / CPU s per stage)\n\n" + stages(quick))

@@ -62,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
         if not args.quick:
             write("plan_quality", text)
     if args.only in (None, "main"):
-        text = "## The main job: wall time and memory (BKA, paper scenario)\n\n" + main_job.run(args.quick)
+        text = ("## The main job: wall time, CPU time and memory (paper scenario), and its stages\n\n"
+                + main_job.run(args.quick))
         print(text, flush=True)
         if not args.quick:
             write("main_job", text)

@@ -153,6 +153,8 @@ class PlanPipeline(AskTell):
                 raise ValueError(f"stage {kind}: fraction must be in (0, 1], half-width > 0")
         self.num_via = int(num_via_points)
         self.stages = tuple((str(k), float(f), float(w)) for k, f, w in stages)
+        if any(kind == "cmaes-sines" for kind, _, _ in self.stages):
+            import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
         self.via_range, self.pop = float(via_range), int(pop)
 
     # -- the map from stage coordinates to actions ---------------------------------------

@@ -29,6 +29,8 @@ BLOCKING = {"center": [0.166, 0.319, 0.43], "radius": 0.103}
 #: Off to the side: every branch is clear, and the first probe beats the other bounds.
 ASIDE = {"center": [0.3, 0.3, 0.3], "radius": 0.08}
 PROBE = 3_030  # the pipeline's stages need about this many episodes
+#: A budget whose share for each of up to 4 choices is a whole probe (probes take at most half).
+BUDGET = 2 * 4 * PROBE
 
 
 def task(obstacles=(), **extra) -> dict:
@@ -75,7 +77,8 @@ GOAL = pose_of(XYZ, rotation_rpy(*np.deg2rad(RPY_DEG)))
 
 
 def feasible(pose, obstacles, limits=None, radius=0.05) -> dict:
-    """Branch -> q of the solutions within the limits and clear of everything, by hand."""
+    """Branch -> q of the solutions within the limits and clear of everything, by hand
+    (``obstacles``: a list, with ``radius`` the uniform capsules', or a collision model)."""
     limits = limits or JointLimits()
     q, valid = inverse_kinematics(pose)
     return {b: q[b] for b in range(8) if valid[b] and np.all(np.abs(q[b]) <= limits.position)
@@ -253,14 +256,17 @@ def test_save_and_load_round_trip_the_pose_and_the_branch(tmp_path, suffix, name
 
 
 def test_the_work_cell_example_resolves_both_ends_to_its_poses():
+    """The cell's ends are poses of its gripper's TCP: the flange sits at the pose times the
+    TCP frame's inverse, and the branches that can serve are those clear with the gripper."""
     s = Scenario.load(ROOT / "examples" / "work_cell.yaml")
-    assert set(s.poses) == {"start", "goal"}
+    assert set(s.poses) == {"start", "goal"} and s.tool is not None
     found = {}
     for end in ("start", "goal"):
         form = s.poses[end].form
         pose = pose_of(form["xyz"], rotation_rpy(*np.deg2rad(form["rpy_deg"])))
-        assert_fk(getattr(s, end), pose)
-        found[end] = feasible(pose, s.obstacles, s.limits, s.link_radius)
+        flange = pose @ np.linalg.inv(s.tool.tcp)
+        assert_fk(getattr(s, end), flange)
+        found[end] = feasible(flange, s.collision, s.limits, None)
         assert {b for b, _ in s.poses[end].options} == set(found[end])
     # Both ends are free: the pair with the least bound, by hand.
     pairs = [(bound(qs, qg), (bs, bg))
@@ -310,7 +316,7 @@ def _probe_rule_holds(probes):
 @pytest.fixture(scope="module", params=["blocking", "aside"])
 def probed(request):
     obstacles = {"blocking": [BLOCKING], "aside": [ASIDE]}[request.param]
-    p = plan(task(obstacles), budget=PROBE, seed=0, progress=False)
+    p = plan(task(obstacles), budget=BUDGET, seed=0, progress=False)
     return request.param, obstacles, p
 
 
@@ -330,9 +336,10 @@ def test_plan_probes_every_feasible_branch_and_takes_the_fastest(probed):
     assert tried[chosen] == best == min(tried.values())
     assert_same(p.scenario.goal, mine[chosen])
     assert_fk(p.trajectory.sample([p.trajectory.duration])[0][0], GOAL)  # the motion ends at the pose
-    # The full run has the probe's budget and seed: it is the probe again.
-    assert p.result.f == pytest.approx(best, abs=1e-12)
-    assert p.trajectory.duration == pytest.approx(best, abs=1e-6)
+    # The budget holds the probes; the winner gets the rest, and ends no slower than its probe.
+    assert p.evaluations == p.result.evaluations + p.ik["probe_episodes"] <= BUDGET
+    assert p.ik["probe_episodes"] == sum(r.get("episodes", 0) for r in probes)
+    assert p.result.f <= best + 1e-12 and p.trajectory.duration <= best + 1e-6
     if name == "blocking":  # the case the probing is for: the least bound is not the fastest
         assert len(tried) == 3 and chosen != probes[0]["branches"]["goal"]
     else:  # the first probe beats every other bound: they are skipped
@@ -366,7 +373,8 @@ def test_result_json_and_summary_say_which_branch_and_why(probed, tmp_path):
     assert goal["branch"] == chosen and goal["name"] == BRANCH_NAMES[chosen]
     assert goal["pose"] == {"xyz": XYZ, "rpy_deg": RPY_DEG}
     assert_fk(goal["joints_rad"], GOAL)
-    assert goal["why"].startswith(f"fastest in a {PROBE}-episode probe ({p.result.f:.4f} s)")
+    fastest = min(r["probe_s"] for r in p.ik["probes"] if r["probe_s"] is not None)
+    assert goal["why"].startswith(f"fastest in a {PROBE}-episode probe ({fastest:.4f} s)")
     assert ik["probe_budget"] == PROBE
     assert ik["probes"] == json.loads(json.dumps(p.ik["probes"]))
     # The scenario written loads back onto the branch taken.

@@ -13,7 +13,7 @@ import dataclasses
 import importlib.util
 import time
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
@@ -63,14 +63,16 @@ class Plan:
     policy: dict | None = None  # what a policy proposed (``plan(policy=...)``), and whether it won
     source: str = "optimizer"  # whose action: "optimizer", "policy", "direct cubic" or "branch probe"
     ik: dict | None = None  # which inverse kinematics branches the pose ends took, and why
+    direct_feasible: bool = False  # the direct cubic, under the plan's own episode settings and margins
+    optimizer_s: float | None = None  # the optimiser's best feasible time (s), None: nothing feasible
+    retiming: dict | None = None  # with retime="toppra": both times, and which one the files hold
+    #: Wall and CPU seconds per stage of the plan: {stage: [wall, cpu]}.
+    timing: dict = field(default_factory=dict)
 
     @property
     def evaluations(self) -> int:
         """Every episode the plan used: the search's and the branch probes'."""
         return int(self.result.evaluations) + int((self.ik or {}).get("probe_episodes", 0))
-    direct_feasible: bool = False  # the direct cubic, under the plan's own episode settings and margins
-    optimizer_s: float | None = None  # the optimiser's best feasible time (s), None: nothing feasible
-    retiming: dict | None = None  # with retime="toppra": both times, and which one the files hold
 
     @property
     def output(self):
@@ -194,14 +196,35 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
             bar.close()
 
 
+class _Stopwatch:
+    """Wall and CPU seconds, added up per named stage."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, list[float]] = {}
+        self.mark()
+
+    def mark(self) -> None:
+        self._wall, self._cpu = time.perf_counter(), time.process_time()
+
+    def lap(self, name: str) -> None:
+        """The time since the last mark or lap goes to ``name``."""
+        wall, cpu = time.perf_counter(), time.process_time()
+        total = self.seconds.setdefault(name, [0.0, 0.0])
+        total[0] += wall - self._wall
+        total[1] += cpu - self._cpu
+        self._wall, self._cpu = wall, cpu
+
+
 def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_margin, executor, bar, retime,
           checkpoint, resume, callback, policy, self_margin, deadline, time_limit) -> Plan:
+    watch = _Stopwatch()
     ik_record = probe_best = None
     choices = scenario.branch_choices()
     if len(choices) > 1:  # one choice needs no probe
         scenario, ik_record, probe_best = choose_branches(
             scenario, choices, optimizer, budget, seed, num_via_points, timing, clearance_margin, executor,
             self_margin, checkpoint=checkpoint, resume=resume, bar=bar, deadline=deadline)
+        watch.lap("branch probes")
     search_budget = int(budget) - (ik_record or {}).get("probe_episodes", 0)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin,
                                           self_margin)
@@ -229,8 +252,18 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                "env": env_kwargs, "optimizer": settings["optimizer"],
                "optimizer_settings": _optimizer_settings(optimizer), "seed": int(seed),
                "budget": int(budget), "version": __version__, "x0": x0}
+    stage = [0]  # the pipeline's stage when the batch was asked (the told one may move it on)
+
+    def timed(opt) -> None:
+        stages = getattr(opt, "stages", None)
+        watch.lap(f"search: {stages[stage[0]][0]}" if stages and stage[0] < len(stages) else "search")
+        stage[0] = getattr(opt, "stage", 0)
+        if callback is not None:
+            callback(opt)
+
+    watch.lap("setup")
     result = minimize(objective, objective.bounds, optimizer, search_budget, seed, executor, progress=False,
-                      checkpoint=checkpoint, resume=resume, callback=callback, x0=x0, run_key=run_key,
+                      checkpoint=checkpoint, resume=resume, callback=timed, x0=x0, run_key=run_key,
                       deadline=deadline, bar=bar)
     source = "optimizer"
     if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better
@@ -276,7 +309,9 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
             raise PlanningError(f"no feasible trajectory found within {result.evaluations} evaluations: "
                                 f"the best ({info['duration']:.3f} s) {why}. {hint}")
         trajectory = info.pop("trajectory")
+        watch.lap("direct cubic and replay")
         exact = env.exact_clearances(trajectory, dt=EXACT_DT)
+        watch.lap("PyBullet re-check")
         retimed = retimed_exact = retiming = None
         if retime == "toppra":
             from aubo_env.retime import retime_toppra
@@ -308,4 +343,4 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                 bang_bang_time(scenario.start, scenario.goal, limits.velocity, limits.acceleration),
                 direct.duration, direct_clearances[kind], settings, retimed, retimed_exact,
                 CLEARANCE_KINDS[kind], policy_record, source, ik_record, direct_feasible, optimizer_s,
-                retiming)
+                retiming, {name: [round(w, 4), round(c, 4)] for name, (w, c) in watch.seconds.items()})

@@ -107,6 +107,7 @@ def write_outputs(p: Plan, out: str | Path, plots: bool = True) -> list[Path]:
         "collision_envelope": sc.collision.envelope.describe(),
         "evaluations": p.evaluations,
         "search_evaluations": p.result.evaluations,
+        "timing_s": {"stages": "[wall, cpu] seconds per stage of the plan", **p.timing},
         "trajectory": "cubic spline" if cubic else "TOPP-RA re-timing of the cubic's path (not cubic)",
         "duration_s": traj.duration,
         "cubic": cubic,

@@ -302,11 +302,13 @@ class CollisionModel:
         return [] if items is None else list(items)
 
     def _capsules_obstacle_constant(self, indices) -> float:
-        """The clearance of fixed capsules (world = link 0's frame) to every obstacle."""
+        """The clearance of fixed capsules (world = link 0's frame) to every obstacle but a
+        table the arm stands on (:func:`is_table`)."""
         if indices.size == 0 or not self.obstacles:
             return _FAR
         a, b, r = self._a[indices].T, self._b[indices].T, self._r[indices]
-        return float(min((np.min(o.segment_distance(a, b) - r) for o in self.obstacles), default=_FAR))
+        return float(min((np.min(o.segment_distance(a, b) - r) for o in self.obstacles if not is_table(o)),
+                         default=_FAR))
 
     @property
     def num_kinds(self) -> int:
@@ -555,6 +557,14 @@ class CollisionModel:
                     value[near] = _box_solid(center[:, near], rotation[:, :, near], half, shape)
             nearest = np.minimum(nearest, value)
         return nearest
+
+
+def is_table(obstacle) -> bool:
+    """A horizontal half-space, free above, at or below the base's mount (z <= 0): the table
+    the arm stands on, as the floor is.  The base stands on it, so its fixed links (the
+    base) are not checked against it; every moving part is."""
+    return (isinstance(obstacle, HalfSpace) and obstacle.normal[2] > 1.0 - 1e-12
+            and obstacle.point[2] <= 1e-12)
 
 
 def _ball_clearances(centers, ball_r, a, b, radii, lengths, cull, exact: bool = True) -> np.ndarray:

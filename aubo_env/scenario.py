@@ -350,6 +350,11 @@ def collision_reason(q: np.ndarray, model: CollisionModel) -> str | None:
                 for o in obstacles]
         i = int(np.argmin(each))
         kind = f"obstacles[{i}] ({obstacles[i].kind})"
+        o = obstacles[i]
+        if isinstance(o, HalfSpace) and o.normal[2] > 1.0 - 1e-12 and o.point[2] > 0:
+            return (f"{kind} clearance {clearance.min():.4f} m: a horizontal plane above the base's mount "
+                    f"(z = 0) cuts through the base; a plane at z <= 0 is the table the arm stands on, "
+                    f"a raised table top is a box")
     return f"{kind} clearance {clearance.min():.4f} m"
 
 

@@ -57,6 +57,7 @@ with quiet_c_output((1, 2)):  # "pybullet build time: ..." on import
     import pybullet
     from pybullet_utils.bullet_client import BulletClient
 
+from .collision import is_table  # noqa: E402
 from .envelope import NUM_LINKS, Envelope, envelope_for  # noqa: E402
 from .robot import NUM_JOINTS  # noqa: E402
 from .tool import CHECKED_LINKS  # noqa: E402
@@ -105,6 +106,7 @@ class BulletScene:
         plane = self.client.createCollisionShape(pybullet.GEOM_PLANE)
         self.bodies[FLOOR] = self.client.createMultiBody(0.0, plane)
         self.obstacles: list[str] = []
+        self.tables: set[str] = set()
         # The tool's shapes are bodies of their own, placed on the flange by PyBullet's own
         # kinematics at every pose (a URDF link's compound shape keeps Bullet's default
         # margin, which rounds boxes and cylinders).
@@ -225,10 +227,13 @@ class BulletScene:
         for name in self.obstacles:
             self.client.removeBody(self.bodies.pop(name))
         self.obstacles = []
+        self.tables = set()
         for i, o in enumerate(obstacles):
             if getattr(o, "kind", "sphere") not in ("sphere", "box", "cylinder", "plane"):
                 raise ValueError(f"obstacles[{i}] is not an obstacle shape: {o!r}")
             self._add_shape(f"obstacle{i}", o, (0.85, 0.2, 0.2, 0.7))
+            if is_table(o):
+                self.tables.add(f"obstacle{i}")
 
     def set_joint_angles(self, q) -> None:
         """Put the arm at joint angles ``q`` (rad, shape (6,))."""
@@ -262,6 +267,13 @@ class BulletScene:
                                               max_distance, **kwargs)
         return min((p[8] for p in points), default=np.inf)
 
+    def _obstacle_distance(self, part: str, name: str) -> float:
+        """A part's distance to an obstacle body; against a table the arm stands on
+        (:func:`~aubo_env.collision.is_table`), the robot's base link is left out."""
+        if part == ROBOT and name in self.tables:
+            return min(self.closest_distance(ROBOT, name, link_a=k) for k in range(NUM_LINKS - 1))
+        return self.closest_distance(part, name)
+
     def link_frames(self) -> np.ndarray:
         """World poses (7, 4, 4) of frames 0..6 from PyBullet's own kinematics."""
         robot = self.bodies[ROBOT]
@@ -282,7 +294,7 @@ class BulletScene:
         # PyBullet numbers links from -1 (base): link k of the model is k - 1.
         tool = [name for name, _ in self.tool_bodies]
         parts = [ROBOT] + tool
-        obstacle = min((self.closest_distance(part, name) for name in self.obstacles for part in parts),
+        obstacle = min((self._obstacle_distance(part, name) for name in self.obstacles for part in parts),
                        default=1.0e6)
         floor = min([self.closest_distance(ROBOT, FLOOR, link_a=k) for k in range(1, NUM_LINKS - 1)]
                     + [self.closest_distance(name, FLOOR) for name in tool])

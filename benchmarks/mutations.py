@@ -146,6 +146,9 @@ MUTATIONS = [
              "        return np.array([self.margin, self.margin, self.self_margin])\n",
              "        return np.array([self.margin, self.margin, max(self.margin, self.self_margin)])\n",
              ("tests/test_tool.py",)),
+    Mutation("any horizontal plane taken for the table, however high", "aubo_env/collision.py",
+             "            and obstacle.point[2] <= 1e-12)\n",
+             "            and obstacle.point[2] <= 1.0)\n", ("tests/test_cells.py",)),
     # The budget, the probes and the clock (issue 19).
     Mutation("branch probes outside the budget again", "optimizers/planning/core.py",
              "    search_budget = int(budget) - (ik_record or {}).get(\"probe_episodes\", 0)\n",

@@ -345,3 +345,25 @@ def test_a_wall_is_checked_beside_a_box():
     alone = trajectory_clearances(coeffs, durations, vel, [wall], 0.05)[0, 0]
     beside = trajectory_clearances(coeffs, durations, vel, [wall, box], 0.05)[0, 0]
     assert alone < 0 and beside == pytest.approx(alone, abs=1e-12)
+
+
+def test_a_horizontal_plane_at_the_mount_is_the_table_and_one_above_it_is_refused():
+    """A plane identical to the floor (or below it) is the table the arm stands on: the base
+    is not measured against it, the task plans, and PyBullet's re-check agrees; one above
+    the mount cuts through the base and is refused, saying how to give a raised table."""
+    from aubo_env.obstacles import HalfSpace
+    from aubo_env.scenario import paper_scenario
+    from optimizers.planning import plan
+
+    paper = paper_scenario()
+    for z in (0.0, -0.01):
+        table = HalfSpace((0.0, 0.0, z), (0.0, 0.0, 1.0))
+        sc = Scenario(paper.start, paper.goal, paper.obstacles + (table,), paper.link_radius)
+        p = plan(sc, "pipeline", 3030, 0, progress=False)
+        assert p.info["feasible"] and p.exact_clearances[0] > 0  # PyBullet leaves the base out too
+        # Every moving link is still checked against it, as against the floor.
+        low = configuration_clearances(np.deg2rad([0, 80, 80, 0, 0, 0]), sc.collision)  # the arm folded down
+        assert low[0] == pytest.approx(low[1] - z, abs=1e-9)
+    with pytest.raises(ValueError, match="cuts through the base.*a raised table top is a box"):
+        Scenario(paper.start, paper.goal, paper.obstacles + (HalfSpace((0, 0, 0.05), (0, 0, 1)),),
+                 paper.link_radius)

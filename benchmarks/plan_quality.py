@@ -172,6 +172,36 @@ def run(quick: bool = False) -> str:
                            "wall (s)", "cubic / TOPP-RA", "median / peer"], rows)
 
 
+def run_fitted(quick: bool = False) -> str:
+    """The default pipeline on the same tasks, with the arm checked as its own shape (the
+    envelope fitted to AUBO's meshes, ``link_radius`` left out) instead of the tasks' 5 cm
+    capsules along the frame-origin polyline; 5 seeds.  A task whose start or goal the real
+    arm cannot take (in collision) is said so."""
+    import dataclasses
+
+    log = ResultLog(RESULTS / "plan_quality.jsonl")
+    budget = 600 if quick else 30_030
+    rows = []
+    for sc, _ in tasks(quick):
+        uniform = [r for r in (log.get(f"{sc.name}|pipeline|{budget}|{seed}") for seed in range(5)) if r]
+        try:
+            fitted = dataclasses.replace(sc, link_radius=None, name=sc.name)
+        except ValueError as error:
+            rows.append([sc.name, "ends in collision", "", "", "", str(error).split(" (")[-1].rstrip(")")])
+            continue
+        runs = []
+        for seed in range(1 if quick else 5):
+            key = f"{sc.name}|pipeline-fitted|{budget}|{seed}"
+            runs.append(log.get(key) or log.add(key, run_one(fitted, "pipeline", budget, seed)))
+        times = np.array([r["time"] if r["strict"] else np.inf for r in runs])
+        before = np.array([r["time"] if r["strict"] else np.inf for r in uniform])
+        med, old = float(np.median(times)), float(np.median(before)) if len(before) else np.nan
+        rows.append([sc.name, _cell(med), _cell(times.max()), f"{int(np.isfinite(times).sum())}/{len(runs)}",
+                     _cell(old), f"{med / old:.3f}" if np.isfinite(med) and np.isfinite(old) else ""])
+    return markdown_table(["task", "median (s)", "worst (s)", "strict",
+                           "5 cm capsules: median (s), seeds 0-4", "fitted / 5 cm"], rows)
+
+
 if __name__ == "__main__":
     import sys
 

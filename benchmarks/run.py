@@ -57,7 +57,9 @@ def main(argv: list[str] | None = None) -> int:
             write("throughput", text)
     if args.only in (None, "plans"):
         text = ("## Plan quality: time, strictness, reliability per task and planner\n\n"
-                + plan_quality.run(args.quick))
+                + plan_quality.run(args.quick)
+                + "\n\n### The same tasks with the real arm's envelope (the default pipeline)\n\n"
+                + plan_quality.run_fitted(args.quick))
         print(text, flush=True)
         if not args.quick:
             write("plan_quality", text)

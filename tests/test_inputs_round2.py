@@ -395,3 +395,23 @@ def test_train_says_what_the_warm_start_saved_or_cost_in_words(capsys, tmp_path,
                      "--quiet"])
     out = capsys.readouterr().out
     assert code == 0 and says in out and "-120" not in out, out
+
+
+def test_a_spheres_only_policy_on_a_cell_names_the_layout():
+    """A policy trained on random sphere tasks (5 numbers an obstacle) given a work cell:
+    the reason is the observation layout, which cannot show boxes, not the spaces' sizes."""
+    from gymnasium import spaces
+
+    from aubo_env.scenario import Scenario
+    from optimizers.planning.policy import policy_proposal
+
+    class SpheresPolicy:  # the spaces of AuboTrajectoryRandom-v0: 3 sphere slots, 2 via points
+        observation_space = spaces.Box(-1, 1, (12 + 5 * 3,))
+        action_space = spaces.Box(-1, 1, (15,))
+
+        def predict(self, obs, deterministic=True):
+            raise AssertionError("refused before any forward pass")
+
+    cell = Scenario.load("examples/work_cell.yaml")
+    with pytest.raises(ValueError, match=r"observes spheres only .* box, cylinder, plane obstacles"):
+        policy_proposal(SpheresPolicy(), cell, {"clearance_margin": 0.001, "self_margin": 0.0})

@@ -32,6 +32,14 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     layouts = [k for k, width in SLOT_SIZES.items()
                if (obs_size - 12) % width == 0 and obs_size >= 12 + width
                and (k == "all" or obstacle_kinds_of(scenario) == "spheres")]
+    slots = obs_size - 12
+    spheres_only = slots % SLOT_SIZES["spheres"] == 0 and slots % SLOT_SIZES["all"] != 0
+    if not layouts and spheres_only and (act_size - 1) % 7 == 0:  # the layout is the reason, not the size
+        kinds = sorted({o.kind for o in scenario.obstacles} - {"sphere"})
+        raise ValueError(f"the policy observes spheres only (5 numbers an obstacle: {obs_size} = 12 + 5 "
+                         f"x {slots // 5}); this scenario has {', '.join(kinds)} obstacles, which that layout "
+                         "cannot show: use a policy trained on AuboTrajectoryRandomCell-v0 (16 numbers an "
+                         "obstacle of any kind)")
     if not layouts or (act_size - 1) % 7:
         raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
                          "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "

@@ -37,9 +37,9 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     if not layouts and spheres_only and (act_size - 1) % 7 == 0:  # the layout is the reason, not the size
         kinds = sorted({o.kind for o in scenario.obstacles} - {"sphere"})
         raise ValueError(f"the policy observes spheres only (5 numbers an obstacle: {obs_size} = 12 + 5 "
-                         f"x {slots // 5}); this scenario has {', '.join(kinds)} obstacles, which that layout "
-                         "cannot show: use a policy trained on AuboTrajectoryRandomCell-v0 (16 numbers an "
-                         "obstacle of any kind)")
+                         f"x {slots // 5}); this scenario has {', '.join(kinds)} obstacles, which that "
+                         "layout cannot show: use a policy trained on AuboTrajectoryRandomCell-v0 (16 "
+                         "numbers an obstacle of any kind)")
     if not layouts or (act_size - 1) % 7:
         raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
                          "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import refused
 
 from optimizers import cli
 
@@ -17,16 +18,6 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER_ENDS = "start_deg: [45, -90, -15, 50, 60, 15]\ngoal_deg: [90, -90, 0, 60, 70, 20]\n"
 
 
-def refused(capsys, argv):
-    """Run the command line in this process; it must exit 2 with one line on stderr."""
-    try:
-        code = cli.main(argv)
-    except SystemExit as done:  # argparse's own refusals
-        code = done.code
-    err = capsys.readouterr().err.strip()
-    assert code == 2, err
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    return err
 
 
 # -- help and version ---------------------------------------------------------------------

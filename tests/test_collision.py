@@ -3,6 +3,7 @@ the continuous-time guarantee."""
 
 import numpy as np
 import pytest
+from helpers import FOLD_GOAL, fold_start
 
 from aubo_env.collision import Sphere, configuration_clearances, segment_segment_distance
 from aubo_env.continuous import ClearanceCheck, trajectory_clearances
@@ -445,23 +446,6 @@ def test_near_contact_of_every_kind_between_first_pass_samples(case, scene):
             assert truth - tolerance / 2 - 1e-9 <= exact <= truth + 1e-9
 
 
-def _fold_start(gap):
-    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
-    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose (2.5 mm)."""
-    from scipy.optimize import brentq
-
-    base = np.deg2rad([10, -20, 30, 60, 40, 0])
-
-    def fold(q4):
-        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
-
-    q = base.copy()
-    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
-    return q
-
-
-#: An ordinary goal for the fold starts: the direct motion opens the wrist fold from the start.
-FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
 
 
 @pytest.mark.parametrize("gap", [3e-4, 3e-5])
@@ -469,7 +453,7 @@ def test_a_motion_away_from_a_start_closer_to_the_fold_than_the_tolerance_is_cer
     """At D <= tolerance the bound sits up to tolerance / 2 below the truth: from a start
     0.3 mm (or 0.03 mm) from the wrist fold every motion read as contact.  The motion that
     opens the fold is certified free, with a bound below the dense truth."""
-    start = _fold_start(gap)
+    start = fold_start(gap)
     traj = direct_cubic(start, FOLD_GOAL, LIMITS.velocity, LIMITS.acceleration)
     _, dense = _dense(traj, [])
     truth = dense[:, 2].min()
@@ -518,7 +502,7 @@ def test_next_to_a_start_near_the_fold_contact_is_caught_and_a_close_pass_certif
     clear (certified, below the truth), either way between first-pass samples."""
     from scipy.optimize import brentq
 
-    start = _fold_start(3e-4)
+    start = fold_start(3e-4)
     turn = brentq(lambda x: _dense(_past_the_fold(start, x), [], 4001)[1][:, 2].min() - gap,
                   np.deg2rad(-10), np.deg2rad(-5), xtol=1e-14)
     traj = _past_the_fold(start, turn)

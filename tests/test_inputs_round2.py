@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import refused
 
 from aubo_env.files import read_mapping, read_orientation
 from aubo_env.pose_goals import parse_pose
@@ -230,18 +231,6 @@ def test_one_reader_serves_every_orientation():
 
 
 # -- the command line's messages, in the user's terms ---------------------------------------
-def refused(capsys, argv) -> str:
-    """Run the command line in this process; it must exit 2 with one line on stderr."""
-    from optimizers import cli
-
-    try:
-        code = cli.main(argv)
-    except SystemExit as done:  # argparse's own refusals
-        code = done.code
-    err = capsys.readouterr().err.strip()
-    assert code == 2, err
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    return err
 
 
 def test_via_points_0_for_the_pipeline_is_refused_as_the_option(capsys, tmp_path):

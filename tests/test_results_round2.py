@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+from helpers import FOLD_GOAL, fold_start
 
 from aubo_env.collision import Sphere, configuration_clearances
 from aubo_env.robot import forward_kinematics
@@ -113,20 +113,6 @@ def test_a_retiming_slower_than_its_cubic_is_not_what_the_files_hold(tmp_path):
     assert "slower than the cubic" in summary(p) and "the files hold the cubic" in summary(p)
 
 
-def fold_start(gap: float) -> np.ndarray:
-    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
-    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose."""
-    base = np.deg2rad([10, -20, 30, 60, 40, 0])
-
-    def fold(q4):
-        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
-
-    q = base.copy()
-    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
-    return q
-
-
-FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
 
 
 def test_a_start_0_3_mm_from_the_wrist_fold_plans_by_moving_away_first():
@@ -160,17 +146,19 @@ def test_a_start_too_close_to_the_fold_to_certify_is_named_as_the_cause():
 
 def recorded_sources() -> dict:
     """The best known time of each suite task read from the committed result the record
-    cites, not from the record: the main job at 60,030 episodes (main_job.md), VP-STO's best
+    cites, not from the record: the main job on 8 via points (main_job.md), VP-STO's best
     strict seed on hard-02 (hard_tasks.json), the comparison's pipeline run, seed 4, on
     random 2012 (compare.json)."""
     table = (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
-    rows = [line.split("|")[1:-1] for line in table if line.startswith("| 60030 | pipeline | 6 |")]
+    header = next(line.split("|")[1:-1] for line in table if line.startswith("| budget |"))
+    column = [h.strip() for h in header].index("motion time (s)")
+    rows = [line.split("|")[1:-1] for line in table if line.startswith("| 30030 | pipeline | 8 |")]
     assert len(rows) == 1
     hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}
     runs = json.loads((ROOT / "benchmarks/results/compare/compare.json").read_text())["runs"]
     random_2012 = [r["best_s"] for r in runs if (r["task"], r["method"], r["seed"]) == ("random 2012 (+24%)",
                                                                                         "pipeline", 4)]
-    return {"paper": float(rows[0][5]), "hard-02 (3 spheres)": hard["hard-02"]["peer"]["T_best_s"],
+    return {"paper": float(rows[0][column]), "hard-02 (3 spheres)": hard["hard-02"]["peer"]["T_best_s"],
             "random 2012 (+24%)": random_2012[0]}
 
 

@@ -1,0 +1,39 @@
+"""Helpers more than one test module uses (imported as ``helpers``: pytest puts this folder
+on the path)."""
+
+import numpy as np
+
+#: An ordinary goal for the fold starts: the direct motion opens the wrist fold from the start.
+FOLD_GOAL = np.deg2rad([60, -10, 60, 20, 70, 40])
+
+
+def fold_start(gap: float) -> np.ndarray:
+    """A start whose wrist fold (forearm against the last wrist link, 5 cm capsules) is
+    ``gap`` m clear: joint 4 bisected towards the fold from an ordinary pose (2.5 mm)."""
+    from scipy.optimize import brentq
+
+    from aubo_env.collision import configuration_clearances
+
+    base = np.deg2rad([10, -20, 30, 60, 40, 0])
+
+    def fold(q4):
+        return configuration_clearances(np.concatenate([base[:3], [q4], base[4:]]), [], 0.05)[2] - gap
+
+    q = base.copy()
+    q[3] = brentq(fold, np.deg2rad(90), np.deg2rad(110), xtol=1e-15)
+    return q
+
+
+def refused(capsys, argv) -> str:
+    """Run the command line in this process; it must exit 2 with one line on stderr, which
+    is returned."""
+    from optimizers import cli
+
+    try:
+        code = cli.main(argv)
+    except SystemExit as done:  # argparse's own refusals
+        code = done.code
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    return err

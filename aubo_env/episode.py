@@ -5,7 +5,8 @@ optimisers' objective.  Actions are cast to float32 first, so the verdict always
 to the very float32 action an env receives (a float64 copy can sit 1e-9 m on the other
 side of the collision boundary).
 
-Action decoding (each entry in [-1, 1]), for K via points:
+Action decoding (each entry in [-1, 1]), for K via points, ``action="via_points"`` (the
+default, the seed's):
 
 * ``action[6k:6k+6]``, k < K: via point k = the straight-line point
   ``start + (k+1)/(K+1) (goal - start)`` plus ``via_range * action`` (rad), then clipped
@@ -14,6 +15,12 @@ Action decoding (each entry in [-1, 1]), for K via points:
   ``segment_time_range`` (s): ``h = h_min (h_max/h_min) ** ((a + 1) / 2)``.
   With ``timing="min_feasible"`` only their ratios matter: the whole motion is scaled to
   the least time within the velocity and acceleration limits.
+
+``action="modes"`` (6K values; the pipeline's representation, :mod:`aubo_env.modes`): the
+sine-mode coefficients ``c = modes_range * action`` (K, 6) rad of the rest-to-rest base
+motion: via point k at ``line_k + base_k + sum_m sin(m pi s_k) / m^2 c[m]``, clipped to
+the position limits, at equal segment times (``timing="min_feasible"`` only: the motion
+is scaled to the least time within the limits).  The all-zero action is the base motion.
 
 Reward, with ``T_max = max_duration``: ``-duration`` for a feasible trajectory, else
 ``-T_max - [collision] (collision_penalty + penetration_weight * depth)
@@ -34,6 +41,7 @@ import numpy as np
 
 from .collision import MODELS, CollisionModel
 from .continuous import ClearanceCheck, trajectory_clearances
+from .modes import offsets_of_modes
 from .scenario import Scenario
 from .trajectory import (
     CubicTrajectory,
@@ -44,6 +52,9 @@ from .trajectory import (
 )
 
 TIMING_MODES = ("min_feasible", "optimize")
+#: The action spaces: via-point offsets and segment timings (the seed's), or the sine-mode
+#: coefficients of the rest-to-rest base motion (the pipeline's; :mod:`aubo_env.modes`).
+ACTION_KINDS = ("via_points", "modes")
 
 
 @dataclass(frozen=True)
@@ -61,8 +72,22 @@ class EpisodeConfig:
     limit_penalty: float = 1.0
     limit_weight: float = 10.0
     check: ClearanceCheck = ClearanceCheck()
+    action: str = "via_points"
+    #: Rad of a sine mode's coefficient per unit of action (``action="modes"``).
+    modes_range: float = 1.0
 
     def __post_init__(self) -> None:
+        if self.action not in ACTION_KINDS:
+            raise ValueError(f"action must be one of {ACTION_KINDS}, got {self.action!r}")
+        if self.action == "modes":
+            if self.timing != "min_feasible":
+                raise ValueError(f"action 'modes' has no timing values: it needs timing 'min_feasible', "
+                                 f"got {self.timing!r}")
+            if int(self.num_via_points) != self.num_via_points or self.num_via_points < 1:
+                raise ValueError(f"action 'modes' needs num_via_points >= 1 (one mode a via point), got "
+                                 f"{self.num_via_points}")
+            if not (np.isfinite(self.modes_range) and self.modes_range > 0):
+                raise ValueError(f"modes_range must be a positive number of radians, got {self.modes_range}")
         if int(self.num_via_points) != self.num_via_points or self.num_via_points < 0:
             raise ValueError(f"num_via_points must be a whole number >= 0, got {self.num_via_points}")
         if self.timing not in TIMING_MODES:
@@ -82,6 +107,8 @@ class EpisodeConfig:
 
     @property
     def action_size(self) -> int:
+        if self.action == "modes":
+            return 6 * self.num_via_points
         return 6 * self.num_via_points + self.num_via_points + 1
 
     @property
@@ -129,6 +156,14 @@ class Episode:
         n, k = actions.shape[0], cfg.num_via_points
         fractions = np.arange(1, k + 1) / (k + 1)
         line = sc.start + fractions[:, None] * (sc.goal - sc.start)  # (K, 6)
+        if cfg.action == "modes":  # the base motion deformed by sine modes, equal segment times
+            coefficients = cfg.modes_range * actions.reshape(n, k, 6)
+            via = np.clip(line + offsets_of_modes(sc.start, sc.goal, coefficients),
+                          -sc.limits.position, sc.limits.position)
+            knots = np.concatenate([np.broadcast_to(sc.start, (n, 1, 6)), via,
+                                    np.broadcast_to(sc.goal, (n, 1, 6))], axis=1)
+            lo, hi = cfg.segment_time_range
+            return knots, np.full((n, k + 1), np.sqrt(lo * hi))
         via = line + cfg.via_range * actions[:, : 6 * k].reshape(n, k, 6)
         via = np.clip(via, -sc.limits.position, sc.limits.position)
         knots = np.concatenate([np.broadcast_to(sc.start, (n, 1, 6)), via,

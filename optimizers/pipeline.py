@@ -66,6 +66,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from aubo_env.modes import (  # noqa: F401  (the representation's parts, re-exported here too)
+    BUMP_PEAKS,
+    base_offsets,
+    bump,
+    bump_basis,
+    phases,
+    rest_to_rest,
+    sine_basis,
+)
+
 from .base import AskTell
 from .bka import BlackWingedKite
 from .peers import CMAES
@@ -76,8 +86,6 @@ NUM_VIA_POINTS = 6
 MIN_VIA_POINTS = 1
 #: Clearance margin (m) of the default episode: the optimum touches the obstacle.
 CLEARANCE_MARGIN = 0.001
-#: Peaks (phases) of the stage-1 detours.
-BUMP_PEAKS = (0.35, 0.5, 0.65)
 
 
 def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
@@ -86,42 +94,6 @@ def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
     pipeline needs: K via points, ``timing="min_feasible"``, the margins (m)."""
     return {"num_via_points": int(num_via_points), "timing": "min_feasible",
             "clearance_margin": float(clearance_margin), "self_margin": float(self_margin)}
-
-
-def rest_to_rest(s: np.ndarray) -> np.ndarray:
-    """Bang-bang progress 0 -> 1 over phase s in [0, 1]: 2 s^2, then 1 - 2 (1 - s)^2."""
-    s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    return np.where(s < 0.5, 2.0 * s**2, 1.0 - 2.0 * (1.0 - s) ** 2)
-
-
-def bump(s: np.ndarray, peak: float) -> np.ndarray:
-    """Out and back, rest to rest: 0 at s = 0 and 1, 1 at s = ``peak`` (0 < peak < 1)."""
-    s = np.asarray(s, dtype=float)
-    return np.where(s <= peak, rest_to_rest(s / peak), 1.0 - rest_to_rest((s - peak) / (1.0 - peak)))
-
-
-def phases(num_via_points: int) -> np.ndarray:
-    """Phases k / (K+1), k = 1..K, of the via points (uniform segments)."""
-    return np.arange(1, num_via_points + 1) / (num_via_points + 1)
-
-
-def bump_basis(num_via_points: int, peaks=BUMP_PEAKS) -> np.ndarray:
-    """(K, len(peaks)): column b is ``bump(s_k, peaks[b])``."""
-    s = phases(num_via_points)
-    return np.stack([bump(s, p) for p in peaks], axis=1)
-
-
-def sine_basis(num_via_points: int, modes: int | None = None) -> np.ndarray:
-    """(K, M): column m-1 is ``sin(m pi s_k) / m^2``, m = 1..M (default M = K)."""
-    s = phases(num_via_points)
-    m = np.arange(1, (modes or num_via_points) + 1)
-    return np.sin(np.pi * s[:, None] * m[None]) / m[None] ** 2
-
-
-def base_offsets(start: np.ndarray, goal: np.ndarray, num_via_points: int) -> np.ndarray:
-    """(K, 6) rad: the rest-to-rest base motion minus the straight line at the same phases."""
-    s = phases(num_via_points)
-    return (rest_to_rest(s) - s)[:, None] * (np.asarray(goal, float) - np.asarray(start, float))[None]
 
 
 class PlanPipeline(AskTell):
@@ -138,7 +110,8 @@ class PlanPipeline(AskTell):
 
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
-                 via_range: float = np.pi / 2, pop: int = 30) -> None:
+                 via_range: float = np.pi / 2, pop: int = 30, feasible_below: float = np.inf,
+                 warm_sigma: float = 0.03) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
         if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
@@ -156,6 +129,11 @@ class PlanPipeline(AskTell):
         if any(kind == "cmaes-sines" for kind, _, _ in self.stages):
             import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
         self.via_range, self.pop = float(via_range), int(pop)
+        #: A cost at or below this is a feasible plan's (the env's time limit T_max, s): a
+        #: warm start ``x0`` that scores so skips the global stage (below).
+        self.feasible_below = float(feasible_below)
+        #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
+        self.warm_sigma = float(warm_sigma)
 
     # -- the map from stage coordinates to actions ---------------------------------------
     def stage_basis(self, kind: str) -> np.ndarray:
@@ -188,6 +166,12 @@ class PlanPipeline(AskTell):
         self._best_offsets = self._center.copy()
         self._own_best_f = np.inf
         self._z = None
+        self._warm, self._warmed = None, False
+        if self.x0_unit is not None:  # a warm start: first scored alone (see _tell_warm)
+            self._warm = self.x0_unit[: 6 * self.num_via].reshape(self.num_via, 6) * 2.0 - 1.0
+            self._warm = self._warm * self.via_range
+            self._sub, self.batch_size = None, 1
+            return
         self._next_stage()
         if self._sub is None:
             least, every = self.least_budgets()
@@ -224,7 +208,9 @@ class PlanPipeline(AskTell):
     def _make_sub(self, kind: str) -> AskTell:
         if kind == "bka-bumps":
             return BlackWingedKite(pop=self.stage_batch(kind))
-        return CMAES(popsize=self.stage_batch(kind))
+        # From a feasible warm start the refinement searches near it, not the whole box.
+        sigma = self.warm_sigma if self._warmed else 0.3
+        return CMAES(popsize=self.stage_batch(kind), sigma0=sigma)
 
     def _next_stage(self) -> None:
         """Start the next stage that fits its budget, centred on the best so far."""
@@ -250,10 +236,31 @@ class PlanPipeline(AskTell):
         self.batch_size = self.budget + 1  # nothing left: minimize stops
 
     def _ask_unit(self) -> np.ndarray:
+        if self._warm is not None:  # the warm start, alone
+            return (self.actions(self._warm[None]) + 1.0) / 2.0
         self._z = self._sub.ask()
         return (self.actions(self._offsets(self._z)) + 1.0) / 2.0
 
+    def _tell_warm(self, f: float) -> None:
+        """After the warm start's own score: a feasible plan (cost at or below
+        :attr:`feasible_below`) is where the refinement starts, with the whole budget left:
+        the global stage, whose job is to find a way round, is skipped.  Any other warm start
+        changes nothing but the one evaluation it took from the last stage's share."""
+        self._budgets = self.stage_budgets(self.budget - 1)
+        if f <= self.feasible_below:
+            self._own_best_f, self._best_offsets, self._warmed = float(f), self._warm, True
+            refine = [i for i, (kind, _, _) in enumerate(self.stages) if kind == "cmaes-sines"]
+            if refine:  # every stage before the first refinement gives it its share
+                first = refine[0]
+                self._budgets[first] += sum(self._budgets[:first])
+                self._budgets[:first] = [0] * first
+        self._warm = None
+        self._next_stage()
+
     def _tell_unit(self, unit: np.ndarray, f: np.ndarray) -> None:
+        if self._warm is not None:
+            self._tell_warm(float(f[0]))
+            return
         i = int(np.argmin(f))
         if f[i] < self._own_best_f:  # the same rule as the base class's best_x
             self._own_best_f = float(f[i])
@@ -326,7 +333,10 @@ def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs)
 
     Use it with the env settings of :func:`pipeline_env_kwargs`, e.g.
     ``plan(sc, make_pipeline(sc), 30_030, seed, **pipeline_env_kwargs())``."""
+    from aubo_env.episode import EpisodeConfig
     from aubo_env.scenario import as_scenario
 
     sc = as_scenario(scenario)
+    # The env's T_max for these via points: a warm start scoring at or below it is feasible.
+    kwargs.setdefault("feasible_below", EpisodeConfig(num_via_points=num_via_points).time_limit)
     return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

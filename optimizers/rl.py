@@ -152,13 +152,33 @@ def train(algo: str = "ppo", env_id: str = "AuboTrajectory-v0", steps: int | Non
     return TrainResult(path, best.best, best.best_action, best.history, seconds, steps)
 
 
-def load(path: str | Path):
-    """A saved model (the algorithm is read from the file name's prefix)."""
-    sb3 = _sb3()
+def algorithm_of(path: str | Path) -> str:
+    """The algorithm ("sac", "ppo" or "td3") of a Stable-Baselines3 zip, read from the file's
+    own saved data (its policy class's module, then the settings only one algorithm has),
+    not from its name: ``train`` also writes ``best_model.zip``."""
+    import json
+    import zipfile
+
     path = Path(path)
-    algo = path.stem.split("_")[0]
-    if algo not in ALGORITHMS:
-        raise ValueError(f"cannot tell the algorithm of {path}; names start with one of {ALGORITHMS}")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as error:
+        raise ValueError(f"{path}: not a Stable-Baselines3 model file ({error})") from None
+    module = str((data.get("policy_class") or {}).get("__module__", ""))
+    for algo in ("sac", "td3"):
+        if f"stable_baselines3.{algo}." in module:
+            return algo
+    if {"clip_range", "n_epochs", "gae_lambda"} <= set(data):
+        return "ppo"
+    raise ValueError(f"{path}: a Stable-Baselines3 model of none of {ALGORITHMS} (policy class from "
+                     f"{module or 'an unknown module'})")
+
+
+def load(path: str | Path):
+    """A saved model; the algorithm is read from the file's content (:func:`algorithm_of`)."""
+    sb3 = _sb3()
+    algo = algorithm_of(path)
     return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo].load(path, device="cpu")
 
 

@@ -30,7 +30,7 @@ from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
 from ..pipeline import PlanPipeline, planner_setup
 from .branches import choose_branches
-from .policy import policy_proposal
+from .policy import pipeline_warm_start, policy_proposal
 from .verdict import by_kind, infeasible_reason, near_contact_end
 
 EXACT_DT = 0.001  # s between PyBullet re-checks
@@ -235,10 +235,15 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     x0 = policy_action = policy_kwargs = policy_record = None
     if policy is not None:
         policy_action, policy_kwargs, policy_record = policy_proposal(policy, scenario, env_kwargs)
+        policy_motion = policy_record.pop("trajectory")
         opt = make_optimizer(optimizer)
         if isinstance(opt, PlanPipeline):
-            policy_record["used_as"] = ("evaluated only: the pipeline plans in its own coordinates and "
-                                        "takes no warm start")
+            # The policy's motion sampled at the pipeline's via points: where its refinement
+            # starts when that is a feasible plan (the global stage is then skipped).
+            x0 = pipeline_warm_start(policy_motion, scenario, opt.num_via, opt.via_range)
+            policy_record["used_as"] = ("warm start: the pipeline's refinement starts at its motion (at "
+                                        "the pipeline's via points) when that is feasible, else the pipeline "
+                                        "runs cold")
         elif policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]:
             policy_record["used_as"] = (f"evaluated only: the policy plans {policy_kwargs['num_via_points']} "
                                         f"via points ({policy_kwargs['timing']}), the optimiser "

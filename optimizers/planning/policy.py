@@ -59,7 +59,8 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.
     kwargs = {"num_via_points": num_via, "timing": "min_feasible",
               "clearance_margin": env_kwargs["clearance_margin"], "self_margin": env_kwargs["self_margin"]}
-    scores = EpisodeObjective("AuboTrajectory-v0", scenario, **kwargs).episode.evaluate(action[None])
+    episode = EpisodeObjective("AuboTrajectory-v0", scenario, **kwargs).episode
+    scores = episode.evaluate(action[None])
     feasible = bool(scores["feasible"][0])
     info = {k: scores[k][0].item() for k in ("collision", "limit_ratio", "min_clearance", "floor_clearance",
                                              "self_clearance")}
@@ -67,4 +68,18 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
               "feasible": feasible, "duration_s": float(scores["duration"][0]) if feasible else None,
               "infeasible_because": None if feasible else infeasible_reason(info, kwargs),
               "min_clearance_m": float(scores["min_clearance"][0]) if scenario.obstacles else None}
+    record["trajectory"] = episode.trajectory(scores, 0)  # for a warm start in other coordinates
     return action, kwargs, record
+
+
+def pipeline_warm_start(trajectory, scenario: Scenario, num_via_points: int,
+                        via_range: float = np.pi / 2) -> np.ndarray:
+    """The pipeline's action (7K + 1,) closest to ``trajectory`` (any plan of the task, e.g.
+    a policy's on its own via points): its joint angles at the pipeline's K phases
+    k / (K+1) of its duration, as offsets from the straight line, timing values 0."""
+    s = np.arange(1, num_via_points + 1) / (num_via_points + 1)
+    via = trajectory.sample(s * trajectory.duration)[0]  # (K, 6)
+    line = scenario.start + s[:, None] * (scenario.goal - scenario.start)
+    action = np.zeros(7 * num_via_points + 1)
+    action[: 6 * num_via_points] = np.clip((via - line).reshape(-1) / via_range, -1.0, 1.0)
+    return action

@@ -1,0 +1,139 @@
+"""The pipeline's representation as an env action space (``action="modes"``), the pipeline's
+warm start, and policies loaded by what their files hold."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import aubo_env  # noqa: F401
+from aubo_env.episode import Episode, EpisodeConfig
+from aubo_env.scenario import paper_scenario
+from optimizers.driver import minimize
+from optimizers.objective import EpisodeObjective
+from optimizers.pipeline import make_pipeline, pipeline_env_kwargs
+
+K = 6
+
+
+def progress(s):
+    """The rest-to-rest bang-bang progress, by hand."""
+    return np.where(s < 0.5, 2 * s**2, 1 - 2 * (1 - s) ** 2)
+
+
+def test_the_modes_action_is_the_base_motion_deformed_by_sine_modes():
+    sc = paper_scenario()
+    episode = Episode(sc, EpisodeConfig(num_via_points=K, action="modes", modes_range=0.8))
+    assert episode.config.action_size == 6 * K
+    s = np.arange(1, K + 1) / (K + 1)
+    knots, durations = episode.decode(np.zeros((1, 6 * K), np.float32))
+    base = sc.start + progress(s)[:, None] * (sc.goal - sc.start)
+    np.testing.assert_allclose(knots[0, 1:-1], base, atol=1e-12)
+    assert np.allclose(durations, durations[0, 0])  # equal segment times
+    # Mode m = 3 of joint 2 at a quarter of its range: sin(3 pi s_k) / 9 * 0.8 * 0.25 rad on joint 2 only.
+    action = np.zeros((1, 6 * K), np.float32)
+    action[0, 2 * 6 + 1] = 0.25
+    moved = episode.decode(action)[0][0, 1:-1] - knots[0, 1:-1]
+    expected = np.zeros((K, 6))
+    expected[:, 1] = np.sin(3 * np.pi * s) / 9 * 0.8 * 0.25
+    np.testing.assert_allclose(moved, expected, atol=1e-7)  # float32 actions
+
+
+def test_the_modes_env_is_registered_shaped_and_refuses_free_timing():
+    env = gym.make("AuboTrajectory-v0", num_via_points=K, action="modes")
+    assert env.action_space.shape == (6 * K,)
+    env.reset(seed=0)
+    _, reward, *_ = env.step(np.zeros(6 * K, np.float32))
+    assert np.isfinite(reward)
+    env.close()
+    with pytest.raises(ValueError, match="timing 'min_feasible'"):
+        EpisodeConfig(num_via_points=K, action="modes", timing="optimize")
+    with pytest.raises(ValueError, match="action must be one of"):
+        EpisodeConfig(action="joints")
+
+
+def test_the_modes_space_holds_the_pipelines_plan():
+    """The pipeline's best action, carried into the modes space (the inverse map), scores the
+    very plan: the two spaces are one representation."""
+    from aubo_env.modes import modes_of_offsets
+
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    result = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
+    offsets = np.asarray(result.x, np.float32)[: 6 * K].astype(float).reshape(1, K, 6) * (np.pi / 2)
+    modes = modes_of_offsets(sc.start, sc.goal, offsets) / 1.0
+    assert np.abs(modes).max() <= 1.0
+    episode = EpisodeObjective("AuboTrajectory-v0", sc, num_via_points=K, action="modes",
+                               clearance_margin=0.001).episode
+    scores = episode.evaluate(modes.reshape(1, -1).astype(np.float32))
+    assert scores["feasible"][0] and scores["duration"][0] == pytest.approx(result.f, rel=1e-5)
+
+
+def test_a_feasible_warm_start_is_where_the_refinement_starts():
+    """From a plan found with 9,030 episodes, 600 more warm episodes end no slower than it and
+    begin with it; a cold run of 600 is far slower: a pipeline that ignored x0 would be it."""
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    good = minimize(objective, objective.bounds, make_pipeline(sc), 9030, 0, progress=False)
+    warm = minimize(objective, objective.bounds, make_pipeline(sc), 600, 1, progress=False, x0=good.x)
+    cold = minimize(objective, objective.bounds, make_pipeline(sc), 600, 1, progress=False)
+    assert warm.history[0] == (1, pytest.approx(good.f, abs=1e-9))  # x0, scored alone first
+    assert warm.f <= good.f + 1e-12 < cold.f - 0.05
+    assert warm.evaluations <= 600
+
+
+def test_an_infeasible_warm_start_leaves_the_cold_pipeline():
+    """An x0 that collides (the straight line through the sphere) takes one evaluation and
+    changes nothing else: the run is the cold one, less that one evaluation."""
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    line = np.zeros(7 * K + 1)
+    warm = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False, x0=line)
+    assert warm.history[0][1] > make_pipeline(sc).feasible_below  # infeasible
+    assert warm.f < 1.2  # the global stage ran and found a way round
+
+
+def test_the_main_job_warm_starts_the_pipeline_from_a_policy():
+    """A policy (any object with spaces and predict) proposing a feasible 2-via-point plan:
+    the default pipeline starts from its motion and plans no slower than it."""
+    from gymnasium import spaces
+
+    from optimizers.planning import plan
+
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, num_via_points=2, clearance_margin=0.001)
+    proposal = minimize(objective, objective.bounds, "cmaes", 3000, 0, progress=False)
+    assert proposal.f < 5.0  # feasible
+
+    class Policy:
+        observation_space = spaces.Box(-1, 1, (12 + 5 * 3,))
+        action_space = spaces.Box(-1, 1, (15,))
+
+        def predict(self, obs, deterministic=True):
+            return np.asarray(proposal.x, np.float32), None
+
+    p = plan(sc, "pipeline", 1_200, 0, progress=False, policy=Policy())
+    assert p.policy["used_as"].startswith("warm start") and p.policy["feasible"]
+    assert p.trajectory.duration <= p.policy["duration_s"] + 1e-9
+
+
+def test_a_policy_is_loaded_by_what_its_file_holds(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    import shutil
+    import zipfile
+
+    from optimizers import rl
+
+    kept = "models/ppo_random/ppo_AuboTrajectoryRandom-v0.zip"
+    best = tmp_path / "best_model.zip"  # the name train gives the evaluation callback's best
+    shutil.copy(kept, best)
+    assert rl.algorithm_of(best) == "ppo"
+    model = rl.load(best)
+    assert type(model).__name__ == "PPO"
+    other = tmp_path / "sac_model.zip"  # a name that says another algorithm: the content wins
+    shutil.copy(kept, other)
+    assert rl.algorithm_of(other) == "ppo"
+    bad = tmp_path / "not_a_model.zip"
+    with zipfile.ZipFile(bad, "w") as archive:
+        archive.writestr("readme.txt", "hello")
+    with pytest.raises(ValueError, match="not a Stable-Baselines3 model"):
+        rl.algorithm_of(bad)

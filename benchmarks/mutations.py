@@ -149,6 +149,17 @@ MUTATIONS = [
     Mutation("any horizontal plane taken for the table, however high", "aubo_env/collision.py",
              "            and obstacle.point[2] <= 1e-12)\n",
              "            and obstacle.point[2] <= 1.0)\n", ("tests/test_cells.py",)),
+    # The RL baseline's representation, warm start and loading (issue 20).
+    Mutation("the pipeline ignores its warm start", "optimizers/pipeline.py",
+             "        if self.x0_unit is not None:  # a warm start: first scored alone (see _tell_warm)\n",
+             "        if False:  # the warm start is dropped\n", ("tests/test_modes_and_warm_start.py",)),
+    Mutation("the modes action without the rest-to-rest base", "aubo_env/modes.py",
+             "    return base_offsets(start, goal, k)[None] + np.einsum(\"km,nmj->nkj\", sine_basis(k), coefficients)\n",
+             "    return np.einsum(\"km,nmj->nkj\", sine_basis(k), coefficients)\n",
+             ("tests/test_modes_and_warm_start.py",)),
+    Mutation("a policy's algorithm read from its file name again", "optimizers/rl.py",
+             "    algo = algorithm_of(path)\n",
+             "    algo = Path(path).stem.split(\"_\")[0]\n", ("tests/test_modes_and_warm_start.py",)),
     # The budget, the probes and the clock (issue 19).
     Mutation("branch probes outside the budget again", "optimizers/planning/core.py",
              "    search_budget = int(budget) - (ik_record or {}).get(\"probe_episodes\", 0)\n",

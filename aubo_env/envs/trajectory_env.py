@@ -9,8 +9,11 @@ the joint limits, in the least time.  One episode is one step: the action is the
 trajectory, a clamped cubic spline through K via points.
 
 ## Action space
-``Box(-1, 1, (7K + 1,), float32)``: K x 6 via-point values, then K + 1 segment-timing
-values; the decoding is in :mod:`aubo_env.episode`.  Values outside [-1, 1], NaN or a
+``action="via_points"`` (default): ``Box(-1, 1, (7K + 1,), float32)``, K x 6 via-point
+values, then K + 1 segment-timing values.  ``action="modes"``: ``Box(-1, 1, (6K,), float32)``,
+the sine-mode coefficients of the rest-to-rest base motion (the planning pipeline's
+representation; ``modes_range`` rad per unit), equal segment times, ``timing="min_feasible"``
+only.  The decoding is in :mod:`aubo_env.episode`.  Values outside [-1, 1], NaN or a
 wrong shape raise ``ValueError``.
 
 ## Observation space
@@ -51,7 +54,8 @@ observation layout above; default ``"spheres"`` for random scenarios, else the s
 that holds the scenario), ``num_via_points`` (2), ``timing``
 (``"min_feasible"``: the env scales the path to the least time within the limits, the
 default; ``"optimize"``: durations come from the action, limit violations are
-penalised), ``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
+penalised), ``action`` (``"via_points"`` or ``"modes"``, above), ``modes_range`` (rad),
+``collision_model`` (``"capsules"`` or the seed's ``"joint_points"``),
 ``clearance_margin`` (m: to obstacles and the floor, for the arm and its tool),
 ``self_margin`` (m: between the arm's own links and between the tool and the arm;
 default 0, they need only stay apart), ``collision_penalty``, ``penetration_weight``,

@@ -47,6 +47,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .distances import (
+    ball_clearances,
+    box_point,
+    box_segments,
+    box_solid,
+    point_segment_distance,
+    segment_segment_distance,
+    separating_gap,
+)
 from .envelope import (
     MAX_LINK_RADIUS,
     NUM_LINKS,
@@ -57,7 +66,7 @@ from .envelope import (
     lever_arms,
     on_joint_axis,
 )
-from .obstacles import Box, Cylinder, HalfSpace, Sphere, _box_segment
+from .obstacles import HalfSpace, Sphere
 from .robot import DH_D, NUM_JOINTS, SEGMENT_LENGTHS, frames_columns
 from .tool import CHECKED_LINKS, Tool
 
@@ -76,43 +85,6 @@ MODELS = ("capsules", "joint_points")
 _FAR = 1.0e6  # clearance reported where a kind has nothing to check
 #: The shoulder joint, where the moving links begin: nothing nearer the base moves in height.
 _SHOULDER = np.array([0.0, 0.0, float(DH_D[0])])
-
-
-def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Dot products along the first axis (3, ...): written out, three times faster than einsum."""
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-
-
-def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length=None) -> np.ndarray:
-    """Distance from points ``p`` to segments ``a``-``b``; arrays (3, ...) that broadcast.
-    ``length`` (the segments' lengths, m) is computed when not given; a segment of length
-    0 is its point."""
-    ab = b - a
-    ap = p - a
-    length2 = _dot(ab, ab) if length is None else np.square(length)
-    t = np.clip(_dot(ap, ab) / np.maximum(length2, 1e-300), 0.0, 1.0)
-    gap = ap - t * ab
-    return np.sqrt(_dot(gap, gap))
-
-
-def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray,
-                             len1=None, len2=None) -> np.ndarray:
-    """Distance between segments p1-q1 and p2-q2, arrays (3, ...); Ericson, RTCD 5.1.9.
-    Lengths are computed when not given; a segment of length 0 is its point."""
-    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
-    a = _dot(d1, d1) if len1 is None else np.square(len1)
-    e = _dot(d2, d2) if len2 is None else np.square(len2)
-    a, e = np.maximum(a, 1e-300), np.maximum(e, 1e-300)
-    b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
-    denom = a * e - b * b
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
-    t = (b * s + f) / e
-    low, high = t < 0.0, t > 1.0
-    s = np.where(low, np.clip(-c / a, 0.0, 1.0), np.where(high, np.clip((b - c) / a, 0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
-    gap = r + d1 * s - d2 * t
-    return np.sqrt(_dot(gap, gap))
 
 
 @dataclass(frozen=True)
@@ -402,7 +374,7 @@ class CollisionModel:
         """Smallest clearance (m') of capsules with axes a-b (3, C, m') to every obstacle."""
         nearest = np.full(a.shape[2], _FAR)
         if self.spheres:
-            nearest = _ball_clearances(self._centers, self._sphere_r, a, b, radii, lengths, cull).min(axis=0)
+            nearest = ball_clearances(self._centers, self._sphere_r, a, b, radii, lengths, cull).min(axis=0)
         if self.shapes:
             nearest = np.minimum(nearest, self._shapes(a, b, radii, lengths, cull))
         return nearest
@@ -417,7 +389,7 @@ class CollisionModel:
         if cull is None or self._balls is None:
             return self._shape_loop(a, b, rr, None, planes=None)
         centers, balls = self._balls
-        per_shape = _ball_clearances(centers, balls, a, b, radii, lengths, cull, exact=False)  # (B, m')
+        per_shape = ball_clearances(centers, balls, a, b, radii, lengths, cull, exact=False)  # (B, m')
         for n, (shape, hull) in enumerate(self._solid):
             near = np.flatnonzero(per_shape[n] < cull)  # only where this shape's ball is near
             if near.size:
@@ -528,7 +500,7 @@ class CollisionModel:
                 caps.append((d - r[p] - arm_r[:, None]).min(axis=0))
         boxes = []
         for c, r, h in self._tool_box_frames(rot, org):
-            d = _box_segments(c, r, h, arm_a, arm_b) - arm_r[:, None]
+            d = box_segments(c, r, h, arm_a, arm_b) - arm_r[:, None]
             boxes.append(d.min(axis=0))
         return self._per_shape(caps, boxes)
 
@@ -539,7 +511,7 @@ class CollisionModel:
         if self.spheres:
             offsets = self._centers[:, :, 0, 0][:, :, None] - center[:, None]  # (3, O, m')
             local = np.einsum("jim,jom->iom", rotation, offsets)
-            nearest = (_box_point(local, half) - self._sphere_r[:, :, 0]).min(axis=0)
+            nearest = (box_point(local, half) - self._sphere_r[:, :, 0]).min(axis=0)
         ball = float(np.linalg.norm(half))
         for shape, hull in zip(self.shapes, self._hulls, strict=True):
             if isinstance(shape, HalfSpace):
@@ -551,10 +523,10 @@ class CollisionModel:
                 limit = np.inf if cull is None else cull
                 near = np.flatnonzero(value < limit)
                 if near.size and cull is not None:
-                    value[near] = _separating_gap(center[:, near], rotation[:, :, near], half, hull.box)
+                    value[near] = separating_gap(center[:, near], rotation[:, :, near], half, hull.box)
                     near = near[value[near] < limit - (CULL_SLACK - SEPARATION_SLACK)]
                 if near.size:
-                    value[near] = _box_solid(center[:, near], rotation[:, :, near], half, shape)
+                    value[near] = box_solid(center[:, near], rotation[:, :, near], half, shape)
             nearest = np.minimum(nearest, value)
         return nearest
 
@@ -565,114 +537,6 @@ def is_table(obstacle) -> bool:
     base) are not checked against it; every moving part is."""
     return (isinstance(obstacle, HalfSpace) and obstacle.normal[2] > 1.0 - 1e-12
             and obstacle.point[2] <= 1e-12)
-
-
-def _ball_clearances(centers, ball_r, a, b, radii, lengths, cull, exact: bool = True) -> np.ndarray:
-    """Clearance (O, m') of each ball (centres (3, O, 1, 1), radii (O, 1, 1)) to the nearest
-    of the capsules a-b (3, C, m'), radii (C,), lengths (C,).  A segment lies within half
-    its length of its midpoint, so ``|c - mid| - length / 2`` is a lower bound of the point's
-    distance to it (a third of the work): with ``cull``, where that bound is at or above it,
-    it is the value; below it, the exact distance (``exact``) or the bound again."""
-    reach = ball_r + radii[None, :, None]  # (O, C, 1)
-    if cull is None:
-        d = point_segment_distance(centers, a[:, None], b[:, None], lengths[None, :, None])
-        return (d - reach).min(axis=1)
-    mid = 0.5 * (a + b)
-    gap = centers - mid[:, None]
-    bound = np.sqrt(_dot(gap, gap)) - (0.5 * lengths)[None, :, None] - reach  # (O, C, m')
-    if exact:
-        near = bound < cull
-        if near.any():
-            o, c, m = np.nonzero(near)
-            d = point_segment_distance(centers[:, o, 0, 0], a[:, c, m], b[:, c, m], lengths[c])
-            bound[o, c, m] = d - reach[o, c, 0]
-    return bound.min(axis=1)
-
-
-# -- boxes that move ----------------------------------------------------------------------------
-_CORNER_SIGNS = np.array(np.meshgrid([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], indexing="ij")).reshape(3, -1).T
-#: The 12 edges of a box as pairs of corner indices (corners differing in one sign).
-_EDGES = tuple((i, j) for i in range(8) for j in range(i + 1, 8)
-               if np.count_nonzero(_CORNER_SIGNS[i] != _CORNER_SIGNS[j]) == 1)
-
-
-def _box_point(local: np.ndarray, half: np.ndarray) -> np.ndarray:
-    """Signed distance of points ``local`` (3, ...) in a box's frame to the box of ``half`` sizes."""
-    q = np.abs(local) - half.reshape((3,) + (1,) * (local.ndim - 1))
-    outside = np.sqrt(np.square(np.maximum(q, 0.0)).sum(axis=0))
-    return outside + np.minimum(q.max(axis=0), 0.0)
-
-
-def _separating_gap(center, rotation, half, box) -> np.ndarray:
-    """A lower bound (m') of the distance between moving boxes (centre (3, m'), rotation
-    (3, 3, m'), half sizes (3,)) and a fixed box ``box`` (centre, rotation, half sizes): the
-    largest gap between their projections onto the 15 axes of the separating-axis test
-    (each box's 3 face normals and the 9 cross products of their edges).  Projections onto
-    a unit axis are never farther apart than the sets themselves; negative where every
-    axis overlaps (the boxes then touch)."""
-    b_center, b_rotation, b_half = box
-    d = b_center[:, None] - center  # (3, m)
-    # r[i, j] = A_i . B_j, the cosines between the axes of the moving box and the fixed one.
-    r = np.einsum("kim,kj->ijm", rotation, b_rotation)
-    ar = np.abs(r)
-    ta = np.einsum("kim,km->im", rotation, d)  # d along A's axes
-    tb = b_rotation.T @ d  # d along B's axes
-    gap = (np.abs(ta) - half[:, None] - np.einsum("ijm,j->im", ar, b_half)).max(axis=0)
-    gap = np.maximum(gap, (np.abs(tb) - b_half[:, None] - np.einsum("ijm,i->jm", ar, half)).max(axis=0))
-    for i in range(3):
-        i1, i2 = (i + 1) % 3, (i + 2) % 3
-        for j in range(3):
-            j1, j2 = (j + 1) % 3, (j + 2) % 3
-            # Along A_i x B_j (of length sin of their angle; skipped where they are parallel).
-            along = np.abs(ta[i2] * r[i1, j] - ta[i1] * r[i2, j])
-            reach = half[i1] * ar[i2, j] + half[i2] * ar[i1, j]
-            reach += b_half[j1] * ar[i, j2] + b_half[j2] * ar[i, j1]
-            length = np.sqrt(np.maximum(1.0 - r[i, j] ** 2, 0.0))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                gap = np.maximum(gap, np.where(length > 1e-6, (along - reach) / length, -np.inf))
-    return gap
-
-
-def _turned_back(rotation, v, i: int) -> np.ndarray:
-    """Component i of R^T v for rotations (3, 3, m') and vectors (3, C, m')."""
-    return rotation[0, i] * v[0] + rotation[1, i] * v[1] + rotation[2, i] * v[2]
-
-
-def _box_segments(center, rotation, half, a, b) -> np.ndarray:
-    """Signed distance (C, m') of segments a-b (3, C, m', world) to moving boxes (centre
-    (3, m'), rotation (3, 3, m'))."""
-    rel, d = a - center[:, None], b - a
-    # Into each box's frame: R^T v, written out (einsum is slow on these shapes).
-    p0 = np.stack([_turned_back(rotation, rel, i) for i in range(3)])
-    dl = np.stack([_turned_back(rotation, d, i) for i in range(3)])
-    return _box_segment(p0.reshape(3, -1), dl.reshape(3, -1), half).reshape(a.shape[1:])
-
-
-def _box_corners(center, rotation, half) -> np.ndarray:
-    """World corners (3, 8, m') of moving boxes."""
-    return center[:, None] + np.einsum("ijm,cj->icm", rotation, _CORNER_SIGNS * half)
-
-
-def _box_solid(center, rotation, half, shape) -> np.ndarray:
-    """Clearance (m') of moving boxes to a fixed box or cylinder ``shape``: the smallest
-    signed distance of either's edges to the other (exact for two boxes: their closest
-    points lie on an edge of one); for a cylinder the larger of two lower bounds, the boxes
-    against its axis capsule and against its square prism."""
-    if isinstance(shape, Cylinder):
-        axis = 0.5 * shape.length * shape.rotation[:, 2]
-        ends = (np.asarray(shape.center) - axis, np.asarray(shape.center) + axis)
-        a, b = (np.broadcast_to(e[:, None, None], (3, 1) + center.shape[1:]) for e in ends)
-        to_axis = _box_segments(center, rotation, half, a, b)[0] - shape.radius
-        prism = Box(shape.center, (2 * shape.radius, 2 * shape.radius, shape.length), shape.rpy)
-        return np.maximum(to_axis, _box_solid(center, rotation, half, prism))
-    corners = _box_corners(center, rotation, half)
-    i, j = (np.array(e) for e in zip(*_EDGES, strict=True))
-    mine = shape.segment_distance(corners[:, i], corners[:, j]).min(axis=0)
-    theirs_corners = np.asarray(shape.center)[:, None] + shape.rotation @ (_CORNER_SIGNS * shape.half_size).T
-    ta = np.broadcast_to(theirs_corners[:, i][:, :, None], (3, len(i)) + center.shape[1:])
-    tb = np.broadcast_to(theirs_corners[:, j][:, :, None], (3, len(j)) + center.shape[1:])
-    theirs = _box_segments(center, rotation, half, ta, tb).min(axis=0)
-    return np.minimum(mine, theirs)
 
 
 def as_model(obstacles, link_radius: float | Envelope | None = None, model: str = "capsules",

@@ -144,6 +144,17 @@ def _cell(v: float) -> str:
     return f"{v:.4f}" if np.isfinite(v) else "none"
 
 
+def seeds_of(task: str, method: str, quick: bool = False) -> range:
+    """The default on the paper task: seeds 0-9, the issue's target; elsewhere 0-4; the
+    baselines 0-2 (to fit two cores; their rows answer where they fail or how much slower
+    they are, which 3 seeds show)."""
+    if quick:
+        return range(1)
+    if method == "pipeline":
+        return range(10 if task == "paper" else 5)
+    return range(3)
+
+
 def run(quick: bool = False) -> str:
     log = ResultLog(RESULTS / "plan_quality.jsonl")
     budget = 600 if quick else 30_030
@@ -151,9 +162,7 @@ def run(quick: bool = False) -> str:
     for sc, peer in tasks(quick):
         for method in METHODS:
             runs = []
-            # The default on the paper task: seeds 0-9, the issue's target; elsewhere 0-4.
-            seeds = range(1 if quick else 10 if (sc.name, method) == ("paper", "pipeline") else 5)
-            for seed in seeds:
+            for seed in seeds_of(sc.name, method, quick):
                 key = f"{sc.name}|{method}|{budget}|{seed}"
                 row = log.get(key) or log.add(key, run_one(sc, method, budget, seed))
                 runs.append(row)

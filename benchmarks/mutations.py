@@ -153,6 +153,8 @@ MUTATIONS = [
     Mutation("the pipeline ignores its warm start", "optimizers/pipeline.py",
              "        if self.x0_unit is not None:  # a warm start: first scored alone (see _tell_warm)\n",
              "        if False:  # the warm start is dropped\n", ("tests/test_modes_and_warm_start.py",)),
+    Mutation("any feasible warm start refined, a slow way round too", "optimizers/pipeline.py",
+             "REFINE_WITHIN = 1.5\n", "REFINE_WITHIN = 1e9\n", ("tests/test_modes_and_warm_start.py",)),
     Mutation("the modes action without the rest-to-rest base", "aubo_env/modes.py",
              "    return base_offsets(start, goal, k)[None] + np.einsum(\"km,nmj->nkj\", sine_basis(k), coefficients)\n",
              "    return np.einsum(\"km,nmj->nkj\", sine_basis(k), coefficients)\n",

@@ -20,6 +20,7 @@ import league  # noqa: E402
 import main_job  # noqa: E402
 import plan_quality  # noqa: E402
 import throughput  # noqa: E402
+import warm_start  # noqa: E402
 from common import RESULTS  # noqa: E402
 
 from aubo_env.allocator import tune_allocator  # noqa: E402
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
-    parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league"),
+    parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (many hours)")
@@ -46,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
 
         import common
         common.RESULTS = bka_quality.RESULTS = gap.RESULTS = league.RESULTS = Path(tempfile.mkdtemp())
-        plan_quality.RESULTS = common.RESULTS
+        plan_quality.RESULTS = warm_start.RESULTS = common.RESULTS
     if args.only in (None, "throughput"):
         rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
         text = ("## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
@@ -85,6 +86,17 @@ def main(argv: list[str] | None = None) -> int:
         print(text, flush=True)
         if not args.quick:
             write("quality", text)
+    if args.only in (None, "warm"):
+        import importlib.util
+
+        if importlib.util.find_spec("stable_baselines3") is None:  # the RL extra is optional
+            print("warm: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
+        else:
+            text = ("## The kept random-task policy, one pass and as the pipeline's warm start\n\n"
+                    + warm_start.run(args.quick))
+            print(text, flush=True)
+            if not args.quick:
+                write("warm_start", text)
     return 0
 
 

@@ -86,6 +86,11 @@ NUM_VIA_POINTS = 6
 MIN_VIA_POINTS = 1
 #: Clearance margin (m) of the default episode: the optimum touches the obstacle.
 CLEARANCE_MARGIN = 0.001
+#: A warm start within this factor of the bang-bang bound is refined alone (the global
+#: stage skipped).  Our plans of random tasks end 1.02-1.05x the bound, the paper task's
+#: 1.16x; a policy's motion at twice the bound found the slow way round, and refining it
+#: only polished that (benchmarks/results/warm_start.md), so slower ones start cold.
+REFINE_WITHIN = 1.5
 
 
 def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
@@ -110,7 +115,7 @@ class PlanPipeline(AskTell):
 
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
-                 via_range: float = np.pi / 2, pop: int = 30, feasible_below: float = np.inf,
+                 via_range: float = np.pi / 2, pop: int = 30, refine_below: float = np.inf,
                  warm_sigma: float = 0.03) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
@@ -129,11 +134,18 @@ class PlanPipeline(AskTell):
         if any(kind == "cmaes-sines" for kind, _, _ in self.stages):
             import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
         self.via_range, self.pop = float(via_range), int(pop)
-        #: A cost at or below this is a feasible plan's (the env's time limit T_max, s): a
-        #: warm start ``x0`` that scores so skips the global stage (below).
-        self.feasible_below = float(feasible_below)
+        #: A warm start ``x0`` scoring at or below this (s) is refined and the global stage
+        #: skipped (below); :func:`make_pipeline` sets it to a feasible plan within
+        #: :data:`REFINE_WITHIN` of the bang-bang bound.
+        self.refine_below = float(refine_below)
         #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
         self.warm_sigma = float(warm_sigma)
+
+    @property
+    def refining_warm_start(self) -> bool:
+        """Whether this run refines its warm start (a good one, :attr:`refine_below`) with
+        the global stage skipped."""
+        return bool(self._warmed)
 
     # -- the map from stage coordinates to actions ---------------------------------------
     def stage_basis(self, kind: str) -> np.ndarray:
@@ -242,12 +254,13 @@ class PlanPipeline(AskTell):
         return (self.actions(self._offsets(self._z)) + 1.0) / 2.0
 
     def _tell_warm(self, f: float) -> None:
-        """After the warm start's own score: a feasible plan (cost at or below
-        :attr:`feasible_below`) is where the refinement starts, with the whole budget left:
+        """After the warm start's own score: a good plan (cost at or below
+        :attr:`refine_below`) is where the refinement starts, with the whole budget left:
         the global stage, whose job is to find a way round, is skipped.  Any other warm start
-        changes nothing but the one evaluation it took from the last stage's share."""
+        (infeasible, or a slow way round that refining would keep) changes nothing but the
+        one evaluation it took from the last stage's share."""
         self._budgets = self.stage_budgets(self.budget - 1)
-        if f <= self.feasible_below:
+        if f <= self.refine_below:
             self._own_best_f, self._best_offsets, self._warmed = float(f), self._warm, True
             refine = [i for i, (kind, _, _) in enumerate(self.stages) if kind == "cmaes-sines"]
             if refine:  # every stage before the first refinement gives it its share
@@ -335,8 +348,12 @@ def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs)
     ``plan(sc, make_pipeline(sc), 30_030, seed, **pipeline_env_kwargs())``."""
     from aubo_env.episode import EpisodeConfig
     from aubo_env.scenario import as_scenario
+    from aubo_env.trajectory import bang_bang_time
 
     sc = as_scenario(scenario)
-    # The env's T_max for these via points: a warm start scoring at or below it is feasible.
-    kwargs.setdefault("feasible_below", EpisodeConfig(num_via_points=num_via_points).time_limit)
+    # A warm start is refined when it is feasible (at most the env's T_max) and within
+    # REFINE_WITHIN of the bang-bang bound; a slower way round is left to the global stage.
+    bound = bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
+    kwargs.setdefault("refine_below", min(EpisodeConfig(num_via_points=num_via_points).time_limit,
+                                          REFINE_WITHIN * bound))
     return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

@@ -81,6 +81,26 @@ def test_a_feasible_warm_start_is_where_the_refinement_starts():
     assert warm.evaluations <= 600
 
 
+def test_a_slow_way_round_is_not_refined_but_a_good_plan_is():
+    """The gate: a feasible warm start is refined alone only within 1.5x the bang-bang bound
+    (the paper task's, by hand: joint 1 moves 45 deg at 2.5964 rad/s and its acceleration
+    limit, the slowest joint).  A 3,030-episode plan (about 1.02 s) is beyond it and leaves
+    the global stage running; a 9,030-episode plan (about 0.87 s) is within it."""
+    from aubo_env.robot import JointLimits
+
+    sc = paper_scenario()
+    v, a, d = 2.5964, float(JointLimits().acceleration[0]), np.deg2rad(45)
+    bound = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    slow = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
+    good = minimize(objective, objective.bounds, make_pipeline(sc), 9030, 0, progress=False)
+    assert good.f < 1.5 * bound < slow.f
+    for x0, refined in ((slow.x, False), (good.x, True)):
+        pipeline = make_pipeline(sc)
+        minimize(objective, objective.bounds, pipeline, 300, 1, progress=False, x0=x0)
+        assert pipeline.refining_warm_start is refined
+
+
 def test_an_infeasible_warm_start_leaves_the_cold_pipeline():
     """An x0 that collides (the straight line through the sphere) takes one evaluation and
     changes nothing else: the run is the cold one, less that one evaluation."""
@@ -88,7 +108,7 @@ def test_an_infeasible_warm_start_leaves_the_cold_pipeline():
     objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
     line = np.zeros(7 * K + 1)
     warm = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False, x0=line)
-    assert warm.history[0][1] > make_pipeline(sc).feasible_below  # infeasible
+    assert warm.history[0][1] > make_pipeline(sc).refine_below  # infeasible
     assert warm.f < 1.2  # the global stage ran and found a way round
 
 

@@ -1,0 +1,115 @@
+"""The kept random-task policy against the default pipeline, and as the pipeline's warm start.
+
+Tasks: the policy's held-out tasks (``random_scenario`` seeds 100000-100029, never drawn in
+training; :func:`optimizers.rl.held_out_task`).  Per task:
+
+* the policy's deterministic action, one forward pass: feasible by the env's certified
+  check and strict (PyBullet's clearances every 1 ms >= 0);
+* the cold default pipeline at 30,030 episodes, seed 0;
+* where the policy's motion is feasible, the pipeline warm-started from it
+  (``plan(policy=...)``: the refinement alone, from the policy's motion at its 6 via
+  points, with the whole budget), seed 0: its final time and the episodes it took to come
+  within 1 % of the cold run's final time, beside the cold run's.
+
+The issue's targets: the policy >= 90 % strict with a median <= 1.15 x the pipeline's on
+the same tasks; warm within 1 % of cold in <= 1/3 of the cold run's episodes (median),
+and never worse at the end.  Resumable: a line per run in ``results/warm_start.jsonl``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from common import RESULTS, ResultLog, markdown_table
+
+MODEL = RESULTS.parent.parent / "models" / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip"
+SEEDS = range(100_000, 100_030)
+BUDGET = 30_030
+
+
+def _reach(history, target: float) -> int | None:
+    """Episodes after which the best time first is at most ``target`` (None: never)."""
+    return next((int(n) for n, best in history if best <= target), None)
+
+
+def _run(scenario, budget: int, policy=None) -> dict:
+    from optimizers.planning import PlanningError, plan
+
+    start = time.perf_counter()
+    try:
+        p = plan(scenario, "pipeline", budget, 0, progress=False, policy=policy)
+    except PlanningError:
+        return {"time": None, "history": [], "wall": time.perf_counter() - start, "source": None}
+    strict = bool(p.info["feasible"] and (p.exact_clearances >= 0).all())
+    return {"time": float(p.info["duration"]) if strict else None, "source": p.source,
+            "history": [[int(n), float(f)] for n, f in p.result.history],
+            "wall": time.perf_counter() - start}
+
+
+def _policy_row(model, seed: int) -> dict:
+    import gymnasium as gym
+
+    from optimizers.rl import held_out_task
+
+    scenario, observed = held_out_task(seed, model)
+    env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed)
+    obs, _ = env.reset(seed=seed)
+    action, _ = model.predict(obs, deterministic=True)
+    *_, info = env.step(np.asarray(action, np.float32))
+    strict = bool(info["feasible"] and (env.unwrapped.exact_clearances(info["trajectory"]) >= 0).all())
+    env.close()
+    return {"feasible": bool(info["feasible"]), "strict": strict, "time": float(info["duration"])}
+
+
+def run(quick: bool = False) -> str:
+    from tqdm.auto import tqdm
+
+    from optimizers import rl
+    from optimizers.rl import held_out_task
+
+    model = rl.load(MODEL)
+    log = ResultLog(RESULTS / "warm_start.jsonl")
+    budget = 3_030 if quick else BUDGET
+    rows, table = [], []
+    for seed in tqdm(SEEDS[:2] if quick else SEEDS, desc="held-out tasks"):
+        scenario = held_out_task(seed, model)[0]
+        policy = log.get(f"{seed}|policy") or log.add(f"{seed}|policy", _policy_row(model, seed))
+        cold = log.get(f"{seed}|cold|{budget}") or log.add(f"{seed}|cold|{budget}", _run(scenario, budget))
+        warm = None
+        if policy["feasible"]:
+            warm = log.get(f"{seed}|warm|{budget}") or log.add(f"{seed}|warm|{budget}",
+                                                                 _run(scenario, budget, model))
+        rows.append((seed, policy, cold, warm))
+        if warm is not None and cold["time"] is not None:
+            target = 1.01 * cold["time"]
+            table.append([seed, f"{policy['time']:.4f}", f"{cold['time']:.4f}",
+                          f"{warm['time']:.4f}" if warm["time"] else "none",
+                          _reach(cold["history"], target), _reach(warm["history"], target) or "never",
+                          warm["source"]])
+    strict = [p for _, p, c, _ in rows if p["strict"]]
+    ratios = [p["time"] / c["time"] for _, p, c, _ in rows if p["strict"] and c["time"]]
+    cold_ok = [c for _, _, c, _ in rows if c["time"]]
+    warm_pairs = [(c, w) for _, _, c, w in rows if w is not None and c["time"]]
+    worse = sum(1 for c, w in warm_pairs if not w["time"] or w["time"] > c["time"] * (1 + 1e-9))
+    fractions = []
+    for c, w in warm_pairs:
+        target = 1.01 * c["time"]
+        n_cold, n_warm = _reach(c["history"], target), _reach(w["history"], target)
+        fractions.append(n_warm / n_cold if n_warm is not None and n_cold else np.inf)
+    summary = markdown_table(["", "value"], [
+        ["held-out tasks", len(rows)],
+        ["the policy, one pass: feasible (certified check)", f"{sum(p['feasible'] for _, p, _, _ in rows)}"],
+        ["the policy, one pass: strict (PyBullet every 1 ms)",
+         f"{len(strict)} ({len(strict) / len(rows):.0%})"],
+        ["the policy's time / the cold pipeline's, median over its strict tasks",
+         f"{np.median(ratios):.3f}" if ratios else "-"],
+        ["the cold pipeline: strict", f"{len(cold_ok)}"],
+        ["warm-started runs (the policy feasible)", f"{len(warm_pairs)}"],
+        ["warm episodes to within 1 % of cold's final / cold's, median",
+         f"{np.median(fractions):.2f}" if fractions else "-"],
+        ["warm runs ending slower than cold", f"{worse}"],
+    ])
+    detail = markdown_table(["task seed", "policy (s)", "cold pipeline (s)", "warm pipeline (s)",
+                             "cold episodes to 1 %", "warm episodes to 1 %", "warm plan's source"], table)
+    return summary + "\n\nPer warm-started task:\n\n" + detail

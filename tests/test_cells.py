@@ -367,3 +367,9 @@ def test_a_horizontal_plane_at_the_mount_is_the_table_and_one_above_it_is_refuse
     with pytest.raises(ValueError, match="cuts through the base.*a raised table top is a box"):
         Scenario(paper.start, paper.goal, paper.obstacles + (HalfSpace((0, 0, 0.05), (0, 0, 1)),),
                  paper.link_radius)
+    # A raised plane is no table: the base is measured against it.  The 5 cm base column's
+    # axis starts at the mount (z = 0), 0.3 m below a plane at z = 0.3: clearance -0.3 - 0.05.
+    from aubo_env.collision import CollisionModel
+
+    raised = CollisionModel((HalfSpace((0.0, 0.0, 0.3), (0.0, 0.0, 1.0)),), 0.05)
+    assert configuration_clearances(paper.start, raised)[0] == pytest.approx(-0.35, abs=1e-9)

@@ -195,8 +195,11 @@ def run_fitted(quick: bool = False) -> str:
         uniform = [r for r in (log.get(f"{sc.name}|pipeline|{budget}|{seed}") for seed in range(5)) if r]
         try:
             fitted = dataclasses.replace(sc, link_radius=None, name=sc.name)
-        except ValueError as error:
-            rows.append([sc.name, "ends in collision", "", "", "", str(error).split(" (")[-1].rstrip(")")])
+        except ValueError as error:  # the real arm cannot take an end: say which and why
+            where = "the start" if str(error).startswith("start") else "the goal"
+            reason = str(error).split("collision (", 1)[-1].rstrip(")")
+            rows.append([sc.name, "-", "-", f"{where} in collision: {reason}",
+                         _cell(float(np.median([r["time"] if r["strict"] else np.inf for r in uniform]))), ""])
             continue
         runs = []
         for seed in range(1 if quick else 5):

@@ -147,6 +147,37 @@ def read_orientation(data: dict, where: str, keys=tuple(ORIENTATION_KEYS)) -> Or
     return Orientation(key, shown, rpy, Rotation.from_euler("xyz", rpy).as_matrix())
 
 
+#: The keys of a frame mapping (a pose end, a tool's TCP): a position and one orientation.
+FRAME_KEYS = ("xyz", *ORIENTATION_KEYS)
+
+
+def read_frame(value, where: str, numbers=None, require_xyz: bool = True) -> tuple[np.ndarray, dict]:
+    """The rigid transform (4, 4) of a mapping ``{xyz: [x, y, z], rpy_deg | rpy | quat}``
+    (metres; the orientation by :func:`read_orientation`, none: the identity) and its
+    normalised form.  ``numbers(value, key)`` reads the position (default: 3 finite
+    numbers); without ``require_xyz`` a missing ``xyz`` is the origin.  Unknown keys are
+    refused with a did-you-mean."""
+    if not isinstance(value, dict):
+        raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
+    hints = unknown_keys(value, FRAME_KEYS)
+    if hints:
+        raise ValueError(f"unknown keys in {where}: {', '.join(hints)}; the known keys are "
+                         f"{', '.join(FRAME_KEYS)}")
+    if require_xyz and "xyz" not in value:
+        raise ValueError(f"{where} needs xyz (a position, m), got {value!r}")
+    orientation = read_orientation(value, where)
+    raw = value.get("xyz", [0.0, 0.0, 0.0])
+    xyz = np.asarray((numbers or (lambda v, k: read_numbers(v, k, 3)))(raw, f"{where}.xyz"), dtype=float)
+    if xyz.shape != (3,):
+        raise ValueError(f"{where}.xyz must be a list of 3 numbers, got {raw!r}")
+    form = {"xyz": xyz.tolist()}
+    if orientation.key is not None:
+        form[orientation.key] = orientation.values
+    frame = np.eye(4)
+    frame[:3, :3], frame[:3, 3] = orientation.matrix, xyz
+    return frame, form
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Replace ``path`` with ``data`` in one step: readers see the old file or the new one."""
     path = Path(path)

@@ -26,12 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import CLEARANCE_KINDS, CollisionModel, configuration_clearances
-from .files import read_orientation, unknown_keys
-from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics, pose_matrix
+from .files import FRAME_KEYS, read_frame
+from .ik import BRANCH_NAMES, UnreachablePoseError, ik_solutions, inverse_kinematics
 from .robot import JointLimits
 from .trajectory import bang_bang_time
 
-POSE_KEYS = ("xyz", "rpy_deg", "rpy", "quat")
+POSE_KEYS = FRAME_KEYS
 ENDS = ("start", "goal")
 
 
@@ -54,28 +54,10 @@ class PoseEnd:
 
 
 def parse_pose(value, where: str, numbers) -> tuple[np.ndarray, dict]:
-    """The pose (4, 4) of a scenario-file pose mapping, and its normalised form;
-    ``numbers(value, key)`` reads finite numbers (the scenario's reader), the orientation
-    :func:`~aubo_env.files.read_orientation` (its rules for the wrong unit and for a
-    quaternion that is not of unit length)."""
-    if not isinstance(value, dict):
-        raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
-    unknown = unknown_keys(value, POSE_KEYS)
-    if unknown:
-        raise ValueError(f"unknown keys in {where}: {', '.join(unknown)}; the known keys are "
-                         f"{', '.join(POSE_KEYS)}")
-    if "xyz" not in value:
-        raise ValueError(f"{where} needs xyz (the flange position, m), got {value!r}")
-    orientation = read_orientation(value, where)
-    form = {"xyz": numbers(value["xyz"], f"{where}.xyz").tolist()}
-    if orientation.key is not None:
-        form[orientation.key] = orientation.values
-    try:
-        pose = pose_matrix(form["xyz"])
-    except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
-    pose[:3, :3] = orientation.matrix
-    return pose, form
+    """The pose (4, 4) of a scenario-file pose mapping (``xyz`` required, m) and its
+    normalised form: :func:`~aubo_env.files.read_frame`, its position read by
+    ``numbers(value, key)`` (the scenario's reader)."""
+    return read_frame(value, where, numbers)
 
 
 def candidates(pose: np.ndarray, where: str, limits: JointLimits, model: CollisionModel, tool=None

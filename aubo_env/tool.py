@@ -33,11 +33,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .envelope import Capsule
-from .files import unknown_keys
+from .files import read_frame, unknown_keys
 from .obstacles import Box, Cylinder, Sphere, obstacle_from_dict
 
 TOOL_KEYS = ("name", "tcp", "shapes")
-TCP_KEYS = ("xyz", "rpy_deg", "rpy", "quat")
 SHAPE_TYPES = ("sphere", "box", "cylinder", "capsule")
 CAPSULE_KEYS = ("type", "a", "b", "radius")
 #: The links a tool is checked against (base to wrist 1).
@@ -107,7 +106,7 @@ class Tool:
         name = data.get("name", "tool")
         if not isinstance(name, str):
             raise ValueError(f"{where}.name must be a string, got {name!r}")
-        tcp, form = _read_tcp(data.get("tcp", {"xyz": [0.0, 0.0, 0.0]}), f"{where}.tcp")
+        tcp, form = read_frame(data.get("tcp", {}), f"{where}.tcp", require_xyz=False)
         shapes = data.get("shapes", []) or []
         if not isinstance(shapes, (list, tuple)):
             raise ValueError(f"{where}.shapes must be a list of shapes, got {shapes!r}")
@@ -168,26 +167,6 @@ class Tool:
     def flange_for(self, tcp_pose: np.ndarray) -> np.ndarray:
         """The flange pose (4, 4) that puts the TCP at ``tcp_pose`` (4, 4)."""
         return np.asarray(tcp_pose, dtype=float) @ np.linalg.inv(self.tcp)
-
-
-def _read_tcp(value, where: str) -> tuple[np.ndarray, dict]:
-    """The TCP transform (4, 4) and its normalised form (the shared orientation reader:
-    degrees under ``rpy`` refused, a quaternion of another length than 1 refused)."""
-    from .files import read_numbers, read_orientation
-
-    if not isinstance(value, dict):
-        raise ValueError(f"{where} must be a mapping {{xyz: [x, y, z], rpy_deg: [r, p, y]}}, got {value!r}")
-    hints = unknown_keys(value, TCP_KEYS)
-    if hints:
-        raise ValueError(f"unknown keys in {where}: {', '.join(hints)}; the known keys are "
-                         f"{', '.join(TCP_KEYS)}")
-    orientation = read_orientation(value, where)
-    form = {"xyz": read_numbers(value.get("xyz", [0.0, 0.0, 0.0]), f"{where}.xyz", 3).tolist()}
-    if orientation.key is not None:
-        form[orientation.key] = orientation.values
-    tcp = np.eye(4)
-    tcp[:3, :3], tcp[:3, 3] = orientation.matrix, form["xyz"]
-    return tcp, form
 
 
 def _read_shape(data, where: str):

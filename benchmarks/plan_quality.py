@@ -198,8 +198,9 @@ def run_fitted(quick: bool = False) -> str:
         except ValueError as error:  # the real arm cannot take an end: say which and why
             where = "the start" if str(error).startswith("start") else "the goal"
             reason = str(error).split("collision (", 1)[-1].rstrip(")")
+            before = [r["time"] if r["strict"] else np.inf for r in uniform]
             rows.append([sc.name, "-", "-", f"{where} in collision: {reason}",
-                         _cell(float(np.median([r["time"] if r["strict"] else np.inf for r in uniform]))), ""])
+                         _cell(float(np.median(before))), ""])
             continue
         runs = []
         for seed in range(1 if quick else 5):

@@ -239,14 +239,24 @@ def test_policy_warm_starts_bka_from_the_command_line(capsys, tmp_path, tiny_pol
     assert not (out / "checkpoint.pkl").exists()  # a finished run leaves none
 
 
-def test_policy_beside_the_pipeline_is_evaluated_and_reported(capsys, tmp_path, tiny_policy):
+def test_policy_warm_starts_the_pipeline_and_says_whether_it_was_taken(capsys, tmp_path, tiny_policy):
+    """The pipeline refines a policy's motion only within 1.5x the paper task's bang-bang
+    bound (by hand: joint 1's 45 deg at 2.5964 rad/s and its acceleration limit); the
+    record says which happened, with the warm start's own score."""
+    from aubo_env.robot import JointLimits
+
     code = cli.main(["optimize", "--policy", str(tiny_policy), "--budget", "300", "--out", str(tmp_path),
                      "--quiet", "--no-plots"])
     stdout = capsys.readouterr().out
     assert code == 0
     record = json.loads((tmp_path / "result.json").read_text())["policy"]
-    assert record["used_as"].startswith("evaluated only") and "pipeline" in record["used_as"]
-    assert "evaluated only" in stdout
+    v, a, d = 2.5964, float(JointLimits().acceleration[0]), np.deg2rad(45)
+    bound = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
+    good = record["warm_start_s"] is not None and record["warm_start_s"] <= 1.5 * bound
+    assert record["warm_start_refined"] is good
+    assert record["used_as"].startswith("warm start of the pipeline")
+    assert ("was refined" in record["used_as"]) is good and ("ran cold" in record["used_as"]) is not good
+    assert "warm start of the pipeline" in stdout
 
 
 class FixedPolicy:

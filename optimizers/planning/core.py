@@ -30,7 +30,7 @@ from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
 from ..pipeline import PlanPipeline, planner_setup
 from .branches import choose_branches
-from .policy import pipeline_warm_start, policy_proposal
+from .policy import pipeline_warm_start, pipeline_warm_start_record, policy_proposal
 from .verdict import by_kind, infeasible_reason, near_contact_end
 
 EXACT_DT = 0.001  # s between PyBullet re-checks
@@ -241,9 +241,7 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
             # The policy's motion sampled at the pipeline's via points: where its refinement
             # starts when that is a feasible plan (the global stage is then skipped).
             x0 = pipeline_warm_start(policy_motion, scenario, opt.num_via, opt.via_range)
-            policy_record["used_as"] = ("warm start: the pipeline's refinement starts at its motion (at "
-                                        "the pipeline's via points) when that is feasible, else the pipeline "
-                                        "runs cold")
+            policy_record["used_as"] = "warm start of the pipeline"  # what became of it: below
         elif policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]:
             policy_record["used_as"] = (f"evaluated only: the policy plans {policy_kwargs['num_via_points']} "
                                         f"via points ({policy_kwargs['timing']}), the optimiser "
@@ -270,6 +268,9 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     result = minimize(objective, objective.bounds, optimizer, search_budget, seed, executor, progress=False,
                       checkpoint=checkpoint, resume=resume, callback=timed, x0=x0, run_key=run_key,
                       deadline=deadline, bar=bar)
+    if x0 is not None and isinstance(opt, PlanPipeline):
+        policy_record.update(pipeline_warm_start_record(result.history[0][1], opt.refine_below,
+                                                        objective.episode.config.time_limit))
     source = "optimizer"
     if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better
         result = dataclasses.replace(result, x=probe_best[0], f=probe_best[1])

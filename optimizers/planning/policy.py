@@ -83,3 +83,22 @@ def pipeline_warm_start(trajectory, scenario: Scenario, num_via_points: int,
     action = np.zeros(7 * num_via_points + 1)
     action[: 6 * num_via_points] = np.clip((via - line).reshape(-1) / via_range, -1.0, 1.0)
     return action
+
+
+def pipeline_warm_start_record(warm_cost: float, refine_below: float, time_limit: float) -> dict:
+    """What became of a policy's warm start of the pipeline: its score at the pipeline's
+    via points (``warm_cost``, s; above ``time_limit`` when infeasible) and whether the
+    pipeline refined it (at or below ``refine_below``, s) or ran cold."""
+    feasible = warm_cost <= time_limit
+    if warm_cost <= refine_below:
+        used = (f"warm start of the pipeline: its motion at the pipeline's via points ({warm_cost:.4f} s) "
+                "was refined, the global stage skipped")
+    elif feasible:
+        used = (f"warm start of the pipeline, not taken: its motion at the pipeline's via points takes "
+                f"{warm_cost:.4f} s, beyond its gate {refine_below:.4f} s (1.5x the bang-bang bound, at "
+                "most the time limit), so the pipeline ran cold")
+    else:
+        used = ("warm start of the pipeline, not taken: its motion at the pipeline's via points is "
+                "infeasible, so the pipeline ran cold")
+    return {"used_as": used, "warm_start_s": float(warm_cost) if feasible else None,
+            "warm_start_refined": bool(warm_cost <= refine_below)}

@@ -39,14 +39,17 @@ def _run(arguments: list[str]) -> tuple[dict, float, float, float]:
     return result, seconds, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
 
 
-def _one(budget: int, optimizer: str, via: int | None) -> list:
+def _one(budget: int, optimizer: str, via: int | None, time_limit: float | None = None) -> list:
     arguments = ["--budget", str(budget), "--optimizer", optimizer]
     if via is not None:
         arguments += ["--via-points", str(via)]
+    if time_limit is not None:
+        arguments += ["--time-limit", str(time_limit)]
     result, seconds, cpu, memory = _run(arguments)
     ratio = result["duration_s"] / result["bang_bang_bound_s"]
-    return [budget, optimizer, result["num_via_points"], f"{seconds:.1f}", f"{cpu:.1f}", f"{memory:.0f}",
-            f"{result['duration_s']:.4f}", f"{ratio:.3f}"]
+    limit = "-" if time_limit is None else f"{time_limit:g} ({result['evaluations']:,} episodes)"
+    return [budget, optimizer, result["num_via_points"], limit, f"{seconds:.1f}", f"{cpu:.1f}",
+            f"{memory:.0f}", f"{result['duration_s']:.4f}", f"{ratio:.3f}"]
 
 
 def stages(quick: bool = False) -> str:
@@ -71,8 +74,10 @@ def stages(quick: bool = False) -> str:
 def run(quick: bool = False) -> str:
     grid = ([(3030, "pipeline", None)] if quick else
             [(30_030, "pipeline", None), (3030, "pipeline", None), (60_030, "pipeline", None),
-             (30_030, "pipeline", 4), (30_030, "pipeline", 8), (30_030, "bka", None)])
-    rows = [_one(budget, optimizer, via) for budget, optimizer, via in grid]
-    return (markdown_table(["budget", "planner", "via points", "wall time (s)", "CPU time (s)",
+             (30_030, "pipeline", 4), (30_030, "pipeline", 8), (30_030, "bka", None),
+             # anytime: what the default plans when the search must stop at 1.5 s and 1 s
+             (30_030, "pipeline", None, 1.5), (30_030, "pipeline", None, 1.0)])
+    rows = [_one(*job) for job in grid]
+    return (markdown_table(["budget", "planner", "via points", "time limit (s)", "wall time (s)", "CPU time (s)",
                             "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"], rows)
             + "\n\n### Where the seconds go (wall / CPU s per stage)\n\n" + stages(quick))

@@ -66,6 +66,7 @@ def run(quick: bool = False) -> str:
     from tqdm.auto import tqdm
 
     from optimizers import rl
+    from optimizers.pipeline import REFINE_WITHIN, make_pipeline
     from optimizers.rl import held_out_task
 
     model = rl.load(MODEL)
@@ -80,6 +81,8 @@ def run(quick: bool = False) -> str:
         if policy["feasible"]:
             warm = log.get(f"{seed}|warm|{budget}") or log.add(f"{seed}|warm|{budget}",
                                                                  _run(scenario, budget, model))
+        if warm is not None and warm["history"]:  # its first evaluation is the warm start alone
+            warm = {**warm, "refined": warm["history"][0][1] <= make_pipeline(scenario).refine_below}
         rows.append((seed, policy, cold, warm))
         if warm is not None and cold["time"] is not None:
             target = 1.01 * cold["time"]
@@ -106,6 +109,8 @@ def run(quick: bool = False) -> str:
          f"{np.median(ratios):.3f}" if ratios else "-"],
         ["the cold pipeline: strict", f"{len(cold_ok)}"],
         ["warm-started runs (the policy feasible)", f"{len(warm_pairs)}"],
+        [f"of them refined (the warm start within {REFINE_WITHIN:g}x the bang-bang bound), the rest cold",
+         f"{sum(bool(w.get('refined')) for _, w in warm_pairs)}"],
         ["warm episodes to within 1 % of cold's final / cold's, median",
          f"{np.median(fractions):.2f}" if fractions else "-"],
         ["warm runs ending slower than cold", f"{worse}"],

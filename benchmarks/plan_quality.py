@@ -129,8 +129,8 @@ def run_one(sc: Scenario, method: str, budget: int, seed: int) -> dict:
     tic = time.perf_counter()
     try:
         p = plan(sc, opt, budget, seed, progress=False, **env_kwargs)
-    except PlanningError:
-        return {"time": None, "strict": False, "wall": time.perf_counter() - tic}
+    except PlanningError as error:
+        return {"time": None, "strict": False, "wall": time.perf_counter() - tic, "error": str(error)}
     wall = time.perf_counter() - tic
     final = p.result.f
     within = next(e for e, f in p.result.history if f <= final * 1.01)
@@ -207,9 +207,16 @@ def run_fitted(quick: bool = False) -> str:
             key = f"{sc.name}|pipeline-fitted|{budget}|{seed}"
             runs.append(log.get(key) or log.add(key, run_one(fitted, "pipeline", budget, seed)))
         times = np.array([r["time"] if r["strict"] else np.inf for r in runs])
+        strict = f"{int(np.isfinite(times).sum())}/{len(runs)}"
+        if not np.isfinite(times).any() and not quick:  # none: does three times the budget plan it?
+            key = f"{sc.name}|pipeline-fitted|{3 * budget}|0"
+            more = log.get(key) or log.add(key, run_one(fitted, "pipeline", 3 * budget, 0))
+            verdict = (f"strict, {more['time']:.4f} s" if more["strict"] else
+                       more.get("error", "not strict").split(": ", 1)[-1].split(". Try")[0])
+            strict += f"; at {3 * budget:,} episodes (seed 0): {verdict}"
         before = np.array([r["time"] if r["strict"] else np.inf for r in uniform])
         med, old = float(np.median(times)), float(np.median(before)) if len(before) else np.nan
-        rows.append([sc.name, _cell(med), _cell(times.max()), f"{int(np.isfinite(times).sum())}/{len(runs)}",
+        rows.append([sc.name, _cell(med), _cell(times.max()), strict,
                      _cell(old), f"{med / old:.3f}" if np.isfinite(med) and np.isfinite(old) else ""])
     return markdown_table(["task", "median (s)", "worst (s)", "strict",
                            "5 cm capsules: median (s), seeds 0-4", "fitted / 5 cm"], rows)

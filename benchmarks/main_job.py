@@ -78,6 +78,7 @@ def run(quick: bool = False) -> str:
              # anytime: what the default plans when the search must stop at 1.5 s and 1 s
              (30_030, "pipeline", None, 1.5), (30_030, "pipeline", None, 1.0)])
     rows = [_one(*job) for job in grid]
-    return (markdown_table(["budget", "planner", "via points", "time limit (s)", "wall time (s)", "CPU time (s)",
-                            "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"], rows)
+    return (markdown_table(["budget", "planner", "via points", "time limit (s)", "wall time (s)",
+                            "CPU time (s)", "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"],
+                           rows)
             + "\n\n### Where the seconds go (wall / CPU s per stage)\n\n" + stages(quick))

@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
-                        help="the league at the standard CEC budgets and 30 runs (many hours)")
+                        help="the league at the standard CEC budgets and 30 runs (days on two cores)")
     args = parser.parse_args(argv)
     tune_allocator()  # as the command line does; throughput also measures the default
     if args.quick:  # a smoke run must not mix tiny results into the resumable logs

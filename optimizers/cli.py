@@ -171,8 +171,29 @@ def _train(args: argparse.Namespace) -> int:
 
     from . import rl
 
-    result = rl.train(args.algo, args.env, args.steps, args.seed, args.out, progress=not args.quiet,
-                      hyperparams=args.hyperparams)
+    clone, env_kwargs, steps = None, None, args.steps
+    if args.clone_tasks:
+        from concurrent.futures import ProcessPoolExecutor
+
+        from . import imitation
+
+        if args.env != "AuboTrajectoryRandom-v0" or args.algo != "ppo":
+            raise ValueError("--clone-tasks: behaviour cloning trains PPO on AuboTrajectoryRandom-v0 "
+                             f"(got --algo {args.algo} --env {args.env})")
+        args.out.mkdir(parents=True, exist_ok=True)
+        pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+        try:
+            clone = imitation.expert_plans(range(args.clone_tasks), args.clone_budget,
+                                           log=args.out / "expert_plans.jsonl", executor=pool,
+                                           progress=not args.quiet)
+        finally:
+            if pool is not None:
+                pool.shutdown()
+        env_kwargs, steps = dict(imitation.ENV_KWARGS), 0 if steps is None else steps
+        print(f"behaviour cloning on {len(clone[0])} pipeline plans of {args.clone_tasks} random tasks "
+              f"({args.clone_budget:,} episodes each)")
+    result = rl.train(args.algo, args.env, steps, args.seed, args.out, progress=not args.quiet,
+                      hyperparams=args.hyperparams, env_kwargs=env_kwargs, clone=clone)
     print(f"trained {args.algo} on {args.env}: {result.steps} steps in {result.seconds:.0f} s "
           f"({result.steps / max(result.seconds, 1e-9):.0f} steps/s); saved {result.model_path}")
     best = None if not np.isfinite(result.best_time_s) else float(result.best_time_s)
@@ -180,7 +201,20 @@ def _train(args: argparse.Namespace) -> int:
     record = {"algo": args.algo, "env": args.env, "steps": result.steps, "seed": args.seed,
               "seconds": result.seconds, "best_training_time_s": best,
               "command": "aubo-kite " + " ".join(args.argv)}
-    if args.env == "AuboTrajectoryRandom-v0" and args.eval_tasks:
+    if args.env == "AuboTrajectoryRandom-v0" and args.eval_tasks and clone is not None:
+        model = rl.load(result.model_path)
+        seeds = range(100_000, 100_000 + args.eval_tasks)  # never drawn in training
+        rows = rl.evaluate_policy(model, seeds)
+        feasible = [r["duration_s"] for r in rows if r["feasible"]]
+        report = {"tasks": len(rows), "policy_feasible_rate": len(feasible) / len(rows),
+                  "policy_median_s": rl._median(feasible),
+                  "fixed_zero_action": rl.fixed_action_report(seeds, np.zeros(36), model),
+                  "rows": [{k: v for k, v in r.items() if k != "action"} for r in rows]}
+        record["held_out"] = report
+        print(f"held-out tasks ({report['tasks']}): policy feasible {report['policy_feasible_rate']:.0%}, "
+              f"median {_seconds(report['policy_median_s'])}; the all-zero action (the base motion) "
+              f"feasible {report['fixed_zero_action']['feasible_rate']:.0%}")
+    elif args.env == "AuboTrajectoryRandom-v0" and args.eval_tasks:
         model = rl.load(result.model_path)
         seeds = range(100_000, 100_000 + args.eval_tasks)  # never drawn in training
         report = rl.held_out_report(model, seeds, args.bka_budget, progress=not args.quiet)
@@ -319,6 +353,14 @@ def build_parser() -> argparse.ArgumentParser:
                        help="held-out random tasks to evaluate a random-scenario policy on (0: none)")
     train.add_argument("--bka-budget", type=_whole(1), default=30_030,
                        help="BKA's budget on each held-out task")
+    train.add_argument("--clone-tasks", type=_whole(0), default=0,
+                       help="behaviour-clone PPO on the default pipeline's plans of this many random tasks "
+                            "(seeds 0..N-1) first, in the pipeline's modes action space; --steps then "
+                            "defaults to 0 (the cloned policy as it is). 0: no cloning")
+    train.add_argument("--clone-budget", type=_whole(1), default=6_030,
+                       help="the pipeline's episodes per expert plan")
+    train.add_argument("--workers", type=_whole(1), default=1,
+                       help="processes planning the expert tasks in parallel")
     train.add_argument("--quiet", action="store_true", help="no progress bars")
     train.set_defaults(run=_train)
 

@@ -109,10 +109,15 @@ class TrainResult:
 
 def train(algo: str = "ppo", env_id: str = "AuboTrajectory-v0", steps: int | None = None, seed: int = 0,
           out: str | Path = "results/rl", eval_freq: int | None = None, n_eval_episodes: int = 10,
-          progress: bool = True, env_kwargs: dict | None = None, hyperparams: str | Path | None = None
-          ) -> TrainResult:
+          progress: bool = True, env_kwargs: dict | None = None, hyperparams: str | Path | None = None,
+          clone: tuple[np.ndarray, np.ndarray] | None = None, clone_epochs: int = 3000) -> TrainResult:
     """Train, evaluate on a separate env during training, save; CSV logs always,
-    TensorBoard logs when ``tensorboard`` is installed."""
+    TensorBoard logs when ``tensorboard`` is installed.
+
+    ``clone``: (observations, actions) to behaviour-clone first (PPO only,
+    :func:`optimizers.imitation.behaviour_clone`); ``steps`` may then be 0 (the cloned policy
+    as it is).  The model keeps ``env_kwargs`` as ``aubo_env_kwargs`` (saved in its zip), so
+    a loaded policy is scored in the episode it was trained on."""
     sb3 = _sb3()
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
     from stable_baselines3.common.logger import configure
@@ -120,8 +125,10 @@ def train(algo: str = "ppo", env_id: str = "AuboTrajectory-v0", steps: int | Non
 
     params = load_hyperparams(algo, env_id, hyperparams)
     steps = int(steps if steps is not None else params["n_timesteps"])
-    if steps < 1:
-        raise ValueError(f"steps must be >= 1, got {steps}")
+    if steps < (0 if clone is not None else 1):
+        raise ValueError(f"steps must be >= {0 if clone is not None else 1}, got {steps}")
+    if clone is not None and algo != "ppo":
+        raise ValueError(f"behaviour cloning trains PPO's policy, not {algo}'s")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     env_kwargs = env_kwargs or {}
@@ -142,9 +149,15 @@ def train(algo: str = "ppo", env_id: str = "AuboTrajectory-v0", steps: int | Non
                               eval_freq=eval_freq or max(1, steps // 10), best_model_save_path=str(out),
                               log_path=str(out), verbose=0)
     start = time.perf_counter()
-    model.learn(steps, callback=CallbackList([best, evaluation]), progress_bar=progress)
+    if clone is not None:
+        from .imitation import behaviour_clone
+
+        behaviour_clone(model, *clone, epochs=clone_epochs, seed=seed)
+    if steps:
+        model.learn(steps, callback=CallbackList([best, evaluation]), progress_bar=progress)
     seconds = time.perf_counter() - start
     path = out / f"{algo}_{env_id}.zip"
+    model.aubo_env_kwargs = dict(env_kwargs)
     model.save(path)
     env.close()
     eval_env.close()
@@ -182,6 +195,12 @@ def load(path: str | Path):
     return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo].load(path, device="cpu")
 
 
+def episode_kwargs(model) -> dict:
+    """The env settings a policy was trained with (``aubo_env_kwargs`` in its zip; {} for
+    a model saved before they were kept: the env's defaults, the raw via-point actions)."""
+    return dict(getattr(model, "aubo_env_kwargs", None) or {}) if model is not None else {}
+
+
 #: The random-cell env's observation: 6 slots of the all-kinds layout.
 CELL_SLOTS = 6
 
@@ -206,7 +225,8 @@ def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None) -> li
     rows = []
     for seed in scenario_seeds:
         scenario, observed = held_out_task(seed, model)
-        env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed, **(env_kwargs or {}))
+        env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed,
+                       **{**episode_kwargs(model), **(env_kwargs or {})})
         obs, _ = env.reset(seed=int(seed))
         action, _ = model.predict(obs, deterministic=True)
         _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
@@ -273,7 +293,7 @@ def fixed_action_report(scenario_seeds, action: np.ndarray, model=None) -> dict:
     ``model``'s kind, :func:`held_out_task`)."""
     rows = []
     for seed in scenario_seeds:
-        env = gym.make("AuboTrajectory-v0", scenario=held_out_task(seed, model)[0])
+        env = gym.make("AuboTrajectory-v0", scenario=held_out_task(seed, model)[0], **episode_kwargs(model))
         env.reset(seed=int(seed))
         info = env.step(np.asarray(action, dtype=np.float32))[4]
         rows.append((info["feasible"], info["duration"]))

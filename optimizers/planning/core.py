@@ -242,7 +242,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
             # starts when that is a feasible plan (the global stage is then skipped).
             x0 = pipeline_warm_start(policy_motion, scenario, opt.num_via, opt.via_range)
             policy_record["used_as"] = "warm start of the pipeline"  # what became of it: below
-        elif policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]:
+        elif (policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]
+              or policy_kwargs.get("action", "via_points") != "via_points"):
             policy_record["used_as"] = (f"evaluated only: the policy plans {policy_kwargs['num_via_points']} "
                                         f"via points ({policy_kwargs['timing']}), the optimiser "
                                         f"{env_kwargs['num_via_points']} ({env_kwargs['timing']})")
@@ -294,7 +295,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     # The direct cubic under this plan's own margins and check: the motion a user can
     # always have, so no plan may be slower than it when it is free.
     direct_action = np.zeros(1, np.float32)
-    direct_kwargs = {**env_kwargs, "num_via_points": 0, "timing": "min_feasible"}
+    direct_kwargs = {**{k: v for k, v in env_kwargs.items() if k not in ("action", "modes_range")},
+                     "num_via_points": 0, "timing": "min_feasible"}
     direct_info = EpisodeObjective("AuboTrajectory-v0", scenario, **direct_kwargs).episode.evaluate(
         direct_action[None])
     direct_feasible = bool(direct_info["feasible"][0])

@@ -28,19 +28,22 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
         policy = rl.load(policy)
     obs_size = int(np.prod(policy.observation_space.shape))
     act_size = int(np.prod(policy.action_space.shape))
+    trained = dict(getattr(policy, "aubo_env_kwargs", None) or {})
+    modes = trained.get("action") == "modes"  # 6K coefficients, not 7K + 1 via-point values
     # The layout is read off the size: spheres-only (5 a slot) where the scenario fits it.
     layouts = [k for k, width in SLOT_SIZES.items()
                if (obs_size - 12) % width == 0 and obs_size >= 12 + width
                and (k == "all" or obstacle_kinds_of(scenario) == "spheres")]
     slots = obs_size - 12
     spheres_only = slots % SLOT_SIZES["spheres"] == 0 and slots % SLOT_SIZES["all"] != 0
-    if not layouts and spheres_only and (act_size - 1) % 7 == 0:  # the layout is the reason, not the size
+    fits_actions = act_size % 6 == 0 if modes else (act_size - 1) % 7 == 0
+    if not layouts and spheres_only and fits_actions:  # the layout is the reason, not the size
         kinds = sorted({o.kind for o in scenario.obstacles} - {"sphere"})
         raise ValueError(f"the policy observes spheres only (5 numbers an obstacle: {obs_size} = 12 + 5 "
                          f"x {slots // 5}); this scenario has {', '.join(kinds)} obstacles, which that "
                          "layout cannot show: use a policy trained on AuboTrajectoryRandomCell-v0 (16 "
                          "numbers an obstacle of any kind)")
-    if not layouts or (act_size - 1) % 7:
+    if not layouts or not fits_actions:
         raise ValueError(f"the policy's spaces (observation {obs_size}, action {act_size}) are not an "
                          "AuboTrajectory env's (12 + 5 x obstacles, or 12 + 16 x obstacles of any kind; "
                          "7 x via points + 1) for this scenario")
@@ -49,7 +52,8 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
                          f"sphere slots or {(obs_size - 12) // 16} slots of any kind; give a scenario with "
                          "a box, cylinder or plane, or train with another number of slots")
     kinds = layouts[0]
-    max_obstacles, num_via = (obs_size - 12) // SLOT_SIZES[kinds], (act_size - 1) // 7
+    max_obstacles = (obs_size - 12) // SLOT_SIZES[kinds]
+    num_via = act_size // 6 if modes else (act_size - 1) // 7
     if len(scenario.obstacles) > max_obstacles:
         raise ValueError(f"the policy observes at most {max_obstacles} obstacles; the scenario has "
                          f"{len(scenario.obstacles)}")
@@ -59,6 +63,8 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.
     kwargs = {"num_via_points": num_via, "timing": "min_feasible",
               "clearance_margin": env_kwargs["clearance_margin"], "self_margin": env_kwargs["self_margin"]}
+    if modes:
+        kwargs.update(action="modes", modes_range=float(trained.get("modes_range", 1.0)))
     episode = EpisodeObjective("AuboTrajectory-v0", scenario, **kwargs).episode
     scores = episode.evaluate(action[None])
     feasible = bool(scores["feasible"][0])

@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         if importlib.util.find_spec("stable_baselines3") is None:  # the RL extra is optional
             print("warm: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
         else:
-            text = ("## The kept random-task policy, one pass and as the pipeline's warm start\n\n"
+            text = ("## The kept random-task policies, one pass and as the pipeline's warm start\n\n"
                     + warm_start.run(args.quick))
             print(text, flush=True)
             if not args.quick:

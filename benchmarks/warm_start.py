@@ -1,4 +1,4 @@
-"""The kept random-task policy against the default pipeline, and as the pipeline's warm start.
+"""The kept random-task policies against the default pipeline, and as the pipeline's warm start.
 
 Tasks: the policy's held-out tasks (``random_scenario`` seeds 100000-100029, never drawn in
 training; :func:`optimizers.rl.held_out_task`).  Per task:
@@ -23,7 +23,12 @@ import time
 import numpy as np
 from common import RESULTS, ResultLog, markdown_table
 
-MODEL = RESULTS.parent.parent / "models" / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip"
+MODELS = RESULTS.parent.parent / "models"
+#: (title, model file, log key prefix) of each kept random-task policy.
+POLICIES = (("the PPO policy trained on the raw actions (models/ppo_random)",
+             MODELS / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip", ""),
+            ("the PPO policy cloned from pipeline plans, modes actions (models/ppo_cloned)",
+             MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|"))
 SEEDS = range(100_000, 100_030)
 BUDGET = 30_030
 
@@ -50,10 +55,11 @@ def _run(scenario, budget: int, policy=None) -> dict:
 def _policy_row(model, seed: int) -> dict:
     import gymnasium as gym
 
+    from optimizers import rl
     from optimizers.rl import held_out_task
 
     scenario, observed = held_out_task(seed, model)
-    env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed)
+    env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed, **rl.episode_kwargs(model))
     obs, _ = env.reset(seed=seed)
     action, _ = model.predict(obs, deterministic=True)
     *_, info = env.step(np.asarray(action, np.float32))
@@ -63,24 +69,31 @@ def _policy_row(model, seed: int) -> dict:
 
 
 def run(quick: bool = False) -> str:
+    """A section per kept policy whose file is there."""
+    return "\n\n".join(f"### {title}\n\n" + section(path, prefix, quick)
+                        for title, path, prefix in POLICIES if path.is_file())
+
+
+def section(path, prefix: str, quick: bool = False) -> str:
     from tqdm.auto import tqdm
 
     from optimizers import rl
     from optimizers.pipeline import REFINE_WITHIN, make_pipeline
     from optimizers.rl import held_out_task
 
-    model = rl.load(MODEL)
+    model = rl.load(path)
     log = ResultLog(RESULTS / "warm_start.jsonl")
     budget = 3_030 if quick else BUDGET
     rows, table = [], []
     for seed in tqdm(SEEDS[:2] if quick else SEEDS, desc="held-out tasks"):
         scenario = held_out_task(seed, model)[0]
-        policy = log.get(f"{seed}|policy") or log.add(f"{seed}|policy", _policy_row(model, seed))
+        key = f"{prefix}{seed}"
+        policy = log.get(f"{key}|policy") or log.add(f"{key}|policy", _policy_row(model, seed))
         cold = log.get(f"{seed}|cold|{budget}") or log.add(f"{seed}|cold|{budget}", _run(scenario, budget))
         warm = None
         if policy["feasible"]:
-            warm = log.get(f"{seed}|warm|{budget}") or log.add(f"{seed}|warm|{budget}",
-                                                                 _run(scenario, budget, model))
+            warm = log.get(f"{key}|warm|{budget}") or log.add(f"{key}|warm|{budget}",
+                                                                _run(scenario, budget, model))
         if warm is not None and warm["history"]:  # its first evaluation is the warm start alone
             warm = {**warm, "refined": warm["history"][0][1] <= make_pipeline(scenario).refine_below}
         rows.append((seed, policy, cold, warm))

@@ -224,6 +224,19 @@ def _train(args: argparse.Namespace) -> int:
               f"one fixed action feasible {report['fixed_mean_policy_action']['feasible_rate']:.0%}; "
               f"{_warm_start(report['median_evals_saved'])}")
     atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
+    # RL Zoo's record of a run: the hyperparameters used and how the model was made.
+    import yaml
+
+    config = {args.env: rl.load_hyperparams(args.algo, args.env, args.hyperparams),
+              "run": {"command": record["command"], "algo": args.algo, "seed": args.seed,
+                      "steps": result.steps, "wall_s": round(result.seconds, 1),
+                      "env_kwargs": env_kwargs or {}}}
+    if clone is not None:
+        config["run"]["behaviour_cloning"] = {
+            "expert": f"the default pipeline, {args.clone_budget} episodes a task, seed 0",
+            "tasks": f"random_scenario seeds 0-{args.clone_tasks - 1}", "pairs": int(len(clone[0])),
+            "data": "expert_plans.jsonl"}
+    atomic_write_text(args.out / "config.yml", yaml.safe_dump(config, sort_keys=False))
     return 0
 
 

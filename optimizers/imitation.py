@@ -18,6 +18,7 @@ Needs the ``rl`` extra (torch).
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Iterable
 from concurrent.futures import Executor
 from pathlib import Path
@@ -50,6 +51,7 @@ def expert_plan(seed: int, budget: int = EXPERT_BUDGET) -> dict:
     from .planning import PlanningError, plan
 
     scenario = random_scenario(np.random.default_rng(seed))
+    start = time.perf_counter()
     try:
         p = plan(scenario, "pipeline", budget, 0, progress=False)
     except PlanningError as error:
@@ -61,7 +63,8 @@ def expert_plan(seed: int, budget: int = EXPERT_BUDGET) -> dict:
     offsets = unit.reshape(1, pipeline.num_via, 6) * pipeline.via_range
     modes = modes_of_offsets(scenario.start, scenario.goal, offsets)[0]
     return {"seed": int(seed), "budget": int(budget), "obs": observe(scenario, 3).tolist(),
-            "modes": modes.reshape(-1).tolist(), "duration_s": float(p.info["duration"])}
+            "modes": modes.reshape(-1).tolist(), "duration_s": float(p.info["duration"]),
+            "wall_s": time.perf_counter() - start}
 
 
 def expert_plans(seeds: Iterable[int], budget: int = EXPERT_BUDGET, log: str | Path | None = None,

@@ -57,8 +57,8 @@ BEST_KNOWN = {
     "hard-02 (3 spheres)": {"time_s": 1.5218,
                             "source": "benchmarks/hard_tasks.json, hard-02's peer.T_best_s: VP-STO's best "
                                       "of 5 strict seeds (PyBullet every 1 ms) at 30,025 evaluations"},
-    "random 2012 (+24%)": {"time_s": 1.4520576748122902,
-                           "source": "benchmarks/results/compare/compare.json: the pipeline, seed 4, 30,000 "
+    "random 2012 (+24%)": {"time_s": 1.4700056092306106,
+                           "source": "benchmarks/results/compare/compare.json: the pipeline, seed 1, 30,000 "
                                      "episodes"},
 }
 

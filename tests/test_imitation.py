@@ -31,7 +31,8 @@ def test_an_expert_pair_replays_as_the_pipelines_plan(expert):
     log, obs, actions = expert
     (row,) = [json.loads(line) for line in log.read_text().splitlines()]
     scenario = random_scenario(np.random.default_rng(7))
-    np.testing.assert_allclose(obs[0][:12], np.concatenate([scenario.start, scenario.goal]) / np.pi, rtol=1e-6)
+    ends = np.concatenate([scenario.start, scenario.goal])
+    np.testing.assert_allclose(obs[0][:12], ends / np.pi, rtol=1e-6)
     env = gym.make("AuboTrajectory-v0", scenario=scenario, **imitation.ENV_KWARGS)
     env.reset(seed=0)
     *_, info = env.step(actions[0])

@@ -147,7 +147,7 @@ def test_a_start_too_close_to_the_fold_to_certify_is_named_as_the_cause():
 def recorded_sources() -> dict:
     """The best known time of each suite task read from the committed result the record
     cites, not from the record: the main job on 8 via points (main_job.md), VP-STO's best
-    strict seed on hard-02 (hard_tasks.json), the comparison's pipeline run, seed 4, on
+    strict seed on hard-02 (hard_tasks.json), the comparison's pipeline run, seed 1, on
     random 2012 (compare.json)."""
     table = (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
     header = next(line.split("|")[1:-1] for line in table if line.startswith("| budget |"))
@@ -157,7 +157,7 @@ def recorded_sources() -> dict:
     hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}
     runs = json.loads((ROOT / "benchmarks/results/compare/compare.json").read_text())["runs"]
     random_2012 = [r["best_s"] for r in runs if (r["task"], r["method"], r["seed"]) == ("random 2012 (+24%)",
-                                                                                        "pipeline", 4)]
+                                                                                        "pipeline", 1)]
     return {"paper": float(rows[0][column]), "hard-02 (3 spheres)": hard["hard-02"]["peer"]["T_best_s"],
             "random 2012 (+24%)": random_2012[0]}
 

@@ -50,7 +50,8 @@ Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
    seeds of hard-01, where +-1 plans the two others too.  Twice the default popsize halves
    the generations, and pycma's per-generation cost with them (the main job ran 35-40%
    faster), and ended no slower on the paper task's seeds 0-9 (median 0.7036 s against
-   0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median).
+   0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median;
+   measured when it was chosen, on an earlier version: plan_quality.md has today's figures).
 
 What BKA contributes, plainly: the global stage picks the way round the obstacles and
 starts the refinement there.  CMA-ES alone over the same representation, started from the

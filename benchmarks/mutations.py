@@ -162,6 +162,10 @@ MUTATIONS = [
     Mutation("a policy's algorithm read from its file name again", "optimizers/rl.py",
              "    algo = algorithm_of(path)\n",
              "    algo = Path(path).stem.split(\"_\")[0]\n", ("tests/test_modes_and_warm_start.py",)),
+    Mutation("a policy's kept env settings ignored (a modes policy read as raw via points)",
+             "optimizers/planning/policy.py",
+             "    trained = dict(getattr(policy, \"aubo_env_kwargs\", None) or {})\n",
+             "    trained = {}\n", ("tests/test_imitation.py",)),
     # The budget, the probes and the clock (issue 19).
     Mutation("branch probes outside the budget again", "optimizers/planning/core.py",
              "    search_budget = int(budget) - (ik_record or {}).get(\"probe_episodes\", 0)\n",

@@ -95,7 +95,7 @@ def section(path, prefix: str, quick: bool = False) -> str:
             warm = log.get(f"{key}|warm|{budget}") or log.add(f"{key}|warm|{budget}",
                                                                 _run(scenario, budget, model))
         if warm is not None and warm["history"]:  # its first evaluation is the warm start alone
-            warm = {**warm, "refined": warm["history"][0][1] <= make_pipeline(scenario).refine_below}
+            warm = {**warm, "refined": make_pipeline(scenario).takes_warm_start(warm["history"][0][1])}
         rows.append((seed, policy, cold, warm))
         if warm is not None and cold["time"] is not None:
             target = 1.01 * cold["time"]

@@ -208,7 +208,8 @@ def _train(args: argparse.Namespace) -> int:
         feasible = [r["duration_s"] for r in rows if r["feasible"]]
         report = {"tasks": len(rows), "policy_feasible_rate": len(feasible) / len(rows),
                   "policy_median_s": rl._median(feasible),
-                  "fixed_zero_action": rl.fixed_action_report(seeds, np.zeros(36), model),
+                  "fixed_zero_action": rl.fixed_action_report(seeds, np.zeros(model.action_space.shape),
+                                                              model),
                   "rows": [{k: v for k, v in r.items() if k != "action"} for r in rows]}
         record["held_out"] = report
         print(f"held-out tasks ({report['tasks']}): policy feasible {report['policy_feasible_rate']:.0%}, "

@@ -142,6 +142,11 @@ class PlanPipeline(AskTell):
         #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
         self.warm_sigma = float(warm_sigma)
 
+    def takes_warm_start(self, cost: float) -> bool:
+        """Whether a warm start scoring ``cost`` (s) is refined with the global stage
+        skipped: at or below :attr:`refine_below`."""
+        return bool(cost <= self.refine_below)
+
     @property
     def refining_warm_start(self) -> bool:
         """Whether this run refines its warm start (a good one, :attr:`refine_below`) with
@@ -261,7 +266,7 @@ class PlanPipeline(AskTell):
         (infeasible, or a slow way round that refining would keep) changes nothing but the
         one evaluation it took from the last stage's share."""
         self._budgets = self.stage_budgets(self.budget - 1)
-        if f <= self.refine_below:
+        if self.takes_warm_start(f):
             self._own_best_f, self._best_offsets, self._warmed = float(f), self._warm, True
             refine = [i for i, (kind, _, _) in enumerate(self.stages) if kind == "cmaes-sines"]
             if refine:  # every stage before the first refinement gives it its share

@@ -270,7 +270,7 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                       checkpoint=checkpoint, resume=resume, callback=timed, x0=x0, run_key=run_key,
                       deadline=deadline, bar=bar)
     if x0 is not None and isinstance(opt, PlanPipeline):
-        policy_record.update(pipeline_warm_start_record(result.history[0][1], opt.refine_below,
+        policy_record.update(pipeline_warm_start_record(result.history[0][1], opt,
                                                         objective.episode.config.time_limit))
     source = "optimizer"
     if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from aubo_env.modes import phases
 from aubo_env.scenario import Scenario
 
 from ..objective import EpisodeObjective
@@ -83,7 +84,7 @@ def pipeline_warm_start(trajectory, scenario: Scenario, num_via_points: int,
     """The pipeline's action (7K + 1,) closest to ``trajectory`` (any plan of the task, e.g.
     a policy's on its own via points): its joint angles at the pipeline's K phases
     k / (K+1) of its duration, as offsets from the straight line, timing values 0."""
-    s = np.arange(1, num_via_points + 1) / (num_via_points + 1)
+    s = phases(num_via_points)
     via = trajectory.sample(s * trajectory.duration)[0]  # (K, 6)
     line = scenario.start + s[:, None] * (scenario.goal - scenario.start)
     action = np.zeros(7 * num_via_points + 1)
@@ -91,20 +92,21 @@ def pipeline_warm_start(trajectory, scenario: Scenario, num_via_points: int,
     return action
 
 
-def pipeline_warm_start_record(warm_cost: float, refine_below: float, time_limit: float) -> dict:
-    """What became of a policy's warm start of the pipeline: its score at the pipeline's
-    via points (``warm_cost``, s; above ``time_limit`` when infeasible) and whether the
-    pipeline refined it (at or below ``refine_below``, s) or ran cold."""
+def pipeline_warm_start_record(warm_cost: float, pipeline, time_limit: float) -> dict:
+    """What became of a policy's warm start of ``pipeline`` (a :class:`PlanPipeline`): its
+    score at the pipeline's via points (``warm_cost``, s; above ``time_limit`` when
+    infeasible) and whether the pipeline refined it or ran cold."""
     feasible = warm_cost <= time_limit
-    if warm_cost <= refine_below:
+    refined = pipeline.takes_warm_start(warm_cost)
+    if refined:
         used = (f"warm start of the pipeline: its motion at the pipeline's via points ({warm_cost:.4f} s) "
                 "was refined, the global stage skipped")
     elif feasible:
         used = (f"warm start of the pipeline, not taken: its motion at the pipeline's via points takes "
-                f"{warm_cost:.4f} s, beyond its gate {refine_below:.4f} s (1.5x the bang-bang bound, at "
-                "most the time limit), so the pipeline ran cold")
+                f"{warm_cost:.4f} s, beyond its gate {pipeline.refine_below:.4f} s (1.5x the bang-bang "
+                "bound, at most the time limit), so the pipeline ran cold")
     else:
         used = ("warm start of the pipeline, not taken: its motion at the pipeline's via points is "
                 "infeasible, so the pipeline ran cold")
     return {"used_as": used, "warm_start_s": float(warm_cost) if feasible else None,
-            "warm_start_refined": bool(warm_cost <= refine_below)}
+            "warm_start_refined": refined}

@@ -3,7 +3,9 @@
 Data flows one way: robot model -> trajectory -> collision/limits -> episode -> env.
 ``import aubo_env`` registers ``AuboTrajectory-v0`` (the paper scenario) and
 ``AuboTrajectoryRandom-v0`` (a new random scenario of spheres at each reset) and
-``AuboTrajectoryRandomCell-v0`` (a new random work cell: a table, boxes, cylinders, walls).
+``AuboTrajectoryRandomCell-v0`` (a new random work cell: a table, boxes, cylinders, walls)
+and ``AuboCycle-v0`` (a whole cycle of stops, pass points and straight approach moves as one
+episode, :mod:`aubo_env.cycle`).
 """
 
 from gymnasium.envs.registration import register
@@ -33,6 +35,11 @@ register(
     entry_point="aubo_env.envs:AuboTrajectoryEnv",
     vector_entry_point="aubo_env.envs:AuboTrajectoryVectorEnv",
     kwargs={"random_scenarios": True, "obstacle_kinds": "all", "max_obstacles": 6},
+)
+
+register(
+    id="AuboCycle-v0",
+    entry_point="aubo_env.envs:AuboCycleEnv",
 )
 
 __all__ = [

@@ -119,6 +119,26 @@ class EpisodeConfig:
         return (self.num_via_points + 1) * self.segment_time_range[1]
 
 
+def validate_actions(actions: np.ndarray, size: int) -> np.ndarray:
+    """Actions (D,) or (N, D) -> float64 (N, D), each value first rounded to float32 (what an
+    env receives); ``ValueError`` naming the first bad value: a wrong shape, a non-number,
+    NaN, infinity or a value outside [-1, 1]."""
+    actions = np.asarray(actions)
+    if actions.ndim == 1:
+        actions = actions[None]
+    if actions.ndim != 2 or actions.shape[1] != size or actions.shape[0] == 0:
+        raise ValueError(f"actions must have shape ({size},) or (N, {size}) with N >= 1, "
+                         f"got {actions.shape}")
+    if not np.issubdtype(actions.dtype, np.number) or np.iscomplexobj(actions):
+        raise ValueError(f"actions must be real numbers, got dtype {actions.dtype}")
+    actions = actions.astype(np.float32).astype(np.float64)
+    bad = ~np.isfinite(actions) | (np.abs(actions) > 1.0)
+    if bad.any():
+        row, col = (int(v) for v in np.argwhere(bad)[0])
+        raise ValueError(f"action[{row}, {col}] = {actions[row, col]} is not a finite number in [-1, 1]")
+    return actions
+
+
 class Episode:
     """Scores batches of actions on one scenario: ``evaluate(actions)`` -> dict of arrays."""
 
@@ -131,23 +151,14 @@ class Episode:
             radius = 0.05 if scenario.link_radius is None else scenario.link_radius
             self.collision = CollisionModel(scenario.obstacles, radius, scenario.tool, model="joint_points")
 
+    @property
+    def action_size(self) -> int:
+        """D, the length of one action."""
+        return self.config.action_size
+
     def validate(self, actions: np.ndarray) -> np.ndarray:
         """float32 actions (N, D) -> float64 (N, D); raises ValueError naming a bad value."""
-        actions = np.asarray(actions)
-        size = self.config.action_size
-        if actions.ndim == 1:
-            actions = actions[None]
-        if actions.ndim != 2 or actions.shape[1] != size or actions.shape[0] == 0:
-            raise ValueError(f"actions must have shape ({size},) or (N, {size}) with N >= 1, "
-                             f"got {actions.shape}")
-        if not np.issubdtype(actions.dtype, np.number) or np.iscomplexobj(actions):
-            raise ValueError(f"actions must be real numbers, got dtype {actions.dtype}")
-        actions = actions.astype(np.float32).astype(np.float64)
-        bad = ~np.isfinite(actions) | (np.abs(actions) > 1.0)
-        if bad.any():
-            row, col = (int(v) for v in np.argwhere(bad)[0])
-            raise ValueError(f"action[{row}, {col}] = {actions[row, col]} is not a finite number in [-1, 1]")
-        return actions
+        return validate_actions(actions, self.config.action_size)
 
     def decode(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Knots (N, K+2, 6) in rad and segment durations (N, K+1) in s, before any scaling."""
@@ -175,8 +186,14 @@ class Episode:
     def evaluate(self, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Score a batch.  Keys: reward, duration, collision, min_clearance (obstacles),
         floor_clearance, self_clearance, limit_ratio, position_ratio, feasible, knots, durations."""
+        return self.score(*self.decode(actions))
+
+    def score(self, knots: np.ndarray, durations: np.ndarray, time_limit: float | None = None
+              ) -> dict[str, np.ndarray]:
+        """Score splines through ``knots`` (N, M+2, 6) rad with segment times ``durations``
+        (N, M+1) s, rest at both ends, under this episode's limits, check and timing (see
+        :meth:`evaluate` for the keys).  ``time_limit`` (s): T_max, by default the config's."""
         cfg, sc = self.config, self.scenario
-        knots, durations = self.decode(actions)
         coeffs = spline_coefficients(knots, durations)
         if cfg.timing == "min_feasible":
             scale = min_feasible_scale(coeffs, durations, sc.limits.velocity, sc.limits.acceleration)
@@ -191,7 +208,7 @@ class Episode:
         clearances = trajectory_clearances(coeffs, durations, peak_vel, self.collision, check=cfg.check,
                                            peak_acceleration=peak_acc)
         duration = durations.sum(axis=1)
-        t_max = cfg.time_limit
+        t_max = cfg.time_limit if time_limit is None else float(time_limit)
         # Scaling to the limits lands on ratio 1 up to rounding; that is not a violation.
         tol = 1e-9
         excess = (np.maximum(limit_ratio - 1.0 - tol, 0.0) + np.maximum(position_ratio - 1.0 - tol, 0.0)

@@ -202,6 +202,23 @@ MUTATIONS = [
              "            self._center = self._best_offsets.copy()\n",
              "            self._center = base_offsets(self.start_q, self.goal_q, self.num_via)\n",
              ("tests/test_pipeline.py",)),
+    # Whole cycles (issue 18).
+    Mutation("the approach and retreat lines left out of the search", "aubo_env/cycle_episode.py",
+             "        off_line = ratio > cfg.line_slack\n",
+             "        off_line = ratio > np.inf\n", ("tests/test_cycle.py",)),
+    Mutation("an approach line along the tool's +z instead of into it", "aubo_env/cycle.py",
+             "    far = pose[:3, 3] - d * z\n",
+             "    far = pose[:3, 3] + d * z\n", ("tests/test_cycle.py",)),
+    Mutation("the dwells left out of the cycle time", "aubo_env/cycle_episode.py",
+             "        cost = sum(leg[\"cost\"] for leg in legs) + self.cycle.dwell_s\n",
+             "        cost = sum(leg[\"cost\"] for leg in legs)\n", ("tests/test_cycle.py",)),
+    Mutation("the cycle pipeline searches the first leg only", "optimizers/cycle_pipeline.py",
+             "                if self._leg >= len(self.legs):\n",
+             "                if self._leg >= min(1, len(self.legs)):\n", ("tests/test_cycle.py",)),
+    Mutation("a repeated leg block's score given to the wrong rows", "aubo_env/cycle_episode.py",
+             "            legs.append({key: value[inverse.reshape(-1)] for key, value in out.items()})\n",
+             "            legs.append({key: value[np.sort(inverse.reshape(-1))] for key, value in out.items()})\n",
+             ("tests/test_cycle.py",)),
 ]
 
 

@@ -15,6 +15,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per c
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bka_quality  # noqa: E402
+import cycle  # noqa: E402
 import gap  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
@@ -36,7 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
-    parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm"),
+    parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
+                                           "cycle"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -70,6 +72,11 @@ def main(argv: list[str] | None = None) -> int:
         print(text, flush=True)
         if not args.quick:
             write("main_job", text)
+    if args.only in (None, "cycle"):
+        text = ("## Whole cycles: fly-by points against a stop at every point\n\n" + cycle.run(args.quick))
+        print(text, flush=True)
+        if not args.quick:
+            write("cycle", text)
     if args.only in (None, "gap"):
         text = "## The gap to the limit\n\n" + gap.run(args.quick)
         print(text, flush=True)

@@ -114,6 +114,8 @@ def _optimize(args: argparse.Namespace) -> int:
     A run that finds no plan removes the plan files a previous run left (result.json,
     trajectory.csv, trajectory.json, the plots; nothing else) and writes a result.json that
     says it failed and why; ``--no-plots`` removes a previous run's plots."""
+    from aubo_env.cycle import is_cycle
+
     from .pipeline import MIN_VIA_POINTS
     from .planning import PlanningError, plan, summary, write_failure, write_outputs
 
@@ -129,6 +131,8 @@ def _optimize(args: argparse.Namespace) -> int:
     if args.resume and not unfinished:
         print(f"aubo-kite: note: no checkpoint to resume in {args.out} (a run leaves one only when stopped "
               "after its 20th batch): the run starts from the beginning", file=sys.stderr)
+    if args.scenario is not None and is_cycle(args.scenario):
+        return _optimize_cycle(args, checkpoint)
     try:
         args.out.mkdir(parents=True, exist_ok=True)
         result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
@@ -146,6 +150,37 @@ def _optimize(args: argparse.Namespace) -> int:
     print(summary(result))
     paths = write_outputs(result, args.out, plots=not args.no_plots)
     _remove_checkpoints(checkpoint)  # the run is done: its files are written
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _optimize_cycle(args: argparse.Namespace, checkpoint: Path) -> int:
+    """The main job for a cycle file (``cycle:``): :func:`~optimizers.planning.cycle.plan_cycle`,
+    ``--budget`` the episodes of the whole cycle; the same rules for the folder's files."""
+    from .planning import PlanningError, write_failure
+    from .planning.cycle import plan_cycle
+    from .planning.cycle_outputs import cycle_summary, write_cycle_outputs
+
+    for given, name in ((args.retime, "--retime"), (args.policy, "--policy"),
+                        (args.timing != "min_feasible", "--timing optimize")):
+        if given:
+            raise ValueError(f"{name} plans single motions; a cycle's legs are timed by the limits")
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+        kwargs = {} if args.via_points is None else {"num_via_points": args.via_points}
+        result = plan_cycle(args.scenario, args.optimizer, args.budget, args.seed,
+                            clearance_margin=args.margin, self_margin=args.self_margin,
+                            progress=not args.quiet, checkpoint=checkpoint, resume=args.resume,
+                            time_limit=args.time_limit, **kwargs)
+    except PlanningError as error:
+        _remove_checkpoints(checkpoint)
+        command = "aubo-kite " + " ".join(getattr(args, "argv", ["optimize"]))
+        write_failure(args.out, str(error), {"command": command})
+        print(f"aubo-kite: cannot plan this cycle: {error}", file=sys.stderr)
+        return 2
+    print(cycle_summary(result))
+    paths = write_cycle_outputs(result, args.out, plots=not args.no_plots)
+    _remove_checkpoints(checkpoint)
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
@@ -303,7 +338,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "Exit code 2, with a message, when the input is bad or nothing feasible is found.",
                          **fmt)
     opt.add_argument("--scenario", type=Path, default=None,
-                     help="scenario file (JSON or YAML; see README); default: the paper scenario")
+                     help="scenario file (JSON or YAML; see README); default: the paper scenario. A file "
+                     "with cycle: (a list of stop and pass points) plans the whole cycle as one motion")
     opt.add_argument("--optimizer", default="pipeline", choices=["pipeline", *sorted(OPTIMIZERS)],
                      help="pipeline: BKA, then a CMA-ES refinement, on a 6-via-point spline; or one "
                      "optimiser alone on a 2-via-point spline")

@@ -26,7 +26,12 @@ class EpisodeObjective:
     def __init__(self, env_id: str = "AuboTrajectory-v0", scenario: Scenario | str | dict | None = None,
                  **env_kwargs: Any) -> None:
         self.env_id = env_id
-        self.scenario = None if scenario is None else as_scenario(scenario)
+        if env_id == "AuboCycle-v0":  # a whole cycle, not a single motion
+            from aubo_env.cycle import as_cycle
+
+            self.scenario = None if scenario is None else as_cycle(scenario)
+        else:
+            self.scenario = None if scenario is None else as_scenario(scenario)
         self.env_kwargs = env_kwargs
         self._episode: Episode | None = None
         _ = self.episode  # build now: bad ids and arguments fail here, not in a worker
@@ -50,7 +55,7 @@ class EpisodeObjective:
 
     @property
     def dim(self) -> int:
-        return self.episode.config.action_size
+        return self.episode.action_size
 
     @property
     def bounds(self) -> np.ndarray:

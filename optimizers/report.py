@@ -161,6 +161,20 @@ def _top_outline(obstacle) -> np.ndarray | None:
     return points[hull.vertices, :2]
 
 
+def equal_cube(ax, point_sets, obstacles) -> tuple[np.ndarray, float]:
+    """Set a 3D axis to one cube round the points, the base and the obstacles, from the
+    floor up, so that a sphere looks like a sphere; returns its (x, y) centre and half edge (m)."""
+    points = np.concatenate([*point_sets, np.zeros((1, 3)), *[_extent(o) for o in obstacles]])
+    lo, hi = points.min(axis=0) - 0.1, points.max(axis=0) + 0.1
+    lo[2] = 0.0
+    centre, half = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(0.0, 2 * half)
+    ax.set_box_aspect((1, 1, 1))
+    return centre, half
+
+
 def plot_path(plan, path: Path) -> Path:
     """The TCP (or flange) path in 3D, to scale on every axis, beside a view from above: the
     arm's collision envelope and its tool at five instants with a key, start and goal
@@ -180,17 +194,7 @@ def plot_path(plan, path: Path) -> Path:
     # Drawn in order (floor, obstacles, arms, path, markers): the markers stay visible.
     ax = fig.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
     top = fig.add_subplot(1, 2, 2)
-    # One cube around everything, so that a sphere looks like a sphere.
-    points = [frames[:, :, :3, 3].reshape(-1, 3), path_points, np.zeros((1, 3))]
-    points += [_extent(o) for o in sc.obstacles]
-    points = np.concatenate(points)
-    lo, hi = points.min(axis=0) - 0.1, points.max(axis=0) + 0.1
-    lo[2] = 0.0
-    centre, half = (lo + hi) / 2, (hi - lo).max() / 2
-    ax.set_xlim(centre[0] - half, centre[0] + half)
-    ax.set_ylim(centre[1] - half, centre[1] + half)
-    ax.set_zlim(0.0, 2 * half)
-    ax.set_box_aspect((1, 1, 1))
+    centre, half = equal_cube(ax, [frames[:, :, :3, 3].reshape(-1, 3), path_points], sc.obstacles)
     fx, fy = np.meshgrid([centre[0] - half, centre[0] + half], [centre[1] - half, centre[1] + half])
     ax.plot_surface(fx, fy, np.zeros_like(fx), color="0.6", alpha=0.15, linewidth=0)
     angle = np.linspace(0.0, 2 * np.pi, 40)

@@ -40,6 +40,13 @@ def test_each_yaml_block_loads_and_a_scenario_plans(index, tmp_path):
             if str(name).endswith((".yaml", ".json")):
                 (tmp_path / name).write_text(next(b for b in _blocks("yaml") if "start" in b))
         assert load_grid(path)
+    elif "cycle" in data:  # a cycle: the README shows examples/cycle.yaml's points, as they are there
+        from aubo_env.cycle import Cycle
+        from aubo_env.files import read_mapping
+
+        example = read_mapping(ROOT / "examples" / "cycle.yaml")
+        assert data["cycle"] == example["cycle"] and data.get("closed") == example.get("closed")
+        assert len(Cycle.load(ROOT / "examples" / "cycle.yaml").legs) == 3
     elif set(data) == {"tool"}:  # a tool section alone
         from aubo_env.tool import Tool
 

@@ -1,4 +1,5 @@
+from .cycle_env import AuboCycleEnv
 from .trajectory_env import AuboTrajectoryEnv
 from .vector_env import AuboTrajectoryVectorEnv
 
-__all__ = ["AuboTrajectoryEnv", "AuboTrajectoryVectorEnv"]
+__all__ = ["AuboCycleEnv", "AuboTrajectoryEnv", "AuboTrajectoryVectorEnv"]

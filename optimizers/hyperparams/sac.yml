@@ -31,3 +31,14 @@ AuboTrajectoryRandomCell-v0:
   train_freq: 1
   gradient_steps: 1
   policy_kwargs: "dict(net_arch=[256, 256])"
+# A whole cycle (one fixed task, as AuboTrajectory-v0): the same settings.
+AuboCycle-v0:
+  n_timesteps: 30000
+  policy: MlpPolicy
+  learning_rate: 3.0e-4
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs: "dict(net_arch=[256, 256])"

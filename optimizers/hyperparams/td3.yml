@@ -29,3 +29,14 @@ AuboTrajectoryRandomCell-v0:
   noise_type: normal
   noise_std: 0.2
   policy_kwargs: "dict(net_arch=[256, 256])"
+# A whole cycle (one fixed task, as AuboTrajectory-v0): the same settings.
+AuboCycle-v0:
+  n_timesteps: 30000
+  policy: MlpPolicy
+  learning_rate: 1.0e-3
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 256
+  noise_type: normal
+  noise_std: 0.2
+  policy_kwargs: "dict(net_arch=[256, 256])"

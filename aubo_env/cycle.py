@@ -1,0 +1,519 @@
+"""Whole cycles: an ordered list of stop and pass points, with straight approach and
+retreat moves, planned as one motion.
+
+A cycle file is a scenario file (obstacles, tool, limits, ``link_radius``) whose ``start``
+and ``goal`` are replaced by ``cycle:``, a list of points, and ``closed`` (bool)::
+
+    cycle:
+      - {joints_deg: [45, -90, -15, 50, 60, 15], kind: stop}                 # or joints (rad)
+      - {joints_deg: [70, -70, -10, 55, 65, 18], kind: pass}
+      - {pose: {xyz: [0.45, 0.35, 0.15], rpy_deg: [180, 0, 0]}, kind: stop,
+         dwell_s: 0.3, approach: 0.08, retreat: 0.08}                        # metres, seconds
+    closed: true
+
+* ``stop``: the arm rests there, for ``dwell_s`` s (default 0); ``pass``: the path goes
+  exactly through it without stopping, at a velocity the planner chooses.
+* ``approach: d`` (a stop only): the last d metres into the point run along the tool's z
+  axis (the flange's without a tool), within ``tolerance`` (m, default 2 mm) of that
+  straight line at every instant; ``retreat: d`` the same, out of it.  The line's far end
+  is passed without stopping.
+* ``closed: true``: the cycle returns to its first point, which must then be a stop.
+* A pose is the TCP's (the flange's without a tool), read as a scenario's pose ends are;
+  ``ik_branch`` (0..7) names its branch, else the cycle chooses (below).
+
+Legs.  The stops cut the cycle into legs, each a clamped cubic spline at rest at both
+ends through fixed knots: the pass points, and the knots of the approach and retreat
+lines (:data:`LINE_KNOT_SPACING` of line a segment, the inverse kinematics of points on the
+line, on the branch of the stop).  Between two fixed knots that are not a line lies a *free*
+section, whose via points the planner places (:mod:`aubo_env.cycle_episode`).
+
+Branches.  Each pose point's branch is chosen for the whole cycle: the assignment with the
+least total rest-to-rest bang-bang bound over consecutive points (exact, by dynamic
+programming over the ring or chain of points), among branches whose lines are reachable and
+free.  Short probes of other assignments are not run (a plan's probes, :mod:`optimizers.planning.branches`,
+cover single motions only).
+
+Bad cycles raise one-line ``ValueError`` naming the point (``cycle[2]``): a point in
+collision, an unreachable pose, an approach or retreat line that collides, leaves the
+joint limits or the workspace, a dwell or length that is not a non-negative number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .collision import CollisionModel
+from .files import is_number, read_frame, read_mapping, unknown_keys
+from .ik import inverse_kinematics
+from .pose_goals import candidates
+from .robot import JointLimits, frame_transforms
+from .scenario import Scenario, _numbers, collision_reason
+from .trajectory import bang_bang_time
+
+CYCLE_KEYS = ("name", "cycle", "closed", "obstacles", "link_radius", "tool", "limits")
+POINT_KEYS = ("joints", "joints_deg", "pose", "kind", "dwell_s", "approach", "retreat", "tolerance",
+              "ik_branch", "name")
+KINDS = ("stop", "pass")
+#: Default approach/retreat tolerance (m): the TCP's largest distance from the line.
+DEFAULT_TOLERANCE = 0.002
+#: Metres of approach or retreat line per segment of its fixed knots: a line of d metres
+#: gets ceil(d / LINE_KNOT_SPACING) segments, at least 2, spaced as a uniform start or stop.
+LINE_KNOT_SPACING = 0.02
+#: Largest joint step (rad) between neighbouring line knots: more means the line crosses a
+#: singularity or leaves the workspace on the stop's branch.
+LINE_JOINT_STEP = 0.35
+
+
+@dataclass(frozen=True)
+class CyclePoint:
+    """One point of a cycle: joint angles ``q`` (6,) rad (a pose's chosen branch), its kind,
+    dwell (s), approach and retreat lengths (m), tolerance (m), and the pose (4, 4) of the
+    TCP (or flange) when given as one."""
+
+    index: int
+    kind: str
+    q: np.ndarray
+    dwell_s: float = 0.0
+    approach: float = 0.0
+    retreat: float = 0.0
+    tolerance: float = DEFAULT_TOLERANCE
+    pose: np.ndarray | None = None
+    form: dict = field(default_factory=dict)
+    branch: int | None = None
+    name: str = ""
+
+    @property
+    def label(self) -> str:
+        return f"cycle[{self.index}]" + (f" ({self.name})" if self.name else "")
+
+
+@dataclass(frozen=True)
+class Line:
+    """A straight approach or retreat: from ``begin`` to ``end`` (3,) m, the TCP within
+    ``tolerance`` m of it; knots ``first_knot..first_knot + segments`` of its leg lie on it."""
+
+    point: int  # the stop it approaches or leaves
+    kind: str  # "approach" or "retreat"
+    begin: np.ndarray
+    end: np.ndarray
+    tolerance: float
+    first_knot: int
+    segments: int
+
+
+@dataclass(frozen=True)
+class Leg:
+    """Stop to stop.  ``anchors`` (A, 6) rad: the fixed knots, first and last at rest;
+    ``sections``: ((kind, first anchor, last anchor), ...) in order, kind ``"free"`` (two
+    anchors, the planner's via points between) or ``"line"`` (every anchor between is a
+    knot on the line); ``moving`` (A,) bool: whether the arm moves through each anchor;
+    ``points``: {anchor index: cycle point index} of the stops and pass points."""
+
+    index: int
+    anchors: np.ndarray
+    sections: tuple
+    moving: np.ndarray
+    points: dict
+    lines: tuple = ()
+
+    @property
+    def start(self) -> np.ndarray:
+        return self.anchors[0]
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self.anchors[-1]
+
+
+@dataclass(frozen=True)
+class Cycle:
+    """A resolved cycle: the cell (a :class:`Scenario` holding the obstacles, tool, limits and
+    envelope; its start and goal are two of the cycle's points), the points and the legs."""
+
+    cell: Scenario
+    points: tuple
+    closed: bool
+    legs: tuple
+    name: str = "cycle"
+    source: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def dwell_s(self) -> float:
+        """Total resting time (s) at the stops' dwells, once per cycle."""
+        return float(sum(p.dwell_s for p in self.points if p.kind == "stop"))
+
+    def bounds(self) -> list[float]:
+        """Each leg's rest-to-rest bang-bang bound (s) from stop to stop: a lower bound of
+        that leg alone (a pass point or line can only add to it)."""
+        lim = self.cell.limits
+        return [bang_bang_time(leg.start, leg.goal, lim.velocity, lim.acceleration) for leg in self.legs]
+
+    def to_dict(self) -> dict:
+        data = dict(self.source)
+        data["name"] = self.name
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Cycle:
+        return resolve_cycle(data)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Cycle:
+        path = Path(path)
+        data = read_mapping(path, "cycle")
+        data.setdefault("name", path.stem)
+        try:
+            return resolve_cycle(data)
+        except ValueError as error:
+            raise ValueError(f"{path}: {error}") from None
+
+
+def is_cycle(data) -> bool:
+    """Whether a scenario mapping (or file) describes a cycle (has ``cycle:``)."""
+    if isinstance(data, (str, Path)):
+        try:
+            data = read_mapping(Path(data), "scenario")
+        except (ValueError, OSError):
+            return False
+    return isinstance(data, dict) and "cycle" in data
+
+
+def _length(value, where: str) -> float:
+    if not is_number(value) or not np.isfinite(float(value)) or float(value) < 0:
+        raise ValueError(f"{where} must be a non-negative number, got {value!r}")
+    return float(value)
+
+
+def _parse_point(i: int, raw, limits: JointLimits, model: CollisionModel, tool) -> dict:
+    where = f"cycle[{i}]"
+    if not isinstance(raw, dict):
+        raise ValueError(f"{where} must be a mapping such as {{joints_deg: [...], kind: stop}}, got {raw!r}")
+    hints = unknown_keys(raw, POINT_KEYS)
+    if hints:
+        raise ValueError(f"{where}: unknown keys {', '.join(hints)}; the known keys are "
+                         f"{', '.join(POINT_KEYS)}")
+    given = [k for k in ("joints", "joints_deg", "pose") if k in raw]
+    if len(given) != 1:
+        raise ValueError(f"{where} needs exactly one of joints (rad), joints_deg or pose, got "
+                         f"{given or 'none'}")
+    kind = raw.get("kind", "stop")
+    if kind not in KINDS:
+        raise ValueError(f"{where}.kind must be one of {KINDS}, got {kind!r}")
+    out = {"index": i, "kind": kind, "name": str(raw.get("name", "")),
+           "dwell_s": _length(raw.get("dwell_s", 0.0), f"{where}.dwell_s"),
+           "approach": _length(raw.get("approach", 0.0), f"{where}.approach"),
+           "retreat": _length(raw.get("retreat", 0.0), f"{where}.retreat"),
+           "tolerance": _length(raw.get("tolerance", DEFAULT_TOLERANCE), f"{where}.tolerance")}
+    if out["tolerance"] <= 0:
+        raise ValueError(f"{where}.tolerance must be a positive number of metres, got {out['tolerance']}")
+    if kind == "pass":
+        for key in ("dwell_s", "approach", "retreat"):
+            if out[key] > 0:
+                raise ValueError(f"{where}: {key} belongs to a stop; a pass point is passed without stopping")
+    if given[0] == "pose":
+        pose, form = read_frame(raw["pose"], f"{where}.pose", _numbers)
+        options, rejected, twins = candidates(pose, f"{where}.pose", limits, model, tool)
+        named = raw.get("ik_branch")
+        if named is not None:
+            if not (is_number(named) and float(named).is_integer() and 0 <= named <= 7):
+                raise ValueError(f"{where}.ik_branch must be a branch number 0..7, got {named!r}")
+            named = twins.get(int(named), int(named))
+            kept = [o for o in options if o[0] == named]
+            if not kept:
+                why = dict(rejected).get(named, "not a solution")
+                raise ValueError(f"{where}: ik_branch {named} cannot serve: {why}")
+            options = tuple(kept)
+        out.update(pose=pose, form=form, options=options)
+        return out
+    if "ik_branch" in raw:
+        raise ValueError(f"{where}.ik_branch names an inverse kinematics branch of a pose; this point gives "
+                         "joint angles")
+    if given[0] == "joints_deg":
+        q = np.deg2rad(_numbers(raw["joints_deg"], f"{where}.joints_deg"))
+    else:
+        q = _numbers(raw["joints"], f"{where}.joints")
+    if q.shape != (6,):
+        raise ValueError(f"{where}.{given[0]} must be 6 angles, got shape {q.shape}")
+    problem = _configuration_problem(q, limits, model)
+    if problem is not None:
+        raise ValueError(f"{where} {np.round(q, 4).tolist()} rad {problem}")
+    out.update(options=((None, q),))
+    return out
+
+
+def tcp_positions(q: np.ndarray, tcp: np.ndarray) -> np.ndarray:
+    """TCP positions (..., 3) m of joint angles (..., 6) rad; ``tcp`` (4, 4) in the flange frame."""
+    frames = frame_transforms(q)[..., 6, :, :]
+    return frames[..., :3, :3] @ tcp[:3, 3] + frames[..., :3, 3]
+
+
+def _configuration_problem(q: np.ndarray, limits: JointLimits, model: CollisionModel) -> str | None:
+    """Why joint angles ``q`` (6,) rad cannot be a fixed knot, or None: a joint beyond its
+    limit, or a collision (naming the obstacle)."""
+    outside = np.abs(q) > limits.position
+    if outside.any():
+        j = int(np.argmax(outside))
+        return (f"has joint {j + 1} at {np.rad2deg(q[j]):.2f} deg, outside its limit "
+                f"+-{np.rad2deg(limits.position[j]):.2f} deg")
+    why = collision_reason(q, model)
+    return None if why is None else f"is in collision ({why})"
+
+
+def line_knots(point: dict, q: np.ndarray, kind: str, limits, model, tool, progress=None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """The joint knots (L+1, 6) of a line into (``approach``) or out of (``retreat``) the stop
+    at ``q``, from the far end to the stop for an approach, from the stop out for a retreat,
+    and the line's far end (3,) m.  ``progress(s)``: the knots' distance from the stop, as a
+    fraction of the line, at time fractions s (default ``s^2``: from rest into a pass).
+    ``ValueError`` naming the point when the line cannot be followed on the stop's branch."""
+    where = f"cycle[{point['index']}].{kind}"
+    d = point[kind]
+    tcp = tool.tcp if tool is not None else np.eye(4)
+    pose = frame_transforms(q)[6] @ tcp  # the TCP pose at the stop
+    z = pose[:3, 2]
+    far = pose[:3, 3] - d * z
+    segments = max(2, int(np.ceil(d / LINE_KNOT_SPACING)))
+    s = np.linspace(0.0, 1.0, segments + 1)
+    # The knots sit where a motion from rest (the stop) would be at equal times.
+    fractions = s**2 if progress is None else progress(s)
+    knots = [q]
+    for frac in fractions[1:]:
+        target = pose.copy()
+        target[:3, 3] = pose[:3, 3] - frac * d * z
+        flange = tool.flange_for(target) if tool is not None else target
+        q_all, valid = inverse_kinematics(flange)
+        if not valid.any():
+            raise ValueError(f"{where}: the line leaves the workspace {frac * d:.3f} m from the point")
+        gaps = np.abs(np.angle(np.exp(1j * (q_all - knots[-1])))).max(axis=1)
+        gaps[~valid] = np.inf
+        b = int(np.argmin(gaps))
+        if gaps[b] > LINE_JOINT_STEP:
+            raise ValueError(f"{where}: the line leaves the workspace on this branch {frac * d:.3f} m "
+                             f"from the point (the joints jump {gaps[b]:.2f} rad: a singularity)")
+        nxt = knots[-1] + np.angle(np.exp(1j * (q_all[b] - knots[-1])))  # the unwrapped neighbour
+        problem = _configuration_problem(nxt, limits, model)
+        if problem is not None:
+            what = "leaves the joint limits" if problem.startswith("has joint") else "collides"
+            raise ValueError(f"{where}: the line {what} {frac * d:.3f} m from the point: it {problem}")
+        knots.append(nxt)
+    knots = np.array(knots)
+    return (knots[::-1] if kind == "approach" else knots), far
+
+
+def resolve_cycle(data: dict) -> Cycle:
+    """A :class:`Cycle` from a cycle mapping (the file format of the module docstring)."""
+    if not isinstance(data, dict):
+        raise ValueError(f"a cycle must be a mapping, got {type(data).__name__}")
+    hints = unknown_keys(data, CYCLE_KEYS)
+    if hints:
+        raise ValueError(f"unknown cycle keys: {', '.join(hints)}; the known keys are "
+                         f"{', '.join(CYCLE_KEYS)}")
+    raw_points = data.get("cycle")
+    if not isinstance(raw_points, list) or len(raw_points) < 2:
+        raise ValueError(f"cycle must be a list of at least 2 points, got {raw_points!r}")
+    closed = data.get("closed", False)
+    if not isinstance(closed, bool):
+        raise ValueError(f"closed must be true or false, got {closed!r}")
+    # The cell: everything but the points, read by the scenario's own rules.
+    shell = {k: v for k, v in data.items() if k in ("obstacles", "link_radius", "tool", "limits")}
+    limits, model, tool = _cell_parts(shell)
+    parsed = [_parse_point(i, raw, limits, model, tool) for i, raw in enumerate(raw_points)]
+    n = len(parsed)
+    ends = [0] if closed else [0, n - 1]
+    for i in ends:
+        if parsed[i]["kind"] != "stop":
+            raise ValueError(f"cycle[{i}] must be a stop: the arm rests at the "
+                             f"{'first point of a closed cycle' if closed else 'ends of an open cycle'}")
+    if not closed:
+        if parsed[0]["approach"] > 0:
+            raise ValueError("cycle[0].approach: nothing moves into the first point of an open cycle")
+        if parsed[-1]["retreat"] > 0:
+            raise ValueError(f"cycle[{n - 1}].retreat: nothing moves out of the last point of an open cycle")
+    # Each option's lines, once: an option whose line fails is not an option.
+    options = []
+    for p in parsed:
+        kept, errors = [], []
+        for branch, q in p["options"]:
+            try:
+                lines = {kind: line_knots(p, q, kind, limits, model, tool)
+                         for kind in ("approach", "retreat") if p[kind] > 0}
+            except ValueError as error:
+                errors.append(str(error))
+                continue
+            kept.append((branch, q, lines))
+        if not kept:
+            raise ValueError(errors[0] if len(errors) == 1 else
+                             f"{errors[0]} (each of the {len(errors)} feasible branches fails)")
+        options.append(kept)
+    pick = _least_bound_branches(options, closed, limits)
+    points, lines_of = [], []
+    for p, (branch, q, lines) in zip(parsed, pick, strict=True):
+        points.append(CyclePoint(p["index"], p["kind"], np.asarray(q, float), p["dwell_s"], p["approach"],
+                                 p["retreat"], p["tolerance"], p.get("pose"), p.get("form", {}), branch,
+                                 p["name"]))
+        lines_of.append(lines)
+    legs = _legs(points, lines_of, closed, tool)
+    qs = [p.q for p in points]
+    other = next((q for q in qs[1:] if not np.array_equal(q, qs[0])), None)
+    if other is None:
+        raise ValueError("every point of the cycle is the same: nothing to plan")
+    name = str(data.get("name", "cycle"))
+    cell = Scenario.from_dict({**shell, "start": qs[0], "goal": other, "name": name})
+    return Cycle(cell, tuple(points), closed, tuple(legs), name, dict(data))
+
+
+def _cell_parts(shell: dict):
+    """Limits, collision model and tool of the cell, read as a scenario reads them."""
+    # Two joint configurations that the scenario's own checks accept are not known yet, so
+    # the parts are read through the scenario's readers directly.
+    from .scenario import LIMIT_KEYS, _check_keys
+    from .tool import Tool
+
+    limits = shell.get("limits", {})
+    if isinstance(limits, dict):
+        _check_keys(limits, LIMIT_KEYS, "limits")
+        limits = JointLimits(**{k: _numbers(v, f"limits.{k}") for k, v in limits.items()})
+    elif not isinstance(limits, JointLimits):
+        raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
+    tool = shell.get("tool")
+    if tool is not None and not isinstance(tool, Tool):
+        tool = Tool.from_dict(tool, "tool")
+    radius = shell.get("link_radius")
+    if radius is not None:
+        radius = float(_numbers(radius, "link_radius"))
+    from .obstacles import obstacle_from_dict
+
+    obstacles = tuple(obstacle_from_dict(o, f"obstacles[{i}]")
+                      for i, o in enumerate(shell.get("obstacles") or []))
+    return limits, CollisionModel(obstacles, radius, tool), tool
+
+
+def _least_bound_branches(options: list, closed: bool, limits: JointLimits) -> list:
+    """One option per point with the least total bang-bang bound between consecutive points
+    (and from the last back to the first when closed): dynamic programming, exact."""
+
+    def cost(a, b) -> float:
+        qa = a[2]["retreat"][0][-1] if "retreat" in a[2] else a[1]
+        qb = b[2]["approach"][0][0] if "approach" in b[2] else b[1]
+        return bang_bang_time(qa, qb, limits.velocity, limits.acceleration)
+
+    best_total, best_pick = np.inf, None
+    for first in range(len(options[0]) if closed else 1):
+        heads = [options[0][first]] if closed else options[0]
+        # totals[j]: least cost of a path ending at option j of the current point.
+        totals = [0.0] * len(heads)
+        paths = [[h] for h in heads]
+        for opts in options[1:]:
+            new_totals, new_paths = [], []
+            for o in opts:
+                costs = [t + cost(p[-1], o) for t, p in zip(totals, paths, strict=True)]
+                k = int(np.argmin(costs))
+                new_totals.append(costs[k])
+                new_paths.append(paths[k] + [o])
+            totals, paths = new_totals, new_paths
+        if closed:
+            totals = [t + cost(p[-1], p[0]) for t, p in zip(totals, paths, strict=True)]
+        k = int(np.argmin(totals))
+        if totals[k] < best_total:
+            best_total, best_pick = totals[k], paths[k]
+    return best_pick
+
+
+def _legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
+    order = list(range(len(points))) + ([0] if closed else [])
+    tcp = tool.tcp if tool is not None else np.eye(4)
+    legs, current = [], None
+    for step, i in enumerate(order):
+        p, lines = points[i], lines_of[i]
+        last = step == len(order) - 1
+        if current is None:  # a leg starts at a stop
+            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
+            if "retreat" in lines:
+                knots, far = lines["retreat"]
+                _add_line(current, knots, p, "retreat", tcp, far)
+            continue
+        if p.kind == "pass":
+            _add_free(current)
+            current["anchors"].append(p.q)
+            current["moving"].append(True)
+            current["points"][len(current["anchors"]) - 1] = i
+            continue
+        if "approach" in lines:  # a free way to the line's far end, then the line
+            knots, far = lines["approach"]
+            _add_free(current)
+            current["anchors"].append(knots[0])
+            current["moving"].append(True)
+            _add_line(current, knots, p, "approach", tcp, far)
+        else:
+            _add_free(current)
+            current["anchors"].append(p.q)
+            current["moving"].append(False)
+        current["points"][len(current["anchors"]) - 1] = i
+        current["moving"][-1] = False
+        legs.append(Leg(len(legs), np.array(current["anchors"]), tuple(current["sections"]),
+                        np.array(current["moving"]), dict(current["points"]), tuple(current["lines"])))
+        current = None
+        if not last:  # the next leg starts here
+            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
+            if "retreat" in lines:
+                knots, far = lines["retreat"]
+                _add_line(current, knots, p, "retreat", tcp, far)
+    return legs
+
+
+def _add_line(current: dict, knots: np.ndarray, p: CyclePoint, kind: str, tcp: np.ndarray,
+              far: np.ndarray) -> None:
+    """Append a line's knots to a leg under construction (its first knot is already the
+    leg's last anchor)."""
+    first = len(current["anchors"]) - 1
+    stop = tcp_positions(p.q, tcp)
+    begin, end = (far, stop) if kind == "approach" else (stop, far)
+    for q in knots[1:]:
+        current["anchors"].append(q)
+        current["moving"].append(True)
+    current["sections"].append(("line", first, first + len(knots) - 1))
+    current["lines"].append(Line(p.index, kind, begin, end, p.tolerance, first, len(knots) - 1))
+
+
+def _add_free(current: dict) -> None:
+    """A free section from the leg's last anchor to the one about to be appended."""
+    first = len(current["anchors"]) - 1
+    current["sections"].append(("free", first, first + 1))
+
+
+def anchor_knots(leg: Leg, num_via_points: int) -> np.ndarray:
+    """The knot index (A,) of each anchor in the leg's spline, with ``num_via_points`` via
+    points in every free section."""
+    index = np.zeros(len(leg.anchors), dtype=int)
+    for kind, first, last in leg.sections:
+        step = num_via_points + 1 if kind == "free" else 1
+        index[first + 1:last + 1] = index[first] + step * np.arange(1, last - first + 1)
+    return index
+
+
+
+def paper_cycle() -> Cycle:
+    """The paper task as a closed cycle: from the paper's start to its goal and back, both
+    stops (the default of ``AuboCycle-v0``)."""
+    from .scenario import PAPER_GOAL_DEG, PAPER_START_DEG
+
+    return resolve_cycle({"name": "paper cycle", "closed": True, "link_radius": 0.05,
+                          "obstacles": [{"center": [0.30, 0.70, 0.20], "radius": 0.10}],
+                          "cycle": [{"name": "start", "joints_deg": list(PAPER_START_DEG), "kind": "stop"},
+                                    {"name": "goal", "joints_deg": list(PAPER_GOAL_DEG), "kind": "stop"}]})
+
+
+def as_cycle(cycle: Cycle | str | Path | dict | None) -> Cycle:
+    """A cycle from an object, a file path, a mapping, or ``None`` (:func:`paper_cycle`)."""
+    if cycle is None:
+        return paper_cycle()
+    if isinstance(cycle, Cycle):
+        return cycle
+    if isinstance(cycle, dict):
+        return resolve_cycle(cycle)
+    if isinstance(cycle, (str, Path)):
+        return Cycle.load(cycle)
+    raise ValueError(f"a cycle must be a Cycle, a mapping or a file path, got {cycle!r}")

@@ -1,0 +1,147 @@
+"""Whole cycles: the example cycle planned jointly (fly-by points) against the same cycle
+planned leg by leg with the single-motion planner, stopping at every point.
+
+    python benchmarks/run.py --only cycle
+
+* **Joint**: :func:`~optimizers.planning.cycle.plan_cycle` on ``examples/cycle.yaml``
+  at ``BUDGET`` episodes, seeds 0-4: the cycle time, every leg strict (PyBullet at 1 ms,
+  the planner raises otherwise), each line's largest deviation at 1 ms.
+* **Stop at every point**: the same points, the arm resting at each pass point and at the
+  far end of each approach and retreat line.  Each free motion between two of them is
+  planned by today's single-motion pipeline (:func:`~optimizers.planning.plan`, its
+  defaults) with an equal share of the same ``BUDGET``; each line is its own rest-to-rest
+  motion along the line (knots at the rest-to-rest profile, timed by the limits, its
+  deviation sampled at 1 ms).  Dwells as in the joint cycle.
+* **Planning cost**: the joint cycle's wall time over that of one single motion (the
+  work cell's pick to place, ``examples/work_cell.yaml``) planned at the cycle's budget per
+  leg, in the same process.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import markdown_table  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CYCLE = ROOT / "examples" / "cycle.yaml"
+ONE_LEG = ROOT / "examples" / "work_cell.yaml"
+BUDGET = 30_030
+SEEDS = (0, 1, 2, 3, 4)
+
+
+def _line_motion(cycle, line) -> tuple[float, float]:
+    """A line as its own rest-to-rest motion: (its least time s, largest deviation m at 1 ms)."""
+    from aubo_env.cycle import Leg, line_knots, tcp_positions
+    from aubo_env.cycle_episode import CycleConfig, LegLayout, distance_to_segment
+    from aubo_env.modes import rest_to_rest
+    from aubo_env.trajectory import CubicTrajectory
+
+    cell, point = cycle.cell, cycle.points[line.point]
+    knots, _ = line_knots({"index": point.index, line.kind: getattr(point, line.kind)}, point.q, line.kind,
+                          cell.limits, cell.collision, cell.tool, progress=rest_to_rest)
+    moving = np.zeros(len(knots), bool)
+    leg = Leg(0, knots, (("line", 0, len(knots) - 1),), moving, {}, ())
+    layout = LegLayout(leg, CycleConfig(), cell.limits)
+    k, d = layout.decode(np.zeros((1, 0)), CycleConfig(), cell.limits)
+    from aubo_env.episode import Episode, EpisodeConfig
+
+    out = Episode(cell, EpisodeConfig(num_via_points=0)).score(k, d)
+    traj = CubicTrajectory(out["knots"][0], out["durations"][0])
+    q, _, _ = traj.sample(np.append(np.arange(0.0, traj.duration, 0.001), traj.duration))
+    tcp = cell.tool.tcp if cell.tool is not None else np.eye(4)
+    deviation = float(distance_to_segment(tcp_positions(q, tcp), line.begin, line.end).max())
+    assert out["feasible"][0], "a line motion alone is infeasible"
+    return traj.duration, deviation
+
+
+def stop_everywhere(cycle, budget: int, seed: int) -> dict:
+    """The cycle with a stop at every point and line end, each free motion planned alone."""
+    import dataclasses
+
+    from optimizers.planning import plan
+
+    free = [(leg.anchors[a], leg.anchors[b]) for leg in cycle.legs for kind, a, b in leg.sections
+            if kind == "free"]
+    share = budget // len(free)
+    times, bounds = [], []
+    for start, goal in free:
+        task = dataclasses.replace(cycle.cell, start=start, goal=goal, name="leg")
+        p = plan(task, budget=share, seed=seed, progress=False)
+        times.append(p.trajectory.duration)
+        bounds.append(p.bound_s)
+    lines = [_line_motion(cycle, line) for leg in cycle.legs for line in leg.lines]
+    total = sum(times) + sum(t for t, _ in lines) + cycle.dwell_s
+    return {"cycle_s": total, "free_s": times, "line_s": [t for t, _ in lines],
+            "line_deviation_m": max(d for _, d in lines), "bounds_s": bounds,
+            "motions": len(free) + len(lines)}
+
+
+def one_seed(seed: int, budget: int = BUDGET) -> dict:
+    from aubo_env.cycle import Cycle
+    from optimizers.planning import plan
+    from optimizers.planning.cycle import plan_cycle
+
+    cycle = Cycle.load(CYCLE)
+    wall = time.perf_counter()
+    joint = plan_cycle(cycle, budget=budget, seed=seed, progress=False)
+    joint_wall = time.perf_counter() - wall
+    wall = time.perf_counter()
+    plan(ONE_LEG, budget=budget // len(cycle.legs), seed=seed, progress=False)
+    leg_wall = time.perf_counter() - wall
+    baseline = stop_everywhere(cycle, budget, seed)
+    return {"seed": seed, "joint_s": joint.trajectory.duration, "legs_s": joint.trajectory.leg_durations,
+            "bounds_s": joint.leg_bounds, "dwell_s": cycle.dwell_s,
+            "worst_line_mm": max(line["deviation_m"] for line in joint.lines) * 1e3,
+            "tolerance_mm": min(line["tolerance_m"] for line in joint.lines) * 1e3,
+            "exact_min_mm": float(joint.exact_clearances[:, :2].min()) * 1e3,
+            "margin_mm": joint.settings["clearance_margin"] * 1e3,
+            "joint_wall_s": joint_wall, "leg_wall_s": leg_wall, "baseline": baseline}
+
+
+def run(quick: bool = False, workers: int = 2) -> str:
+    seeds = SEEDS[:1] if quick else SEEDS
+    budget = 3_000 if quick else BUDGET
+    with ProcessPoolExecutor(workers) as pool:
+        rows = list(pool.map(one_seed, seeds, [budget] * len(seeds)))
+    table = []
+    for r in rows:
+        b = r["baseline"]
+        table.append([r["seed"], f"{r['joint_s']:.4f}", " + ".join(f"{t:.3f}" for t in r["legs_s"]),
+                      f"{b['cycle_s']:.4f}", f"{1 - r['joint_s'] / b['cycle_s']:.1%}",
+                      f"{r['exact_min_mm']:.1f} (margin {r['margin_mm']:.0f})",
+                      f"{r['worst_line_mm']:.2f} of {r['tolerance_mm']:.0f}",
+                      f"{r['joint_wall_s']:.1f}", f"{r['leg_wall_s']:.1f}",
+                      f"{r['joint_wall_s'] / r['leg_wall_s']:.2f}"])
+    r0 = rows[0]
+    gains = [1 - r["joint_s"] / r["baseline"]["cycle_s"] for r in rows]
+    text = [f"Cycle `examples/cycle.yaml` (3 legs, 2 pass points, 4 approach/retreat lines of 8 cm, "
+            f"{r0['dwell_s']:.1f} s of dwell), {budget:,} episodes a plan, "
+            f"seeds {', '.join(map(str, seeds))}; "
+            "the baseline stops at every point and line end, its "
+            f"{r0['baseline']['motions']} motions planned one at a time with the same {budget:,} episodes "
+            "in all.",
+            "",
+            markdown_table(["seed", "joint cycle (s)", "its legs (s)", "stop at every point (s)",
+                            "fly-by gain",
+                            "PyBullet min clearance, obstacles and floor (mm)", "worst line deviation (mm)",
+                            "joint wall (s)", "one leg's wall (s)", "wall ratio"], table),
+            "",
+            f"Median fly-by gain {np.median(gains):.1%} (min {min(gains):.1%}, max {max(gains):.1%}). "
+            f"The legs' bang-bang bounds (stop to stop, rest to rest, each leg alone): "
+            f"{' + '.join(f'{b:.3f}' for b in r0['bounds_s'])} = {sum(r0['bounds_s']):.3f} s, plus "
+            f"{r0['dwell_s']:.1f} s of dwell = {sum(r0['bounds_s']) + r0['dwell_s']:.3f} s: a lower bound of "
+            "any cycle through these stops. 'one leg's wall': today's single-motion pipeline on "
+            f"`examples/work_cell.yaml` at {budget // 3:,} episodes (the cycle's budget per leg), "
+            "same process."]
+    return "\n".join(text)
+
+
+if __name__ == "__main__":
+    print(run(quick="--quick" in sys.argv))

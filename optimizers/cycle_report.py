@@ -1,0 +1,86 @@
+"""The plot of a planned cycle: the TCP path of the whole cycle in 3D and from above, the
+stops and pass points marked and named, the approach and retreat lines, the arm (its
+collision shapes) at each stop, the obstacles.  The joint and convergence plots are
+:mod:`optimizers.report`'s, which draw a cycle unchanged."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .report import (
+    OBSTACLE_ALPHA,
+    _obstacle_color,
+    _sphere,
+    _top_outline,
+    _tube,
+    draw_obstacle,
+    equal_cube,
+    plt,
+    save_png,
+)
+
+
+def plot_cycle_path(plan, path: Path) -> Path:
+    """The cycle's TCP (or flange) path, its points and the arm at each stop (PNG)."""
+    from aubo_env.envelope import world_capsules
+    from aubo_env.robot import frame_transforms
+
+    traj, cycle = plan.trajectory, plan.cycle
+    tcp = cycle.cell.tool.tcp if cycle.cell.tool is not None else np.eye(4)
+    t = np.linspace(0.0, traj.duration, 1200)
+    frames = frame_transforms(traj.sample(t)[0])
+    tcp_path = (frames[:, 6] @ tcp)[:, :3, 3]
+    fig = plt.figure(figsize=(14, 7))
+    ax = fig.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
+    top = fig.add_subplot(1, 2, 2)
+    centre, half = equal_cube(ax, [frames[:, :, :3, 3].reshape(-1, 3)], cycle.cell.obstacles)
+    cube_centre = np.array([centre[0], centre[1], half])
+    for i, obstacle in enumerate(cycle.cell.obstacles):
+        color = _obstacle_color(i)
+        draw_obstacle(ax, obstacle, cube_centre, half, color, OBSTACLE_ALPHA)
+        outline = _top_outline(obstacle)
+        if outline is not None:
+            top.fill(*outline.T, color=color, alpha=OBSTACLE_ALPHA + 0.1, ec=color)
+    stops = [p for p in cycle.points if p.kind == "stop"]
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(stops)))
+    for point, color in zip(stops, colors, strict=True):
+        pose = frame_transforms(point.q)
+        for a, b, radius in world_capsules(cycle.cell.collision.envelope, pose):
+            if np.linalg.norm(b - a) < 1e-9:
+                _sphere(ax, a, radius, color, 0.25, resolution=8)
+            else:
+                _tube(ax, a, b, radius, color, 0.25)
+            top.plot([a[0], b[0]], [a[1], b[1]], "-", color=color, lw=3, alpha=0.5)
+    for axis, coords in ((ax, tcp_path.T), (top, tcp_path[:, :2].T)):
+        axis.plot(*coords, color="tab:blue", lw=1.6, label="TCP path" if cycle.cell.tool else "flange path")
+    for leg in cycle.legs:
+        for line in leg.lines:
+            seg = np.stack([line.begin, line.end])
+            ax.plot(*seg.T, color="k", lw=3, alpha=0.7)
+            top.plot(*seg[:, :2].T, color="k", lw=3, alpha=0.7)
+    for point in cycle.points:
+        where = (frame_transforms(point.q)[6] @ tcp)[:3, 3]
+        marker, size = ("o", 70) if point.kind == "stop" else ("^", 50)
+        face = "tab:red" if point.kind == "stop" else "white"
+        ax.scatter(*where, color=face, edgecolor="k", marker=marker, s=size, depthshade=False)
+        top.scatter(*where[:2], color=face, edgecolor="k", marker=marker, s=size, zorder=5)
+        label = f"{point.index}: {point.name or point.kind}"
+        ax.text(*where, "  " + label, fontsize=7)
+        top.annotate(label, where[:2], xytext=(5, 5), textcoords="offset points", fontsize=7)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title(f"cycle {cycle.name!r}: {traj.duration:.3f} s, {len(cycle.legs)} legs\n"
+                 "stops: red circles (the arm drawn there), pass points: white triangles, "
+                 "approach/retreat lines: black")
+    top.set_xlim(centre[0] - half, centre[0] + half)
+    top.set_ylim(centre[1] - half, centre[1] + half)
+    top.set_aspect("equal")
+    top.grid(alpha=0.3)
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_title("seen from above")
+    top.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    return save_png(fig, path)

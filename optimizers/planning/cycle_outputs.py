@@ -114,6 +114,9 @@ def write_cycle_outputs(plan: CyclePlan, out: str | Path, plots: bool = True) ->
                "rate_hz": CSV_RATE_HZ, "rows": len(t), "duration_s": traj.duration,
                "point": "the index of the last cycle point passed or reached (a closed cycle ends at 0 "
                         "again)",
+               "stops": "the arm is at rest (qd = 0) at each stop and through its dwell; qdd there is each "
+                        "leg's own one-sided value, not 0: a clamped cubic starts and ends with nonzero "
+                        "acceleration, so the commanded acceleration jumps at every stop (unbounded jerk)",
                "closed": plan.cycle.closed, "limits": plan.scenario.limits.to_dict(),
                "collision_envelope": plan.scenario.collision.envelope.describe()}
     atomic_write_text(paths[2], json.dumps(sidecar, indent=2) + "\n")

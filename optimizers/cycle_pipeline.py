@@ -122,6 +122,8 @@ class CyclePipeline(AskTell):
             raise ValueError(f"budget {self.budget} is too small for the cycle pipeline: each leg needs at "
                              f"least {least} evaluations (one CMA-ES population)")
         self._best = np.zeros(self.dim) if self.x0_unit is None else self.x0_unit * 2.0 - 1.0
+        #: The evaluations done when each leg's search started.
+        self.leg_starts: list[int] = []
         self._leg, self._stage = -1, len(self.stages)
         self._next()
 
@@ -155,6 +157,7 @@ class CyclePipeline(AskTell):
                 self._stage_budgets = [int(v) for v in shares]
                 lo, hi = self._edges[self._leg], self._edges[self._leg + 1]
                 self._leg_base = self._best[lo:hi].copy()
+                self.leg_starts.append(int(self.evaluations))
             self._stage += 1
             kind = self.stages[self._stage][0]
             size = self.block_sizes[self._leg]

@@ -84,3 +84,48 @@ def plot_cycle_path(plan, path: Path) -> Path:
     top.set_title("seen from above")
     top.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     return save_png(fig, path)
+
+
+def plot_cycle_convergence(plan, path: Path, leg_starts: list[int] | None = None) -> Path:
+    """Each leg's best time against the evaluations, for the leg-by-leg pipeline
+    (``leg_starts``: the evaluations done when each leg's search began): while a leg is
+    searched the others are fixed, so its own cost is the cycle's less theirs (the legs
+    before at their final blocks, those after at their base motions).  For any other
+    optimiser, the cycle's best cost."""
+    from aubo_env.cycle_episode import CycleEpisode
+    from aubo_env.envs.cycle_env import cycle_config
+
+    evals, best = np.array(plan.result.history).T
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if leg_starts:
+        settings = plan.settings
+        episode = CycleEpisode(plan.cycle, cycle_config(
+            num_via_points=settings["num_via_points"], clearance_margin=settings["clearance_margin"],
+            self_margin=settings["self_margin"]))
+        blocks = [plan.action.astype(np.float64)[None, sl] for sl in episode.slices]
+        final = [float(episode.evaluate_leg(i, b)["cost"][0]) for i, b in enumerate(blocks)]
+        base = [float(episode.evaluate_leg(i, np.zeros_like(b))["cost"][0]) for i, b in enumerate(blocks)]
+        edges = [*leg_starts, np.inf]
+        top = 0.0
+        for i in range(len(leg_starts)):
+            rows = (evals > edges[i]) & (evals <= edges[i + 1])
+            own = best[rows] - (sum(final[:i]) + sum(base[i + 1:]) + plan.cycle.dwell_s)
+            keep = own <= episode.config.max_leg_duration
+            top = max(top, float(own[keep].max(initial=0.0)))
+            ax.plot(evals[rows][keep], own[keep], color=f"C{i}", label=f"leg {i + 1}: "
+                    f"{plan.trajectory.leg_durations[i]:.4f} s (bound {plan.leg_bounds[i]:.4f} s)")
+            ax.axhline(plan.leg_bounds[i], color=f"C{i}", ls="--", lw=0.8)
+            ax.axvline(edges[i], color="grey", lw=0.6, ls=":")
+        ax.set_ylabel("the leg's best feasible time (s); dashed: its bound")
+        ax.set_ylim(0.0, 1.1 * top)
+    else:
+        ax.plot(evals, best, color="tab:blue", label="best cost (the cycle time once feasible)")
+        ax.axhline(plan.bound_s, color="k", ls="--", lw=1, label="lower bound (legs' bounds + dwells)")
+        ax.set_yscale("log")
+        ax.set_ylabel("best cost (s, log scale)")
+    ax.set_xlabel("evaluations (dotted: where each leg's search starts)" if leg_starts else "evaluations")
+    ax.set_title(f"{plan.settings['optimizer']}: {plan.trajectory.duration:.4f} s a cycle after "
+                 f"{plan.result.evaluations} evaluations")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save_png(fig, path)

@@ -167,6 +167,9 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     recheck = [round(time.perf_counter() - wall, 4), round(time.process_time() - cpu, 4)]
     settings = {"optimizer": opt.name, "budget": budget, "seed": int(seed), **env_kwargs,
                 "time_limit_s": env.episode.time_limit}
+    if isinstance(opt, CyclePipeline):
+        settings["leg_budgets"] = opt.leg_budgets(budget)
+        settings["leg_starts"] = list(opt.leg_starts)
     if result.stopped:
         settings["stopped"] = (f"{result.stopped}: the search stopped {time_limit:g} s in, after "
                                f"{result.evaluations} of its {budget} evaluations")

@@ -125,7 +125,8 @@ def write_cycle_outputs(plan: CyclePlan, out: str | Path, plots: bool = True) ->
 
         paths += [cycle_report.plot_cycle_path(plan, out / CYCLE_PLOT_FILES[0]),
                   report.plot_joints(plan, out / CYCLE_PLOT_FILES[1]),
-                  report.plot_convergence(plan, out / CYCLE_PLOT_FILES[2])]
+                  cycle_report.plot_cycle_convergence(plan, out / CYCLE_PLOT_FILES[2],
+                                                      plan.settings.get("leg_starts"))]
     else:
         _remove(out, CYCLE_PLOT_FILES)
     return paths

@@ -106,10 +106,26 @@ def one_seed(seed: int, budget: int = BUDGET) -> dict:
 
 
 def run(quick: bool = False, workers: int = 2) -> str:
+    """The table; each seed's result is logged to ``cycle.jsonl`` as it completes, and a
+    rerun takes the logged ones (same budget and package version) instead of planning again."""
+    import json
+
+    from common import RESULTS
+
+    from aubo_env import __version__
+    from aubo_env.files import append_line, read_json_lines
+
     seeds = SEEDS[:1] if quick else SEEDS
     budget = 3_000 if quick else BUDGET
+    log = RESULTS / "cycle.jsonl"
+    done = {r["seed"]: r for r in read_json_lines(log)
+            if r.get("budget") == budget and r.get("version") == __version__}
+    todo = [s for s in seeds if s not in done]
     with ProcessPoolExecutor(workers) as pool:
-        rows = list(pool.map(one_seed, seeds, [budget] * len(seeds)))
+        for seed, row in zip(todo, pool.map(one_seed, todo, [budget] * len(todo)), strict=True):
+            done[seed] = {**row, "budget": budget, "version": __version__}
+            append_line(log, json.dumps(done[seed]))
+    rows = [done[s] for s in seeds]
     table = []
     for r in rows:
         b = r["baseline"]

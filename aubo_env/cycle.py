@@ -46,86 +46,30 @@ from pathlib import Path
 import numpy as np
 
 from .collision import CollisionModel
+from .cycle_legs import (  # noqa: F401  (the parts of a cycle, re-exported here)
+    DEFAULT_TOLERANCE,
+    LINE_JOINT_STEP,
+    LINE_KNOT_SPACING,
+    CyclePoint,
+    Leg,
+    Line,
+    anchor_knots,
+    build_legs,
+    configuration_problem,
+    least_bound_branches,
+    line_knots,
+    tcp_positions,
+)
 from .files import is_number, read_frame, read_mapping, unknown_keys
-from .ik import inverse_kinematics
 from .pose_goals import candidates
-from .robot import JointLimits, frame_transforms
-from .scenario import Scenario, _numbers, collision_reason
+from .robot import JointLimits
+from .scenario import Scenario, _numbers
 from .trajectory import bang_bang_time
 
 CYCLE_KEYS = ("name", "cycle", "closed", "obstacles", "link_radius", "tool", "limits")
 POINT_KEYS = ("joints", "joints_deg", "pose", "kind", "dwell_s", "approach", "retreat", "tolerance",
               "ik_branch", "name")
 KINDS = ("stop", "pass")
-#: Default approach/retreat tolerance (m): the TCP's largest distance from the line.
-DEFAULT_TOLERANCE = 0.002
-#: Metres of approach or retreat line per segment of its fixed knots: a line of d metres
-#: gets ceil(d / LINE_KNOT_SPACING) segments, at least 2, spaced as a uniform start or stop.
-LINE_KNOT_SPACING = 0.02
-#: Largest joint step (rad) between neighbouring line knots: more means the line crosses a
-#: singularity or leaves the workspace on the stop's branch.
-LINE_JOINT_STEP = 0.35
-
-
-@dataclass(frozen=True)
-class CyclePoint:
-    """One point of a cycle: joint angles ``q`` (6,) rad (a pose's chosen branch), its kind,
-    dwell (s), approach and retreat lengths (m), tolerance (m), and the pose (4, 4) of the
-    TCP (or flange) when given as one."""
-
-    index: int
-    kind: str
-    q: np.ndarray
-    dwell_s: float = 0.0
-    approach: float = 0.0
-    retreat: float = 0.0
-    tolerance: float = DEFAULT_TOLERANCE
-    pose: np.ndarray | None = None
-    form: dict = field(default_factory=dict)
-    branch: int | None = None
-    name: str = ""
-
-    @property
-    def label(self) -> str:
-        return f"cycle[{self.index}]" + (f" ({self.name})" if self.name else "")
-
-
-@dataclass(frozen=True)
-class Line:
-    """A straight approach or retreat: from ``begin`` to ``end`` (3,) m, the TCP within
-    ``tolerance`` m of it; knots ``first_knot..first_knot + segments`` of its leg lie on it."""
-
-    point: int  # the stop it approaches or leaves
-    kind: str  # "approach" or "retreat"
-    begin: np.ndarray
-    end: np.ndarray
-    tolerance: float
-    first_knot: int
-    segments: int
-
-
-@dataclass(frozen=True)
-class Leg:
-    """Stop to stop.  ``anchors`` (A, 6) rad: the fixed knots, first and last at rest;
-    ``sections``: ((kind, first anchor, last anchor), ...) in order, kind ``"free"`` (two
-    anchors, the planner's via points between) or ``"line"`` (every anchor between is a
-    knot on the line); ``moving`` (A,) bool: whether the arm moves through each anchor;
-    ``points``: {anchor index: cycle point index} of the stops and pass points."""
-
-    index: int
-    anchors: np.ndarray
-    sections: tuple
-    moving: np.ndarray
-    points: dict
-    lines: tuple = ()
-
-    @property
-    def start(self) -> np.ndarray:
-        return self.anchors[0]
-
-    @property
-    def goal(self) -> np.ndarray:
-        return self.anchors[-1]
 
 
 @dataclass(frozen=True)
@@ -237,70 +181,11 @@ def _parse_point(i: int, raw, limits: JointLimits, model: CollisionModel, tool) 
         q = _numbers(raw["joints"], f"{where}.joints")
     if q.shape != (6,):
         raise ValueError(f"{where}.{given[0]} must be 6 angles, got shape {q.shape}")
-    problem = _configuration_problem(q, limits, model)
+    problem = configuration_problem(q, limits, model)
     if problem is not None:
         raise ValueError(f"{where} {np.round(q, 4).tolist()} rad {problem}")
     out.update(options=((None, q),))
     return out
-
-
-def tcp_positions(q: np.ndarray, tcp: np.ndarray) -> np.ndarray:
-    """TCP positions (..., 3) m of joint angles (..., 6) rad; ``tcp`` (4, 4) in the flange frame."""
-    frames = frame_transforms(q)[..., 6, :, :]
-    return frames[..., :3, :3] @ tcp[:3, 3] + frames[..., :3, 3]
-
-
-def _configuration_problem(q: np.ndarray, limits: JointLimits, model: CollisionModel) -> str | None:
-    """Why joint angles ``q`` (6,) rad cannot be a fixed knot, or None: a joint beyond its
-    limit, or a collision (naming the obstacle)."""
-    outside = np.abs(q) > limits.position
-    if outside.any():
-        j = int(np.argmax(outside))
-        return (f"has joint {j + 1} at {np.rad2deg(q[j]):.2f} deg, outside its limit "
-                f"+-{np.rad2deg(limits.position[j]):.2f} deg")
-    why = collision_reason(q, model)
-    return None if why is None else f"is in collision ({why})"
-
-
-def line_knots(point: dict, q: np.ndarray, kind: str, limits, model, tool, progress=None
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """The joint knots (L+1, 6) of a line into (``approach``) or out of (``retreat``) the stop
-    at ``q``, from the far end to the stop for an approach, from the stop out for a retreat,
-    and the line's far end (3,) m.  ``progress(s)``: the knots' distance from the stop, as a
-    fraction of the line, at time fractions s (default ``s^2``: from rest into a pass).
-    ``ValueError`` naming the point when the line cannot be followed on the stop's branch."""
-    where = f"cycle[{point['index']}].{kind}"
-    d = point[kind]
-    tcp = tool.tcp if tool is not None else np.eye(4)
-    pose = frame_transforms(q)[6] @ tcp  # the TCP pose at the stop
-    z = pose[:3, 2]
-    far = pose[:3, 3] - d * z
-    segments = max(2, int(np.ceil(d / LINE_KNOT_SPACING)))
-    s = np.linspace(0.0, 1.0, segments + 1)
-    # The knots sit where a motion from rest (the stop) would be at equal times.
-    fractions = s**2 if progress is None else progress(s)
-    knots = [q]
-    for frac in fractions[1:]:
-        target = pose.copy()
-        target[:3, 3] = pose[:3, 3] - frac * d * z
-        flange = tool.flange_for(target) if tool is not None else target
-        q_all, valid = inverse_kinematics(flange)
-        if not valid.any():
-            raise ValueError(f"{where}: the line leaves the workspace {frac * d:.3f} m from the point")
-        gaps = np.abs(np.angle(np.exp(1j * (q_all - knots[-1])))).max(axis=1)
-        gaps[~valid] = np.inf
-        b = int(np.argmin(gaps))
-        if gaps[b] > LINE_JOINT_STEP:
-            raise ValueError(f"{where}: the line leaves the workspace on this branch {frac * d:.3f} m "
-                             f"from the point (the joints jump {gaps[b]:.2f} rad: a singularity)")
-        nxt = knots[-1] + np.angle(np.exp(1j * (q_all[b] - knots[-1])))  # the unwrapped neighbour
-        problem = _configuration_problem(nxt, limits, model)
-        if problem is not None:
-            what = "leaves the joint limits" if problem.startswith("has joint") else "collides"
-            raise ValueError(f"{where}: the line {what} {frac * d:.3f} m from the point: it {problem}")
-        knots.append(nxt)
-    knots = np.array(knots)
-    return (knots[::-1] if kind == "approach" else knots), far
 
 
 def resolve_cycle(data: dict) -> Cycle:
@@ -348,14 +233,14 @@ def resolve_cycle(data: dict) -> Cycle:
             raise ValueError(errors[0] if len(errors) == 1 else
                              f"{errors[0]} (each of the {len(errors)} feasible branches fails)")
         options.append(kept)
-    pick = _least_bound_branches(options, closed, limits)
+    pick = least_bound_branches(options, closed, limits)
     points, lines_of = [], []
     for p, (branch, q, lines) in zip(parsed, pick, strict=True):
         points.append(CyclePoint(p["index"], p["kind"], np.asarray(q, float), p["dwell_s"], p["approach"],
                                  p["retreat"], p["tolerance"], p.get("pose"), p.get("form", {}), branch,
                                  p["name"]))
         lines_of.append(lines)
-    legs = _legs(points, lines_of, closed, tool)
+    legs = build_legs(points, lines_of, closed, tool)
     qs = [p.q for p in points]
     other = next((q for q in qs[1:] if not np.array_equal(q, qs[0])), None)
     if other is None:
@@ -389,110 +274,6 @@ def _cell_parts(shell: dict):
     obstacles = tuple(obstacle_from_dict(o, f"obstacles[{i}]")
                       for i, o in enumerate(shell.get("obstacles") or []))
     return limits, CollisionModel(obstacles, radius, tool), tool
-
-
-def _least_bound_branches(options: list, closed: bool, limits: JointLimits) -> list:
-    """One option per point with the least total bang-bang bound between consecutive points
-    (and from the last back to the first when closed): dynamic programming, exact."""
-
-    def cost(a, b) -> float:
-        qa = a[2]["retreat"][0][-1] if "retreat" in a[2] else a[1]
-        qb = b[2]["approach"][0][0] if "approach" in b[2] else b[1]
-        return bang_bang_time(qa, qb, limits.velocity, limits.acceleration)
-
-    best_total, best_pick = np.inf, None
-    for first in range(len(options[0]) if closed else 1):
-        heads = [options[0][first]] if closed else options[0]
-        # totals[j]: least cost of a path ending at option j of the current point.
-        totals = [0.0] * len(heads)
-        paths = [[h] for h in heads]
-        for opts in options[1:]:
-            new_totals, new_paths = [], []
-            for o in opts:
-                costs = [t + cost(p[-1], o) for t, p in zip(totals, paths, strict=True)]
-                k = int(np.argmin(costs))
-                new_totals.append(costs[k])
-                new_paths.append(paths[k] + [o])
-            totals, paths = new_totals, new_paths
-        if closed:
-            totals = [t + cost(p[-1], p[0]) for t, p in zip(totals, paths, strict=True)]
-        k = int(np.argmin(totals))
-        if totals[k] < best_total:
-            best_total, best_pick = totals[k], paths[k]
-    return best_pick
-
-
-def _legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
-    order = list(range(len(points))) + ([0] if closed else [])
-    tcp = tool.tcp if tool is not None else np.eye(4)
-    legs, current = [], None
-    for step, i in enumerate(order):
-        p, lines = points[i], lines_of[i]
-        last = step == len(order) - 1
-        if current is None:  # a leg starts at a stop
-            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
-            if "retreat" in lines:
-                knots, far = lines["retreat"]
-                _add_line(current, knots, p, "retreat", tcp, far)
-            continue
-        if p.kind == "pass":
-            _add_free(current)
-            current["anchors"].append(p.q)
-            current["moving"].append(True)
-            current["points"][len(current["anchors"]) - 1] = i
-            continue
-        if "approach" in lines:  # a free way to the line's far end, then the line
-            knots, far = lines["approach"]
-            _add_free(current)
-            current["anchors"].append(knots[0])
-            current["moving"].append(True)
-            _add_line(current, knots, p, "approach", tcp, far)
-        else:
-            _add_free(current)
-            current["anchors"].append(p.q)
-            current["moving"].append(False)
-        current["points"][len(current["anchors"]) - 1] = i
-        current["moving"][-1] = False
-        legs.append(Leg(len(legs), np.array(current["anchors"]), tuple(current["sections"]),
-                        np.array(current["moving"]), dict(current["points"]), tuple(current["lines"])))
-        current = None
-        if not last:  # the next leg starts here
-            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
-            if "retreat" in lines:
-                knots, far = lines["retreat"]
-                _add_line(current, knots, p, "retreat", tcp, far)
-    return legs
-
-
-def _add_line(current: dict, knots: np.ndarray, p: CyclePoint, kind: str, tcp: np.ndarray,
-              far: np.ndarray) -> None:
-    """Append a line's knots to a leg under construction (its first knot is already the
-    leg's last anchor)."""
-    first = len(current["anchors"]) - 1
-    stop = tcp_positions(p.q, tcp)
-    begin, end = (far, stop) if kind == "approach" else (stop, far)
-    for q in knots[1:]:
-        current["anchors"].append(q)
-        current["moving"].append(True)
-    current["sections"].append(("line", first, first + len(knots) - 1))
-    current["lines"].append(Line(p.index, kind, begin, end, p.tolerance, first, len(knots) - 1))
-
-
-def _add_free(current: dict) -> None:
-    """A free section from the leg's last anchor to the one about to be appended."""
-    first = len(current["anchors"]) - 1
-    current["sections"].append(("free", first, first + 1))
-
-
-def anchor_knots(leg: Leg, num_via_points: int) -> np.ndarray:
-    """The knot index (A,) of each anchor in the leg's spline, with ``num_via_points`` via
-    points in every free section."""
-    index = np.zeros(len(leg.anchors), dtype=int)
-    for kind, first, last in leg.sections:
-        step = num_via_points + 1 if kind == "free" else 1
-        index[first + 1:last + 1] = index[first] + step * np.arange(1, last - first + 1)
-    return index
-
 
 
 def paper_cycle() -> Cycle:

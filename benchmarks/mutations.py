@@ -206,7 +206,7 @@ MUTATIONS = [
     Mutation("the approach and retreat lines left out of the search", "aubo_env/cycle_episode.py",
              "        off_line = ratio > cfg.line_slack\n",
              "        off_line = ratio > np.inf\n", ("tests/test_cycle.py",)),
-    Mutation("an approach line along the tool's +z instead of into it", "aubo_env/cycle.py",
+    Mutation("an approach line along the tool's +z instead of into it", "aubo_env/cycle_legs.py",
              "    far = pose[:3, 3] - d * z\n",
              "    far = pose[:3, 3] + d * z\n", ("tests/test_cycle.py",)),
     Mutation("the dwells left out of the cycle time", "aubo_env/cycle_episode.py",

@@ -63,7 +63,7 @@ from .cycle_legs import (  # noqa: F401  (the parts of a cycle, re-exported here
 from .files import is_number, read_frame, read_mapping, unknown_keys
 from .pose_goals import candidates
 from .robot import JointLimits
-from .scenario import Scenario, _numbers
+from .scenario import Scenario, _numbers, read_cell
 from .trajectory import bang_bang_time
 
 CYCLE_KEYS = ("name", "cycle", "closed", "obstacles", "link_radius", "tool", "limits")
@@ -203,8 +203,9 @@ def resolve_cycle(data: dict) -> Cycle:
     if not isinstance(closed, bool):
         raise ValueError(f"closed must be true or false, got {closed!r}")
     # The cell: everything but the points, read by the scenario's own rules.
-    shell = {k: v for k, v in data.items() if k in ("obstacles", "link_radius", "tool", "limits")}
-    limits, model, tool = _cell_parts(shell)
+    cell_parts = read_cell(data)
+    limits, tool = cell_parts["limits"], cell_parts["tool"]
+    model = CollisionModel(cell_parts["obstacles"], cell_parts["link_radius"], tool)
     parsed = [_parse_point(i, raw, limits, model, tool) for i, raw in enumerate(raw_points)]
     n = len(parsed)
     ends = [0] if closed else [0, n - 1]
@@ -246,34 +247,8 @@ def resolve_cycle(data: dict) -> Cycle:
     if other is None:
         raise ValueError("every point of the cycle is the same: nothing to plan")
     name = str(data.get("name", "cycle"))
-    cell = Scenario.from_dict({**shell, "start": qs[0], "goal": other, "name": name})
+    cell = Scenario(qs[0], other, name=name, **cell_parts)
     return Cycle(cell, tuple(points), closed, tuple(legs), name, dict(data))
-
-
-def _cell_parts(shell: dict):
-    """Limits, collision model and tool of the cell, read as a scenario reads them."""
-    # Two joint configurations that the scenario's own checks accept are not known yet, so
-    # the parts are read through the scenario's readers directly.
-    from .scenario import LIMIT_KEYS, _check_keys
-    from .tool import Tool
-
-    limits = shell.get("limits", {})
-    if isinstance(limits, dict):
-        _check_keys(limits, LIMIT_KEYS, "limits")
-        limits = JointLimits(**{k: _numbers(v, f"limits.{k}") for k, v in limits.items()})
-    elif not isinstance(limits, JointLimits):
-        raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
-    tool = shell.get("tool")
-    if tool is not None and not isinstance(tool, Tool):
-        tool = Tool.from_dict(tool, "tool")
-    radius = shell.get("link_radius")
-    if radius is not None:
-        radius = float(_numbers(radius, "link_radius"))
-    from .obstacles import obstacle_from_dict
-
-    obstacles = tuple(obstacle_from_dict(o, f"obstacles[{i}]")
-                      for i, o in enumerate(shell.get("obstacles") or []))
-    return limits, CollisionModel(obstacles, radius, tool), tool
 
 
 def paper_cycle() -> Cycle:

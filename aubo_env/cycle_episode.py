@@ -35,6 +35,7 @@ from .continuous import ClearanceCheck
 from .cycle import Cycle, Leg, anchor_knots, tcp_positions
 from .episode import Episode, EpisodeConfig, validate_actions
 from .modes import phases, rest_to_rest, sine_basis
+from .tool import tcp_frame
 from .trajectory import CubicTrajectory, bang_bang_time, spline_coefficients
 
 
@@ -194,7 +195,7 @@ class CycleEpisode:
                                    limit_penalty=config.limit_penalty,
                                    limit_weight=config.limit_weight, max_duration=config.max_leg_duration)
         self.leg_episode = Episode(cycle.cell, leg_config)
-        self.tcp = cycle.cell.tool.tcp if cycle.cell.tool is not None else np.eye(4)
+        self.tcp = tcp_frame(cycle.cell.tool)
         self.time_limit = config.max_leg_duration * len(cycle.legs)
 
     def validate(self, actions: np.ndarray) -> np.ndarray:
@@ -315,21 +316,26 @@ def leg_knot(leg: Leg, anchor: int, trajectory: CubicTrajectory) -> int:
     return int(anchor_knots(leg, k)[anchor])
 
 
+def sampled_deviation(leg: Leg, line, trajectory: CubicTrajectory, tcp: np.ndarray, dt: float = 0.001
+                      ) -> tuple[float, int]:
+    """The TCP's largest distance (m) from ``line`` (one of ``leg``'s) every ``dt`` s of
+    that part of the leg's ``trajectory``, and the number of samples."""
+    t0 = trajectory.breakpoints[leg_knot(leg, line.first_knot, trajectory)]
+    t1 = trajectory.breakpoints[leg_knot(leg, line.first_knot + line.segments, trajectory)]
+    t = np.append(np.arange(t0, t1, dt), t1)
+    q, _, _ = trajectory.sample(t)
+    return float(distance_to_segment(tcp_positions(q, tcp), line.begin, line.end).max()), len(t)
+
+
 def sampled_line_deviations(cycle: Cycle, legs: list[CubicTrajectory], dt: float = 0.001) -> list[dict]:
     """Every approach and retreat line: the TCP's largest distance from it (m) every ``dt``
     s of its part of the motion, with its tolerance."""
-    tcp = cycle.cell.tool.tcp if cycle.cell.tool is not None else np.eye(4)
+    tcp = tcp_frame(cycle.cell.tool)
     out = []
     for leg, traj in zip(cycle.legs, legs, strict=True):
         for line in leg.lines:
-            t0 = traj.breakpoints[leg_knot(leg, line.first_knot, traj)]
-            t1 = traj.breakpoints[leg_knot(leg, line.first_knot + line.segments, traj)]
-            t = np.append(np.arange(t0, t1, dt), t1)
-            q, _, _ = traj.sample(t)
-            deviation = float(distance_to_segment(tcp_positions(q, tcp), line.begin, line.end).max())
+            deviation, samples = sampled_deviation(leg, line, traj, tcp, dt)
             out.append({"point": line.point, "kind": line.kind, "leg": leg.index, "deviation_m": deviation,
-                        "tolerance_m": line.tolerance, "samples": len(t),
+                        "tolerance_m": line.tolerance, "samples": samples,
                         "within": deviation <= line.tolerance})
     return out
-
-

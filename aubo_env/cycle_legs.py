@@ -14,6 +14,7 @@ from .collision import CollisionModel
 from .ik import inverse_kinematics
 from .robot import JointLimits, frame_transforms
 from .scenario import collision_reason
+from .tool import tcp_frame
 from .trajectory import bang_bang_time
 
 #: Default approach/retreat tolerance (m): the TCP's largest distance from the line.
@@ -114,8 +115,7 @@ def line_knots(point: dict, q: np.ndarray, kind: str, limits, model, tool, progr
     ``ValueError`` naming the point when the line cannot be followed on the stop's branch."""
     where = f"cycle[{point['index']}].{kind}"
     d = point[kind]
-    tcp = tool.tcp if tool is not None else np.eye(4)
-    pose = frame_transforms(q)[6] @ tcp  # the TCP pose at the stop
+    pose = frame_transforms(q)[6] @ tcp_frame(tool)  # the TCP pose at the stop
     z = pose[:3, 2]
     far = pose[:3, 3] - d * z
     segments = max(2, int(np.ceil(d / LINE_KNOT_SPACING)))
@@ -178,65 +178,63 @@ def least_bound_branches(options: list, closed: bool, limits: JointLimits) -> li
 
 
 def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
+    """The legs of the points in order (back to the first when ``closed``): each from a stop
+    to the next, through the pass points and the lines' knots (``lines_of``: per point,
+    {kind: (knots, far end)} of its approach and retreat)."""
+    tcp = tcp_frame(tool)
     order = list(range(len(points))) + ([0] if closed else [])
-    tcp = tool.tcp if tool is not None else np.eye(4)
-    legs, current = [], None
-    for step, i in enumerate(order):
+    legs = []
+    current = _start_leg(order[0], points, lines_of, tcp)
+    for step, i in enumerate(order[1:], start=1):
         p, lines = points[i], lines_of[i]
-        last = step == len(order) - 1
-        if current is None:  # a leg starts at a stop
-            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
-            if "retreat" in lines:
-                knots, far = lines["retreat"]
-                _add_line(current, knots, p, "retreat", tcp, far)
-            continue
         if p.kind == "pass":
-            _add_free(current)
-            current["anchors"].append(p.q)
-            current["moving"].append(True)
-            current["points"][len(current["anchors"]) - 1] = i
+            _add_free(current, p.q, moving=True, point=i)
             continue
-        if "approach" in lines:  # a free way to the line's far end, then the line
+        if "approach" in lines:  # a free way to the line's far end, then the line into the stop
             knots, far = lines["approach"]
-            _add_free(current)
-            current["anchors"].append(knots[0])
-            current["moving"].append(True)
+            _add_free(current, knots[0], moving=True)
             _add_line(current, knots, p, "approach", tcp, far)
+            current["points"][len(current["anchors"]) - 1] = i
         else:
-            _add_free(current)
-            current["anchors"].append(p.q)
-            current["moving"].append(False)
-        current["points"][len(current["anchors"]) - 1] = i
-        current["moving"][-1] = False
+            _add_free(current, p.q, moving=False, point=i)
         legs.append(Leg(len(legs), np.array(current["anchors"]), tuple(current["sections"]),
                         np.array(current["moving"]), dict(current["points"]), tuple(current["lines"])))
-        current = None
-        if not last:  # the next leg starts here
-            current = {"anchors": [p.q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
-            if "retreat" in lines:
-                knots, far = lines["retreat"]
-                _add_line(current, knots, p, "retreat", tcp, far)
+        if step < len(order) - 1:  # the next leg starts at this stop
+            current = _start_leg(i, points, lines_of, tcp)
     return legs
+
+
+def _start_leg(i: int, points: list, lines_of: list, tcp: np.ndarray) -> dict:
+    """A leg under construction, at rest at stop ``i`` (and out along its retreat)."""
+    current = {"anchors": [points[i].q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
+    if "retreat" in lines_of[i]:
+        knots, far = lines_of[i]["retreat"]
+        _add_line(current, knots, points[i], "retreat", tcp, far)
+    return current
 
 
 def _add_line(current: dict, knots: np.ndarray, p: CyclePoint, kind: str, tcp: np.ndarray,
               far: np.ndarray) -> None:
     """Append a line's knots to a leg under construction (its first knot is already the
-    leg's last anchor)."""
+    leg's last anchor): the arm moves through each, and rests at the stop an approach ends at."""
     first = len(current["anchors"]) - 1
     stop = tcp_positions(p.q, tcp)
     begin, end = (far, stop) if kind == "approach" else (stop, far)
-    for q in knots[1:]:
-        current["anchors"].append(q)
-        current["moving"].append(True)
+    current["anchors"].extend(knots[1:])
+    current["moving"].extend([True] * (len(knots) - 2) + [kind == "retreat"])
     current["sections"].append(("line", first, first + len(knots) - 1))
     current["lines"].append(Line(p.index, kind, begin, end, p.tolerance, first, len(knots) - 1))
 
 
-def _add_free(current: dict) -> None:
-    """A free section from the leg's last anchor to the one about to be appended."""
+def _add_free(current: dict, q: np.ndarray, moving: bool, point: int | None = None) -> None:
+    """A free section from the leg's last anchor to ``q`` (a pass point or a line's far end:
+    ``moving``; a stop: at rest), cycle point ``point`` when it is one."""
     first = len(current["anchors"]) - 1
     current["sections"].append(("free", first, first + 1))
+    current["anchors"].append(q)
+    current["moving"].append(bool(moving))
+    if point is not None:
+        current["points"][first + 1] = point
 
 
 def anchor_knots(leg: Leg, num_via_points: int) -> np.ndarray:

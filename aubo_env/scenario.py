@@ -184,16 +184,8 @@ class Scenario:
         if not isinstance(data, dict):
             raise ValueError(f"a scenario must be a mapping, got {type(data).__name__}")
         _check_keys(data, SCENARIO_KEYS, "scenario")
-        data = dict(data)
-        limits = data.get("limits", {})
-        if isinstance(limits, JointLimits):
-            pass
-        elif isinstance(limits, dict):
-            _check_keys(limits, LIMIT_KEYS, "limits")
-            limits = JointLimits(**{k: _numbers(v, f"limits.{k}") for k, v in limits.items()})
-        else:
-            raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
-        data["limits"] = limits
+        data = {**data, **read_cell(data)}
+        limits = data["limits"]
         pose_ends = {}
         for name in ENDS:
             if f"{name}_pose" in data:
@@ -227,24 +219,8 @@ class Scenario:
             else:
                 raise ValueError(f"scenario needs {name!r} (radians), {name + '_deg'!r} or "
                                  f"{name + '_pose'!r}")
-        if data.get("link_radius") is not None:
-            radius = _numbers(data["link_radius"], "link_radius")
-            if radius.shape != ():
-                raise ValueError(f"link_radius must be one number (m), got {data['link_radius']!r}")
-            data["link_radius"] = float(radius)
-        if data.get("tool") is not None:
-            data["tool"] = Tool.from_dict(data["tool"], "tool")
         if "name" in data and not isinstance(data["name"], str):
             raise ValueError(f"name must be a string, got {data['name']!r}")
-        obstacles = data.get("obstacles", [])
-        if obstacles is None:
-            obstacles = []
-        if not isinstance(obstacles, (list, tuple)):
-            raise ValueError(f"obstacles must be a list of mappings such as {{center, radius}}, "
-                             f"got {obstacles!r}")
-        spheres = [o if isinstance(o, OBSTACLE_TYPES) else obstacle_from_dict(o, f"obstacles[{i}]")
-                   for i, o in enumerate(obstacles)]
-        data["obstacles"] = tuple(spheres)
         if pose_ends:
             _resolve_poses(data, pose_ends, branches)
         return cls(**data)
@@ -279,6 +255,36 @@ class Scenario:
         else:
             text = json.dumps(self.to_dict(), indent=2)
         atomic_write_text(path, text)
+
+
+def read_cell(data: dict) -> dict:
+    """The parts of a scenario mapping that make the cell, read and checked: ``limits`` (a
+    :class:`JointLimits`), ``link_radius`` (m or None), ``tool`` (a :class:`Tool` or None)
+    and ``obstacles`` (a tuple of shapes).  A cycle file's cell is read by the same rules."""
+    limits = data.get("limits", {})
+    if isinstance(limits, dict):
+        _check_keys(limits, LIMIT_KEYS, "limits")
+        limits = JointLimits(**{k: _numbers(v, f"limits.{k}") for k, v in limits.items()})
+    elif not isinstance(limits, JointLimits):
+        raise ValueError(f"limits must be a mapping of {', '.join(LIMIT_KEYS)}, got {limits!r}")
+    radius = data.get("link_radius")
+    if radius is not None:
+        value = _numbers(radius, "link_radius")
+        if value.shape != ():
+            raise ValueError(f"link_radius must be one number (m), got {radius!r}")
+        radius = float(value)
+    tool = data.get("tool")
+    if tool is not None and not isinstance(tool, Tool):
+        tool = Tool.from_dict(tool, "tool")
+    obstacles = data.get("obstacles", [])
+    if obstacles is None:
+        obstacles = []
+    if not isinstance(obstacles, (list, tuple)):
+        raise ValueError(f"obstacles must be a list of mappings such as {{center, radius}}, "
+                         f"got {obstacles!r}")
+    obstacles = tuple(o if isinstance(o, OBSTACLE_TYPES) else obstacle_from_dict(o, f"obstacles[{i}]")
+                      for i, o in enumerate(obstacles))
+    return {"limits": limits, "link_radius": radius, "tool": tool, "obstacles": obstacles}
 
 
 def _ik_branches(value, pose_ends: dict) -> dict:

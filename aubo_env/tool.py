@@ -169,6 +169,11 @@ class Tool:
         return np.asarray(tcp_pose, dtype=float) @ np.linalg.inv(self.tcp)
 
 
+def tcp_frame(tool: Tool | None) -> np.ndarray:
+    """The TCP frame (4, 4) in the flange frame: the tool's, or the flange itself without one."""
+    return tool.tcp if tool is not None else np.eye(4)
+
+
 def _read_shape(data, where: str):
     if isinstance(data, (Sphere, Box, Cylinder, ToolCapsule)):
         return data

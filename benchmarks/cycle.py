@@ -38,27 +38,25 @@ SEEDS = (0, 1, 2, 3, 4)
 
 def _line_motion(cycle, line) -> tuple[float, float]:
     """A line as its own rest-to-rest motion: (its least time s, largest deviation m at 1 ms)."""
-    from aubo_env.cycle import Leg, line_knots, tcp_positions
-    from aubo_env.cycle_episode import CycleConfig, LegLayout, distance_to_segment
+    import dataclasses
+
+    from aubo_env.cycle import Leg, line_knots
+    from aubo_env.cycle_episode import CycleConfig, LegLayout, sampled_deviation
+    from aubo_env.episode import Episode, EpisodeConfig
     from aubo_env.modes import rest_to_rest
+    from aubo_env.tool import tcp_frame
     from aubo_env.trajectory import CubicTrajectory
 
     cell, point = cycle.cell, cycle.points[line.point]
     knots, _ = line_knots({"index": point.index, line.kind: getattr(point, line.kind)}, point.q, line.kind,
                           cell.limits, cell.collision, cell.tool, progress=rest_to_rest)
-    moving = np.zeros(len(knots), bool)
-    leg = Leg(0, knots, (("line", 0, len(knots) - 1),), moving, {}, ())
-    layout = LegLayout(leg, CycleConfig(), cell.limits)
-    k, d = layout.decode(np.zeros((1, 0)), CycleConfig(), cell.limits)
-    from aubo_env.episode import Episode, EpisodeConfig
-
+    alone = dataclasses.replace(line, first_knot=0, segments=len(knots) - 1)
+    leg = Leg(0, knots, (("line", 0, len(knots) - 1),), np.zeros(len(knots), bool), {}, (alone,))
+    k, d = LegLayout(leg, CycleConfig(), cell.limits).decode(np.zeros((1, 0)), CycleConfig(), cell.limits)
     out = Episode(cell, EpisodeConfig(num_via_points=0)).score(k, d)
-    traj = CubicTrajectory(out["knots"][0], out["durations"][0])
-    q, _, _ = traj.sample(np.append(np.arange(0.0, traj.duration, 0.001), traj.duration))
-    tcp = cell.tool.tcp if cell.tool is not None else np.eye(4)
-    deviation = float(distance_to_segment(tcp_positions(q, tcp), line.begin, line.end).max())
     assert out["feasible"][0], "a line motion alone is infeasible"
-    return traj.duration, deviation
+    traj = CubicTrajectory(out["knots"][0], out["durations"][0])
+    return traj.duration, sampled_deviation(leg, alone, traj, tcp_frame(cell.tool))[0]
 
 
 def stop_everywhere(cycle, budget: int, seed: int) -> dict:

@@ -132,8 +132,7 @@ class CyclePipeline(AskTell):
         free, k, timing = self.legs[self._leg]
         n = len(z)
         block = np.empty((n, 6 * k * free + timing))
-        # Sine-mode coefficients of a detour: bump_basis @ b = sine_basis @ c, solved for c.
-        to_modes = np.linalg.solve(sine_basis(k), bump_basis(k)) * DETOUR_WIDTH / self.modes_range  # (K, 3)
+        to_modes = self._to_modes  # (K, 3)
         for f in range(free):
             b = z[:, f * 18:(f + 1) * 18].reshape(n, 3, 6)
             block[:, f * 6 * k:(f + 1) * 6 * k] = np.einsum("kb,nbj->nkj", to_modes, b).reshape(n, -1)
@@ -168,6 +167,10 @@ class CyclePipeline(AskTell):
             if kind == "bka-detours":
                 dim = 18 * free + timing
                 sub = BlackWingedKite(pop=30)
+                # Sine-mode coefficients of a detour: bump_basis @ b = sine_basis @ c, solved for c.
+                k = self.legs[self._leg][1]
+                to_modes = np.linalg.solve(sine_basis(k), bump_basis(k))
+                self._to_modes = to_modes * DETOUR_WIDTH / self.modes_range
             else:  # centred on the base or the best so far: pycma starts at the middle of its box
                 dim = size
                 sub = CMAES(popsize=self.popsize(size), sigma0=self.sigma0)

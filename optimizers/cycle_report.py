@@ -19,6 +19,7 @@ from .report import (
     equal_cube,
     plt,
     save_png,
+    top_view,
 )
 
 
@@ -26,9 +27,10 @@ def plot_cycle_path(plan, path: Path) -> Path:
     """The cycle's TCP (or flange) path, its points and the arm at each stop (PNG)."""
     from aubo_env.envelope import world_capsules
     from aubo_env.robot import frame_transforms
+    from aubo_env.tool import tcp_frame
 
     traj, cycle = plan.trajectory, plan.cycle
-    tcp = cycle.cell.tool.tcp if cycle.cell.tool is not None else np.eye(4)
+    tcp = tcp_frame(cycle.cell.tool)
     t = np.linspace(0.0, traj.duration, 1200)
     frames = frame_transforms(traj.sample(t)[0])
     tcp_path = (frames[:, 6] @ tcp)[:, :3, 3]
@@ -75,13 +77,7 @@ def plot_cycle_path(plan, path: Path) -> Path:
     ax.set_title(f"cycle {cycle.name!r}: {traj.duration:.3f} s, {len(cycle.legs)} legs\n"
                  "stops: red circles (the arm drawn there), pass points: white triangles, "
                  "approach/retreat lines: black")
-    top.set_xlim(centre[0] - half, centre[0] + half)
-    top.set_ylim(centre[1] - half, centre[1] + half)
-    top.set_aspect("equal")
-    top.grid(alpha=0.3)
-    top.set_xlabel("x (m)")
-    top.set_ylabel("y (m)")
-    top.set_title("seen from above")
+    top_view(top, centre, half, "seen from above")
     top.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     return save_png(fig, path)
 

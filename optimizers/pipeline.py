@@ -314,25 +314,45 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
     shrinks below it (by half the check's tolerance, the most a certified bound can sit
     below the truth; to 0 at least); a margin given that way raises ``ValueError`` with the
     largest one that the task's ends allow: no motion could keep more."""
-    from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
-    from aubo_env.continuous import ClearanceCheck
-
     name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
     defaults = PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)
     k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
-    margins = {"clearance_margin": (defaults["clearance_margin"] if clearance_margin is None
-                                    else float(clearance_margin), clearance_margin is not None, (0, 1)),
-               "self_margin": (0.0 if self_margin is None else float(self_margin), self_margin is not None,
-                               (2,))}
-    ends = configuration_clearances(np.stack([scenario.start, scenario.goal]), scenario.collision)
+    kept = kept_margins(np.stack([scenario.start, scenario.goal]), ("start", "goal"), scenario.collision,
+                        clearance_margin, self_margin, defaults["clearance_margin"])
+    if optimizer == "pipeline":
+        if timing != "min_feasible":
+            raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
+        optimizer = make_pipeline(scenario, k)
+    return optimizer, {"num_via_points": k, "timing": timing, **kept}
+
+
+def kept_margins(configurations: np.ndarray, names, collision, clearance_margin: float | None,
+                 self_margin: float | None, default_clearance: float) -> dict:
+    """The margins (m) a motion through the fixed ``configurations`` (N, 6) rad (``names``:
+    what each is, for the message) can keep: ``{"clearance_margin": ..., "self_margin": ...}``.
+
+    A default margin (``None``: ``default_clearance``, and 0 for the arm's own pairs) larger
+    than a configuration's own clearance of its kinds shrinks below it (by half the check's
+    tolerance, the most a certified bound can sit below the truth; to 0 at least); a margin
+    given that way raises ``ValueError`` with the largest one that those configurations
+    allow: no motion could keep more."""
+    from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
+    from aubo_env.continuous import ClearanceCheck
+
+    given = {"clearance_margin": clearance_margin, "self_margin": self_margin}
+    defaults = {"clearance_margin": float(default_clearance), "self_margin": 0.0}
+    kinds_of = {"clearance_margin": (0, 1), "self_margin": (2,)}
+    margins = {key: (defaults[key] if value is None else float(value), value is not None, kinds_of[key])
+               for key, value in given.items()}
+    own_clearances = configuration_clearances(np.asarray(configurations, dtype=float), collision)
     slack = 0.5 * ClearanceCheck().tolerance
     kept = {}
     for key, (margin, asked, kinds) in margins.items():
-        own = ends[:, list(kinds)]
+        own = own_clearances[:, list(kinds)]
         closest = float(own.min())
         if margin > 0 and closest < margin:
             if asked:  # say why it cannot be kept, and what can
-                where = ("start", "goal")[int(np.argmin(own.min(axis=1)))]
+                where = names[int(np.argmin(own.min(axis=1)))]
                 kind = CLEARANCE_KINDS[kinds[int(np.argmin(own.min(axis=0)))]]
                 flag = "--margin" if key == "clearance_margin" else "--self-margin"
                 raise ValueError(f"{key.replace('_', ' ')} {margin} m is more than the {where}'s own {kind} "
@@ -340,11 +360,7 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
                                  f"{max(0.0, closest - slack):.4f} m can be certified ({flag})")
             margin = max(0.0, closest - slack)
         kept[key] = margin
-    if optimizer == "pipeline":
-        if timing != "min_feasible":
-            raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
-        optimizer = make_pipeline(scenario, k)
-    return optimizer, {"num_via_points": k, "timing": timing, **kept}
+    return kept
 
 
 def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs) -> PlanPipeline:

@@ -181,13 +181,13 @@ def plot_path(plan, path: Path) -> Path:
     marked, each obstacle in a colour of its own, translucent, the floor and the base."""
     from aubo_env.envelope import world_capsules
     from aubo_env.robot import frame_transforms
-    from aubo_env.tool import world_shapes
+    from aubo_env.tool import tcp_frame, world_shapes
 
     traj, sc = plan.output, plan.scenario
     tool = sc.tool
     t = np.linspace(0.0, traj.duration, 300)
     frames = frame_transforms(traj.sample(t)[0])  # (300, 7, 4, 4)
-    tcp = tool.tcp if tool is not None else np.eye(4)
+    tcp = tcp_frame(tool)
     path_points = (frames[:, 6] @ tcp)[:, :3, 3]
     point_name = "TCP" if tool is not None else "flange"
     fig = plt.figure(figsize=(14, 7))
@@ -253,15 +253,20 @@ def plot_path(plan, path: Path) -> Path:
     what = "tool and links" if tool is not None else "links"
     ax.set_title(f"{point_name[0].upper() + point_name[1:]} path, {_kind(plan)}, {traj.duration:.3f} s\n"
                  f"{what} drawn as their collision shapes; equal axis scales")
+    top_view(top, centre, half, "seen from above (links as their axes)")
+    top.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    return save_png(fig, path)
+
+
+def top_view(top, centre: np.ndarray, half: float, title: str) -> None:
+    """The view from above: the 3D cube's square (``centre``, ``half``, m), equal scales."""
     top.set_xlim(centre[0] - half, centre[0] + half)
     top.set_ylim(centre[1] - half, centre[1] + half)
     top.set_aspect("equal")
     top.grid(alpha=0.3)
     top.set_xlabel("x (m)")
     top.set_ylabel("y (m)")
-    top.set_title("seen from above (links as their axes)")
-    top.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
-    return save_png(fig, path)
+    top.set_title(title)
 
 
 def _limit_groups(bound: np.ndarray) -> list[tuple[float, list[int]]]:

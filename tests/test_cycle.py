@@ -339,3 +339,15 @@ def test_a_cycle_run_killed_midway_resumes_to_the_uninterrupted_result(tmp_path)
     assert 0 < len(told) < len(whole.history) - 5  # it went on from the checkpoint, not from scratch
     np.testing.assert_array_equal(resumed.x, whole.x)
     assert resumed.history == whole.history
+
+
+def test_a_margin_the_cycles_fixed_knots_cannot_keep_is_refused_with_the_largest_that_can():
+    from aubo_env.collision import configuration_clearances
+    from optimizers.planning.cycle import plan_cycle
+
+    cycle = resolve_cycle(cycle_data())
+    knots = np.concatenate([leg.anchors for leg in cycle.legs])
+    closest = configuration_clearances(knots, cycle.cell.collision)[:, :2].min()
+    with pytest.raises(ValueError, match=rf"clearance margin 0.5 m is more than the cycle\[\d\].*at most "
+                                         rf"{closest - 0.001:.4f} m can be certified \(--margin\)"):
+        plan_cycle(cycle, clearance_margin=0.5, budget=600, progress=False)

@@ -18,8 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from aubo_env import __version__
-from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
-from aubo_env.continuous import ClearanceCheck
+from aubo_env.collision import CLEARANCE_KINDS
 from aubo_env.cycle import Cycle, as_cycle
 from aubo_env.cycle_episode import CycleTrajectory, sampled_line_deviations
 from aubo_env.envs.cycle_env import AuboCycleEnv
@@ -29,14 +28,13 @@ from ..base import AskTell
 from ..cycle_pipeline import CyclePipeline
 from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
+from ..pipeline import CLEARANCE_MARGIN, kept_margins
 from .core import EXACT_DT, PYBULLET_AGREEMENT, PlanningError
 
 #: Default episodes per leg of the cycle pipeline.
 BUDGET_PER_LEG = 10_010
 #: Via points per free section (between two fixed knots) of a leg.
 NUM_VIA_POINTS = 4
-#: Default clearance margin (m), as the single-motion pipeline's.
-CLEARANCE_MARGIN = 0.001
 
 
 @dataclass
@@ -80,20 +78,16 @@ class CyclePlan:
         return int(self.result.evaluations)
 
 
-def cycle_margin(cycle: Cycle, clearance_margin: float | None) -> float:
-    """The clearance margin (m) the cycle can keep: the one given (``ValueError`` when a
-    fixed knot, a point or a line, is closer than that to an obstacle or the floor), or
-    :data:`CLEARANCE_MARGIN` shrunk to what the fixed knots allow."""
-    anchors = np.concatenate([leg.anchors for leg in cycle.legs])
-    closest = float(configuration_clearances(anchors, cycle.cell.collision)[:, :2].min())
-    slack = 0.5 * ClearanceCheck().tolerance
-    if clearance_margin is None:
-        return min(CLEARANCE_MARGIN, max(0.0, closest - slack))
-    if clearance_margin > closest:
-        raise ValueError(f"clearance margin {clearance_margin} m is more than a fixed point's own clearance "
-                         f"{closest:.4f} m (a cycle point or a line knot): at most "
-                         f"{max(0.0, closest - slack):.4f} m can be kept (--margin)")
-    return float(clearance_margin)
+def fixed_knots(cycle: Cycle) -> tuple[np.ndarray, list[str]]:
+    """Every leg's fixed knots (N, 6) rad (its stops, pass points and line knots), and what
+    each is, for messages."""
+    names = []
+    for leg in cycle.legs:
+        for a in range(len(leg.anchors)):
+            point = leg.points.get(a)
+            names.append(cycle.points[point].label if point is not None
+                         else f"approach or retreat line knot {a} of leg {leg.index + 1}")
+    return np.concatenate([leg.anchors for leg in cycle.legs]), names
 
 
 def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell = "pipeline",
@@ -112,9 +106,9 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     deadline = None if time_limit is None else time.monotonic() + float(time_limit)
     budget = BUDGET_PER_LEG * len(cycle.legs) if budget is None else int(budget)
     wall, cpu = time.perf_counter(), time.process_time()
-    env_kwargs = {"num_via_points": int(num_via_points),
-                  "clearance_margin": cycle_margin(cycle, clearance_margin),
-                  "self_margin": 0.0 if self_margin is None else float(self_margin)}
+    margins = kept_margins(*fixed_knots(cycle), cycle.cell.collision, clearance_margin, self_margin,
+                           CLEARANCE_MARGIN)
+    env_kwargs = {"num_via_points": int(num_via_points), **margins}
     objective = EpisodeObjective("AuboCycle-v0", cycle, **env_kwargs)
     if optimizer == "pipeline":
         optimizer = CyclePipeline.for_episode(objective.episode)
@@ -126,9 +120,11 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
         from tqdm.auto import tqdm
 
         bar = tqdm(total=budget, desc="cycle", unit="eval", leave=False, disable=None)
+    live = []  # the optimiser that ran: on resume, minimize's own copy from the checkpoint
     try:
         result = minimize(objective, objective.bounds, opt, budget, seed, executor, progress=False,
-                          checkpoint=checkpoint, resume=resume, run_key=run_key, deadline=deadline, bar=bar)
+                          checkpoint=checkpoint, resume=resume, run_key=run_key, deadline=deadline, bar=bar,
+                          callback=lambda o: live[:1] or live.append(o))
     finally:
         if bar is not None:
             bar.close()
@@ -151,12 +147,12 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     finally:
         check.close()
     lines = sampled_line_deviations(cycle, trajectory.legs, dt=EXACT_DT)
-    margins = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
-    below = exact < margins - PYBULLET_AGREEMENT
+    required = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
+    below = exact < required - PYBULLET_AGREEMENT
     if below.any():
         leg, k = (int(v) for v in np.argwhere(below)[0])
         raise PlanningError(f"PyBullet's exact check finds leg {leg + 1}'s {CLEARANCE_KINDS[k]} clearance "
-                            f"{exact[leg, k]:.5f} m below its margin {margins[k]} m; the cycle is not "
+                            f"{exact[leg, k]:.5f} m below its margin {required[k]} m; the cycle is not "
                             "written")
     for line in lines:
         if not line["within"]:
@@ -169,7 +165,8 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
                 "time_limit_s": env.episode.time_limit}
     if isinstance(opt, CyclePipeline):
         settings["leg_budgets"] = opt.leg_budgets(budget)
-        settings["leg_starts"] = list(opt.leg_starts)
+        if live:  # a resumed run that had nothing left to do ran no batch: its legs' starts are unknown
+            settings["leg_starts"] = list(live[0].leg_starts)
     if result.stopped:
         settings["stopped"] = (f"{result.stopped}: the search stopped {time_limit:g} s in, after "
                                f"{result.evaluations} of its {budget} evaluations")

@@ -30,8 +30,9 @@ section, whose via points the planner places (:mod:`aubo_env.cycle_episode`).
 Branches.  Each pose point's branch is chosen for the whole cycle: the assignment with the
 least total rest-to-rest bang-bang bound over consecutive points (exact, by dynamic
 programming over the ring or chain of points), among branches whose lines are reachable and
-free.  Short probes of other assignments are not run (a plan's probes, :mod:`optimizers.planning.branches`,
-cover single motions only).
+free; :attr:`Cycle.choices` ranks the next least too (:func:`ranked_branches`), and the
+planner probes those within a few per cent of the least
+(:func:`optimizers.planning.branches.choose_cycle_branches`).
 
 Bad cycles raise one-line ``ValueError`` naming the point (``cycle[2]``): a point in
 collision, an unreachable pose, an approach or retreat line that collides, leaves the
@@ -58,6 +59,7 @@ from .cycle_legs import (  # noqa: F401  (the parts of a cycle, re-exported here
     configuration_problem,
     least_bound_branches,
     line_knots,
+    ranked_branches,
     tcp_positions,
 )
 from .files import is_number, read_frame, read_mapping, unknown_keys
@@ -83,6 +85,18 @@ class Cycle:
     legs: tuple
     name: str = "cycle"
     source: dict = field(default_factory=dict, compare=False, repr=False)
+    #: The ranked branch assignments ((total bound s, option index per point), ...), the
+    #: least first (:func:`~aubo_env.cycle_legs.ranked_branches`), and the one this cycle takes.
+    choices: tuple = field(default=(), compare=False, repr=False)
+    pick: tuple = field(default=(), compare=False, repr=False)
+    parts: object = field(default=None, compare=False, repr=False)
+
+    def with_branches(self, pick: tuple) -> Cycle:
+        """The same cycle at another branch assignment (an option index per point, as in
+        :attr:`choices`)."""
+        if self.parts is None:
+            raise ValueError("this cycle was not resolved from a file or mapping: its branches are fixed")
+        return self.parts.assemble(tuple(pick), self.choices)
 
     @property
     def dwell_s(self) -> float:
@@ -234,21 +248,40 @@ def resolve_cycle(data: dict) -> Cycle:
             raise ValueError(errors[0] if len(errors) == 1 else
                              f"{errors[0]} (each of the {len(errors)} feasible branches fails)")
         options.append(kept)
-    pick = least_bound_branches(options, closed, limits)
-    points, lines_of = [], []
-    for p, (branch, q, lines) in zip(parsed, pick, strict=True):
-        points.append(CyclePoint(p["index"], p["kind"], np.asarray(q, float), p["dwell_s"], p["approach"],
-                                 p["retreat"], p["tolerance"], p.get("pose"), p.get("form", {}), branch,
-                                 p["name"]))
-        lines_of.append(lines)
-    legs = build_legs(points, lines_of, closed, tool)
-    qs = [p.q for p in points]
-    other = next((q for q in qs[1:] if not np.array_equal(q, qs[0])), None)
-    if other is None:
-        raise ValueError("every point of the cycle is the same: nothing to plan")
-    name = str(data.get("name", "cycle"))
-    cell = Scenario(qs[0], other, name=name, **cell_parts)
-    return Cycle(cell, tuple(points), closed, tuple(legs), name, dict(data))
+    choices = ranked_branches(options, closed, limits)
+    parts = _CycleParts(parsed, options, closed, cell_parts, dict(data))
+    return parts.assemble(choices[0][1], tuple(choices))
+
+
+@dataclass(frozen=True)
+class _CycleParts:
+    """What a cycle is built from once its branches are chosen: the parsed points, each
+    point's options (branch, q, lines), and the cell."""
+
+    parsed: list
+    options: list
+    closed: bool
+    cell_parts: dict
+    data: dict
+
+    def assemble(self, pick: tuple, choices: tuple) -> Cycle:
+        """The cycle at option ``pick[i]`` of each point i."""
+        points, lines_of = [], []
+        for p, opts, i in zip(self.parsed, self.options, pick, strict=True):
+            branch, q, lines = opts[i]
+            points.append(CyclePoint(p["index"], p["kind"], np.asarray(q, float), p["dwell_s"], p["approach"],
+                                     p["retreat"], p["tolerance"], p.get("pose"), p.get("form", {}), branch,
+                                     p["name"]))
+            lines_of.append(lines)
+        legs = build_legs(points, lines_of, self.closed, self.cell_parts["tool"])
+        qs = [p.q for p in points]
+        other = next((q for q in qs[1:] if not np.array_equal(q, qs[0])), None)
+        if other is None:
+            raise ValueError("every point of the cycle is the same: nothing to plan")
+        name = str(self.data.get("name", "cycle"))
+        cell = Scenario(qs[0], other, name=name, **self.cell_parts)
+        return Cycle(cell, tuple(points), self.closed, tuple(legs), name, self.data, choices, tuple(pick),
+                     self)
 
 
 def paper_cycle() -> Cycle:

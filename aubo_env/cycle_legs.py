@@ -6,6 +6,7 @@ from these parts; the file format and the rules are in its docstring.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -146,15 +147,29 @@ def line_knots(point: dict, q: np.ndarray, kind: str, limits, model, tool, progr
     return (knots[::-1] if kind == "approach" else knots), far
 
 
+#: Branch assignments ranked for the planner's probes (:func:`ranked_branches`), the least
+#: total bound first.
+RANKED_BRANCHES = 4
+#: Past this many assignments, only the least (by dynamic programming) is ranked.
+MOST_ENUMERATED = 4096
+
+
+def _pair_bound(a, b, limits: JointLimits) -> float:
+    """The rest-to-rest bang-bang bound (s) from option ``a`` to option ``b`` (their lines'
+    far ends when they have them)."""
+    qa = a[2]["retreat"][0][-1] if "retreat" in a[2] else a[1]
+    qb = b[2]["approach"][0][0] if "approach" in b[2] else b[1]
+    return bang_bang_time(qa, qb, limits.velocity, limits.acceleration)
+
+
+def _total_bound(pick: list, closed: bool, limits: JointLimits) -> float:
+    ring = list(pick) + ([pick[0]] if closed else [])
+    return float(sum(_pair_bound(a, b, limits) for a, b in zip(ring[:-1], ring[1:], strict=True)))
+
+
 def least_bound_branches(options: list, closed: bool, limits: JointLimits) -> list:
     """One option per point with the least total bang-bang bound between consecutive points
     (and from the last back to the first when closed): dynamic programming, exact."""
-
-    def cost(a, b) -> float:
-        qa = a[2]["retreat"][0][-1] if "retreat" in a[2] else a[1]
-        qb = b[2]["approach"][0][0] if "approach" in b[2] else b[1]
-        return bang_bang_time(qa, qb, limits.velocity, limits.acceleration)
-
     best_total, best_pick = np.inf, None
     for first in range(len(options[0]) if closed else 1):
         heads = [options[0][first]] if closed else options[0]
@@ -164,17 +179,34 @@ def least_bound_branches(options: list, closed: bool, limits: JointLimits) -> li
         for opts in options[1:]:
             new_totals, new_paths = [], []
             for o in opts:
-                costs = [t + cost(p[-1], o) for t, p in zip(totals, paths, strict=True)]
+                costs = [t + _pair_bound(p[-1], o, limits) for t, p in zip(totals, paths, strict=True)]
                 k = int(np.argmin(costs))
                 new_totals.append(costs[k])
                 new_paths.append(paths[k] + [o])
             totals, paths = new_totals, new_paths
         if closed:
-            totals = [t + cost(p[-1], p[0]) for t, p in zip(totals, paths, strict=True)]
+            totals = [t + _pair_bound(p[-1], p[0], limits) for t, p in zip(totals, paths, strict=True)]
         k = int(np.argmin(totals))
         if totals[k] < best_total:
             best_total, best_pick = totals[k], paths[k]
     return best_pick
+
+
+def ranked_branches(options: list, closed: bool, limits: JointLimits, most: int = RANKED_BRANCHES
+                    ) -> list[tuple[float, tuple[int, ...]]]:
+    """Up to ``most`` assignments (an option index per point) with their total bound (s), the
+    least first (that of :func:`least_bound_branches`), then the next least by enumeration
+    when there are at most :data:`MOST_ENUMERATED` assignments."""
+    best = least_bound_branches(options, closed, limits)
+    first = tuple(next(i for i, o in enumerate(opts) if o is chosen)
+                  for opts, chosen in zip(options, best, strict=True))
+    ranked = [(_total_bound(best, closed, limits), first)]
+    if int(np.prod([len(o) for o in options])) > MOST_ENUMERATED:
+        return ranked
+    others = [(_total_bound([opts[i] for opts, i in zip(options, pick, strict=True)], closed, limits), pick)
+              for pick in itertools.product(*[range(len(o)) for o in options]) if pick != first]
+    others.sort()
+    return ranked + others[:max(int(most) - 1, 0)]
 
 
 def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:

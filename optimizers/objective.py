@@ -39,8 +39,9 @@ class EpisodeObjective:
     @property
     def episode(self) -> Episode:
         if self._episode is None:
+            # A cycle's file leaves its branches open: the key holds the assignment taken.
             key = (self.env_id, repr(self.scenario and self.scenario.to_dict()),
-                   repr(sorted(self.env_kwargs.items())))
+                   repr(getattr(self.scenario, "pick", None)), repr(sorted(self.env_kwargs.items())))
             if key not in _WORKER_EPISODES:
                 kwargs = dict(self.env_kwargs)
                 if self.scenario is not None:

@@ -119,6 +119,95 @@ def test_each_pose_branch_is_the_least_total_bound_by_brute_force():
     assert chosen == pytest.approx(best, rel=1e-12)
 
 
+
+def _pass_pose_cycle(**changes):
+    """The test cycle with its pass point as a pose: four branch assignments, two of them
+    with the arm flipped at the pass point."""
+    data = cycle_data(**changes)
+    data["cycle"][1] = {"name": "over", "pose": _pose_of([70, -70, -10, 55, 65, 18]), "kind": "pass"}
+    return resolve_cycle(data)
+
+
+def test_the_ranked_assignments_are_the_least_totals_by_brute_force():
+    from aubo_env.cycle import line_knots
+
+    cycle = _pass_pose_cycle()
+    sc, lim = cycle.cell, cycle.cell.limits
+
+    def options(point):  # every branch by the arm's IK whose lines can be followed
+        from aubo_env.collision import configuration_clearances
+        from aubo_env.ik import ik_solutions
+
+        if point.pose is None:
+            return [(point.q, {})]
+        out = []
+        for _, q in ik_solutions(point.pose, lim):
+            if configuration_clearances(q, sc.collision).min() < 0:
+                continue
+            try:
+                ends = {kind: line_knots({"index": point.index, kind: getattr(point, kind)}, q, kind, lim,
+                                         sc.collision, sc.tool)[0]
+                        for kind in ("approach", "retreat") if getattr(point, kind)}
+            except ValueError:
+                continue
+            out.append((q, {k: (v[0] if k == "approach" else v[-1]) for k, v in ends.items()}))
+        return out
+
+    totals = []
+    for combo in itertools.product(*[options(p) for p in cycle.points]):
+        total = 0.0
+        for i in range(len(combo)):
+            (qa, ea), (qb, eb) = combo[i], combo[(i + 1) % len(combo)]
+            total += bang_bang_time(ea.get("retreat", qa), eb.get("approach", qb), lim.velocity,
+                                    lim.acceleration)
+        totals.append(total)
+    totals.sort()
+    ranked = [bound for bound, _ in cycle.choices]
+    assert len(ranked) == min(4, len(totals)) >= 2
+    np.testing.assert_allclose(ranked, totals[:len(ranked)], rtol=1e-12)
+    for bound, pick in cycle.choices:  # each assignment builds the cycle it names: its legs' free
+        variant = cycle.with_branches(pick)  # sections join the same points
+        free = [bang_bang_time(leg.anchors[a], leg.anchors[b], lim.velocity, lim.acceleration)
+                for leg in variant.legs for kind, a, b in leg.sections if kind == "free"]
+        assert sum(free) == pytest.approx(bound, rel=1e-12)
+
+
+def test_the_branch_probes_decide_not_the_ranking_order(monkeypatch):
+    """The least-bound assignment is probed second, after one that flips the arm at the
+    pass point (probed too: the band of near-ties is opened): the plan takes whichever
+    probe was faster, and each probe scored its own assignment's cycle.  No obstacle, so
+    that short probes find a cycle."""
+    import dataclasses
+
+    from optimizers.objective import EpisodeObjective
+    from optimizers.planning import branches
+    from optimizers.planning.cycle import plan_cycle
+
+    monkeypatch.setattr(branches, "CYCLE_PROBE_BAND", np.inf)
+    cycle = _pass_pose_cycle(obstacles=[])
+    least, flipped = cycle.choices[0], cycle.choices[2]
+    bases = [EpisodeObjective("AuboCycle-v0", cycle.with_branches(pick)).episode.cycle.legs[0].anchors
+             for _, pick in (least, flipped)]
+    assert not np.allclose(*bases)  # the objective of each assignment holds that assignment
+    start = dataclasses.replace(cycle.with_branches(flipped[1]), choices=(flipped, least))
+    plan = plan_cycle(start, budget=16_000, seed=0, progress=False)
+    probes = plan.ik["probes"]
+    assert [row["probe_s"] is not None for row in probes] == [True, True]
+    faster = int(np.argmin([row["probe_s"] for row in probes]))
+    assert probes[0]["probe_s"] > 1.1 * probes[1]["probe_s"]  # flipping the arm costs time
+    assert plan.cycle.pick == (flipped, least)[faster][1] == least[1]
+    assert plan.evaluations <= 16_000 and plan.ik["probe_episodes"] <= 0.25 * 16_000
+    assert plan.trajectory.duration <= probes[faster]["probe_s"] + 1e-12  # the winner starts from its probe
+
+
+def test_only_near_ties_of_the_bound_are_probed():
+    from optimizers.planning.branches import CYCLE_PROBE_BAND, choose_cycle_branches
+
+    cycle = _pass_pose_cycle()
+    bounds = [bound for bound, _ in cycle.choices]
+    assert bounds[1] > CYCLE_PROBE_BAND * bounds[0]  # this cycle has no near tie: nothing is probed
+    assert choose_cycle_branches(cycle, 8_000, 0, lambda c: {}) == (cycle, None, None)
+
 @pytest.mark.parametrize("change, message", [
     (lambda d: d["cycle"][1].update(joints_deg=[70, -90, -15, 50, 60, 15]), r"cycle\[1\].*collision"),
     (lambda d: d["cycle"][2].update(pose={"xyz": [2.5, 0, 0.3]}), r"cycle\[2\]\.pose"),

@@ -6,6 +6,8 @@ import copy
 from concurrent.futures import Executor
 from pathlib import Path
 
+import numpy as np
+
 from aubo_env import __version__
 from aubo_env.scenario import Scenario
 
@@ -17,6 +19,19 @@ from ..pipeline import planner_setup
 #: 3,000); with many choices each takes less, so that the probes spend at most half the run's
 #: budget (:func:`probe_budget`).
 PROBE_BUDGET = 3_030
+
+
+#: A cycle probes only the assignments whose total bound is within this factor of the least:
+#: the near-ties the bound cannot order.  Beyond it the least bound has planned the fastest:
+#: the example cycle's four least-bound assignments (total bounds 4.416, 4.898, 5.291 and
+#: 5.333 s), each planned alone at 30,030 episodes (seed 0), took 5.879, 6.442, 6.810 and
+#: 6.414 s.  Probes of all four at a quarter of the budget (1,752 episodes each) ranked them
+#: wrongly (12.07 s for the least, 9.93 s for the fourth, no cycle for the other two), and
+#: the cycle ended at 6.410 s; at half the budget, 6.148 s.
+CYCLE_PROBE_BAND = 1.05
+#: The most of a cycle's budget its branch probes take (a single motion's take up to half):
+#: the winner starts from its probe's best, and has the rest.
+CYCLE_PROBE_SHARE = 0.25
 
 
 def probe_budget(budget: int, choices: int) -> int:
@@ -91,3 +106,66 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
 def _probe_record(each: int, probes: list) -> dict:
     return {"probe_budget": each, "probe_episodes": sum(r.get("episodes", 0) for r in probes),
             "probes": probes}
+
+
+def choose_cycle_branches(cycle, budget: int, seed: int, env_kwargs, optimizer="pipeline",
+                          executor: Executor | None = None,
+                          checkpoint: str | Path | None = None, resume: bool = False, bar=None,
+                          deadline: float | None = None) -> tuple:
+    """The branch assignment of a cycle's pose points that plans the shortest cycle.
+
+    Each of ``cycle.choices`` (least total bound first,
+    :func:`~aubo_env.cycle_legs.ranked_branches`) within :data:`CYCLE_PROBE_BAND` of the
+    least bound is planned by ``optimizer`` (``"pipeline"``: the cycle pipeline) with
+    :data:`PROBE_BUDGET` episodes a leg (a single motion's probe is one leg), at most
+    :data:`CYCLE_PROBE_SHARE` of ``budget`` in all; an assignment whose legs' rest-to-rest
+    bounds add up to at or above the best probe's moving time cannot win and is skipped.
+    ``env_kwargs(cycle)`` gives a variant's episode settings (its margins depend on its
+    knots).  The rest as :func:`choose_branches`.  Returns the winning cycle, the record and
+    the winning probe's best (action, seconds), or ``(cycle, None, None)`` when the least
+    bound has no near tie."""
+    from ..cycle_pipeline import CyclePipeline
+
+    least = min(bound for bound, _ in cycle.choices)
+    choices = [c for c in cycle.choices if c[0] <= CYCLE_PROBE_BAND * least]
+    if len(choices) < 2:
+        return cycle, None, None
+    each = min(PROBE_BUDGET * len(cycle.legs), int(int(budget) * CYCLE_PROBE_SHARE) // len(choices))
+    probes, best = [], None
+    for index, (bound, pick) in enumerate(choices):
+        variant = cycle.with_branches(pick)
+        lower = float(sum(variant.bounds()))
+        row = {"branches": [p.branch for p in variant.points], "bound_s": bound, "legs_bound_s": lower}
+        if best is not None and lower >= best[0] - variant.dwell_s:
+            row["probe_s"] = None
+            row["skipped"] = f"its legs' bounds {lower:.4f} s are at or above the best probe"
+            probes.append(row)
+            continue
+        kwargs = env_kwargs(variant)
+        objective = EpisodeObjective("AuboCycle-v0", variant, **kwargs)
+        opt = make_optimizer(CyclePipeline.for_episode(objective.episode) if optimizer == "pipeline"
+                             else copy.deepcopy(optimizer))
+        key = {"probe": index, "branches": row["branches"], "env": kwargs, "optimizer": opt.name,
+               "seed": int(seed), "budget": each, "version": __version__}
+        try:
+            result = minimize(objective, objective.bounds, opt, each, seed, executor, progress=False,
+                              checkpoint=probe_checkpoint(checkpoint, index), resume=resume, run_key=key,
+                              deadline=deadline, bar=bar)
+        except ValueError as error:  # a probe budget below one population a leg: probing cannot tell
+            if "too small" not in str(error):
+                raise
+            row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below one population a leg"
+            probes.append(row)
+            break
+        feasible = bool(objective.episode.evaluate(np.asarray(result.x, np.float32)[None])["feasible"][0])
+        found = float(result.f) if feasible else None
+        row["probe_s"], row["episodes"] = found, int(result.evaluations)
+        probes.append(row)
+        if found is not None and (best is None or found < best[0]):
+            best = (found, variant, result.x)
+        if result.stopped:
+            break
+    if best is None:
+        return cycle, _probe_record(each, probes), None
+    fastest, variant, action = best
+    return variant, _probe_record(each, probes), (action, fastest)

@@ -10,6 +10,8 @@ either raises :class:`PlanningError` and nothing is written.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -29,6 +31,7 @@ from ..cycle_pipeline import CyclePipeline
 from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
 from ..pipeline import CLEARANCE_MARGIN, kept_margins
+from .branches import choose_cycle_branches
 from .core import EXACT_DT, PYBULLET_AGREEMENT, PlanningError
 
 #: Default episodes per leg of the cycle pipeline.
@@ -53,8 +56,9 @@ class CyclePlan:
     leg_bounds: list  # each leg's rest-to-rest bang-bang bound (s)
     settings: dict
     timing: dict = field(default_factory=dict)
+    source: str = "optimizer"  # whose action: "optimizer", or "branch probe" when the winner's probe was best
+    ik: dict | None = None  # the branch probes' record, when the cycle had a choice
     retimed = None
-    source = "optimizer"
 
     @property
     def scenario(self):
@@ -75,7 +79,8 @@ class CyclePlan:
 
     @property
     def evaluations(self) -> int:
-        return int(self.result.evaluations)
+        """Every episode the plan used: the search's and the branch probes'."""
+        return int(self.result.evaluations) + int((self.ik or {}).get("probe_episodes", 0))
 
 
 def fixed_knots(cycle: Cycle) -> tuple[np.ndarray, list[str]]:
@@ -106,28 +111,43 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     deadline = None if time_limit is None else time.monotonic() + float(time_limit)
     budget = BUDGET_PER_LEG * len(cycle.legs) if budget is None else int(budget)
     wall, cpu = time.perf_counter(), time.process_time()
-    margins = kept_margins(*fixed_knots(cycle), cycle.cell.collision, clearance_margin, self_margin,
-                           CLEARANCE_MARGIN)
-    env_kwargs = {"num_via_points": int(num_via_points), **margins}
-    objective = EpisodeObjective("AuboCycle-v0", cycle, **env_kwargs)
-    if optimizer == "pipeline":
-        optimizer = CyclePipeline.for_episode(objective.episode)
-    opt = make_optimizer(optimizer)
-    run_key = {"cycle": {k: v for k, v in cycle.to_dict().items() if k != "name"}, "env": env_kwargs,
-               "optimizer": opt.name, "seed": int(seed), "budget": budget, "version": __version__}
+
+    def settings_of(variant: Cycle) -> dict:  # the margins depend on the variant's knots
+        margins = kept_margins(*fixed_knots(variant), variant.cell.collision, clearance_margin, self_margin,
+                               CLEARANCE_MARGIN)
+        return {"num_via_points": int(num_via_points), **margins}
+
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=budget, desc="cycle", unit="eval", leave=False, disable=None)
     live = []  # the optimiser that ran: on resume, minimize's own copy from the checkpoint
+    ik_record = probe_best = probes = None
     try:
-        result = minimize(objective, objective.bounds, opt, budget, seed, executor, progress=False,
+        if len(cycle.choices) > 1:
+            cycle, ik_record, probe_best = choose_cycle_branches(
+                cycle, budget, seed, settings_of, optimizer, executor, checkpoint, resume, bar, deadline)
+            probes = [round(time.perf_counter() - wall, 4), round(time.process_time() - cpu, 4)]
+        env_kwargs = settings_of(cycle)
+        objective = EpisodeObjective("AuboCycle-v0", cycle, **env_kwargs)
+        opt = make_optimizer(CyclePipeline.for_episode(objective.episode) if optimizer == "pipeline"
+                             else copy.deepcopy(optimizer))
+        search_budget = budget - (ik_record or {}).get("probe_episodes", 0)
+        run_key = {"cycle": {k: v for k, v in cycle.to_dict().items() if k != "name"},
+                   "branches": [p.branch for p in cycle.points], "env": env_kwargs, "optimizer": opt.name,
+                   "seed": int(seed), "budget": search_budget, "version": __version__}
+        result = minimize(objective, objective.bounds, opt, search_budget, seed, executor, progress=False,
                           checkpoint=checkpoint, resume=resume, run_key=run_key, deadline=deadline, bar=bar,
-                          callback=lambda o: live[:1] or live.append(o))
+                          callback=lambda o: live[:1] or live.append(o),
+                          x0=None if probe_best is None else probe_best[0])
     finally:
         if bar is not None:
             bar.close()
+    source = "optimizer"
+    if probe_best is not None and probe_best[1] < result.f:  # the winning branches' probe did better
+        result = dataclasses.replace(result, x=probe_best[0], f=probe_best[1])
+        source = "branch probe"
     search = [round(time.perf_counter() - wall, 4), round(time.process_time() - cpu, 4)]
     action = np.asarray(result.x, dtype=np.float32)
     env = AuboCycleEnv(cycle, **env_kwargs)
@@ -164,11 +184,14 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     settings = {"optimizer": opt.name, "budget": budget, "seed": int(seed), **env_kwargs,
                 "time_limit_s": env.episode.time_limit}
     if isinstance(opt, CyclePipeline):
-        settings["leg_budgets"] = opt.leg_budgets(budget)
+        settings["leg_budgets"] = opt.leg_budgets(search_budget)
         if live:  # a resumed run that had nothing left to do ran no batch: its legs' starts are unknown
             settings["leg_starts"] = list(live[0].leg_starts)
     if result.stopped:
         settings["stopped"] = (f"{result.stopped}: the search stopped {time_limit:g} s in, after "
                                f"{result.evaluations} of its {budget} evaluations")
-    return CyclePlan(cycle, result, action, info, trajectory, exact, lines, cycle.bounds(), settings,
-                     {"search": search, "PyBullet re-check": recheck})
+    timing = {"search": search, "PyBullet re-check": recheck}
+    if probes is not None:
+        timing["branch probes"] = probes  # part of the search's seconds
+    return CyclePlan(cycle, result, action, info, trajectory, exact, lines, cycle.bounds(), settings, timing,
+                     source, ik_record)

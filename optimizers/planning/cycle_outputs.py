@@ -57,6 +57,14 @@ def cycle_summary(plan: CyclePlan) -> str:
              f"bounds plus the dwells), {plan.evaluations} evaluations, {plan.settings['optimizer']}"]
     if "stopped" in plan.settings:
         lines.append(f"  {plan.settings['stopped']}")
+    if plan.ik:
+        probes = plan.ik["probes"]
+        tried = [r for r in probes if r.get("probe_s") is not None]
+        branches = [p.branch for p in plan.cycle.points]
+        lines.append(f"  branches {branches}: the fastest of {len(tried)} probes of {plan.ik['probe_budget']}"
+                     f" episodes over {len(probes)} assignments, least total bound "
+                     f"first ({plan.ik['probe_episodes']} episodes in all" +
+                     ("; the plan is the winning probe's" if plan.source == "branch probe" else "") + ")")
     for record in leg_records(plan):
         via = f" via {', '.join(record['passes'])}" if record["passes"] else ""
         clear = record["exact_clearance_m"]
@@ -84,6 +92,8 @@ def write_cycle_outputs(plan: CyclePlan, out: str | Path, plots: bool = True) ->
         "closed": plan.cycle.closed,
         "collision_envelope": plan.scenario.collision.envelope.describe(),
         "evaluations": plan.evaluations,
+        "source": plan.source,
+        "ik_branches": plan.ik,
         "timing_s": {"stages": "[wall, cpu] seconds per stage of the plan", **plan.timing},
         "feasible": True,
         "cycle_time_s": traj.duration,

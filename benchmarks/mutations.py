@@ -219,6 +219,23 @@ MUTATIONS = [
              "            legs.append({key: value[inverse.reshape(-1)] for key, value in out.items()})\n",
              "            legs.append({key: value[np.sort(inverse.reshape(-1))] for key, value in out.items()})\n",
              ("tests/test_cycle.py",)),
+    Mutation("the cycle's first branch probe taken as the winner", "optimizers/planning/branches.py",
+             "        if found is not None and (best is None or found < best[0]):\n            best = (found, variant",
+             "        if found is not None and best is None:\n            best = (found, variant",
+             ("tests/test_cycle.py",)),
+    Mutation("an objective's cached episode shared by a cycle's branch assignments", "optimizers/objective.py",
+             "                   repr(getattr(self.scenario, \"pick\", None)), repr(sorted(",
+             "                   repr(sorted(", ("tests/test_cycle.py",)),
+    # The polish (issue 19).
+    Mutation("the polish's clearance gradients of the wrong sign", "optimizers/polish.py",
+             "            grad = np.stack(moves, axis=1) / _EPS\n",
+             "            grad = -np.stack(moves, axis=1) / _EPS\n", ("tests/test_polish.py",)),
+    Mutation("the polish stage never starts", "optimizers/pipeline.py",
+             "        if self.polish is not None and not self.polish_record",
+             "        if False and not self.polish_record", ("tests/test_polish.py",)),
+    Mutation("the polish's spline rows with the wrong velocity", "optimizers/polish.py",
+             "        qd = c[:, 1] + t * (2.0 * c[:, 2] + 3.0 * t * c[:, 3])\n",
+             "        qd = c[:, 1] + t * (c[:, 2] + 3.0 * t * c[:, 3])\n", ("tests/test_polish.py",)),
 ]
 
 

@@ -17,10 +17,14 @@ evaluations, each path stretched to the exact limits, then checked every 1 ms
 ("strict"); ``T_median_s`` is over the strict seeds.  The keys ``bang_bang_s`` and
 ``peer`` are read here and dropped before the scenario is built.
 
-Planners, each at 30,030 episodes and a 1 mm clearance margin:
+Planners, each at 30,030 episodes but the default, and a 1 mm clearance margin:
 
 * ``pipeline``: the default, :func:`optimizers.pipeline.make_pipeline` (BKA over smooth
-  detours, then CMA-ES over all sine modes, 6 via points, equal segment times);
+  detours, then CMA-ES over all sine modes, then the SLSQP polish, 6 via points, equal
+  segment times), at its default 3,030 episodes;
+* ``pipeline@30030``: the same at 30,030 (what ten times the episodes still give);
+* ``unpolished@30030``: the pipeline without its polish at 30,030, the last version's
+  default (its runs are the same as that version's, seed for seed);
 * ``bka@2``, ``bka-corrected@2``: the README's main job, 2 via points, searched timing;
 * ``cmaes@fine``: CMA-ES alone over the pipeline's fine representation (its second stage
   given the whole budget, in a box of +-1 rad / m^2 around the base motion: wide enough
@@ -54,7 +58,10 @@ from optimizers.pipeline import PlanPipeline, pipeline_env_kwargs, planner_setup
 from optimizers.planning import PlanningError, plan
 
 HARD_TASKS = Path(__file__).resolve().parent / "hard_tasks.json"
-METHODS = ("pipeline", "bka@2", "bka-corrected@2", "cmaes@fine")
+METHODS = ("pipeline", "pipeline@30030", "unpolished@30030", "bka@2", "bka-corrected@2", "cmaes@fine")
+#: Episodes per run: the pipeline's default, and the seed's 30,030 for the rest.
+BUDGETS = {"pipeline": 3_030}
+BUDGET = 30_030
 MARGIN = 0.001  # m, every planner
 DT = 0.001  # s, the strict re-check
 
@@ -97,8 +104,12 @@ def tasks(quick: bool) -> list[tuple[Scenario, dict | None]]:
 
 
 def _optimizer(method: str, sc: Scenario):
-    if method == "pipeline":
+    if method in ("pipeline", "pipeline@30030"):
         return planner_setup("pipeline", sc)
+    if method == "unpolished@30030":  # the pipeline before its polish stage (the last version's)
+        opt, env_kwargs = planner_setup("pipeline", sc)
+        opt.polish = None
+        return opt, env_kwargs
     if method == "cmaes@fine":
         opt = PlanPipeline(sc.start, sc.goal, stages=(("cmaes-sines", 1.0, 1.0),))
         opt.name = "cmaes-fine"
@@ -150,17 +161,17 @@ def seeds_of(task: str, method: str, quick: bool = False) -> range:
     they are, which 3 seeds show)."""
     if quick:
         return range(1)
-    if method == "pipeline":
+    if method in ("pipeline", "unpolished@30030"):
         return range(10 if task == "paper" else 5)
     return range(3)
 
 
 def run(quick: bool = False) -> str:
     log = ResultLog(RESULTS / "plan_quality.jsonl")
-    budget = 600 if quick else 30_030
     rows = []
     for sc, peer in tasks(quick):
         for method in METHODS:
+            budget = 600 if quick else BUDGETS.get(method, BUDGET)
             runs = []
             for seed in seeds_of(sc.name, method, quick):
                 key = f"{sc.name}|{method}|{budget}|{seed}"
@@ -171,14 +182,14 @@ def run(quick: bool = False) -> str:
             med = float(np.median(times))
             ratio = f"{med / peer['T_median_s']:.3f}" if peer and np.isfinite(med) else ""
             rows.append([
-                sc.name, method, _cell(med), _cell(times.max()), f"{len(ok)}/{len(runs)}",
+                sc.name, method, f"{budget:,}", _cell(med), _cell(times.max()), f"{len(ok)}/{len(runs)}",
                 f"{np.median([r['episodes_1pct'] for r in ok]):.0f}" if ok else "",
                 f"{np.median([r['wall'] for r in runs]):.1f}",
                 f"{np.median([r['time'] / r['toppra'] for r in ok]):.3f}" if ok else "",
                 ratio,
             ])
-    return markdown_table(["task", "planner", "median (s)", "worst (s)", "strict", "episodes to 1 %",
-                           "wall (s)", "cubic / TOPP-RA", "median / peer"], rows)
+    return markdown_table(["task", "planner", "episodes", "median (s)", "worst (s)", "strict",
+                           "episodes to 1 %", "wall (s)", "cubic / TOPP-RA", "median / peer"], rows)
 
 
 def run_fitted(quick: bool = False) -> str:
@@ -189,7 +200,7 @@ def run_fitted(quick: bool = False) -> str:
     import dataclasses
 
     log = ResultLog(RESULTS / "plan_quality.jsonl")
-    budget = 600 if quick else 30_030
+    budget = 600 if quick else BUDGETS["pipeline"]
     rows = []
     for sc, _ in tasks(quick):
         uniform = [r for r in (log.get(f"{sc.name}|pipeline|{budget}|{seed}") for seed in range(5)) if r]

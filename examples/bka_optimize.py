@@ -1,5 +1,5 @@
 """The main job: the paper scenario planned by the BKA-based pipeline (BKA picks the way
-round, CMA-ES refines the 6-via-point spline), results in results/paper.
+round, CMA-ES refines the 6-via-point spline, SLSQP polishes it), results in results/paper.
 
     python examples/bka_optimize.py --scenario task.yaml --optimizer bka   # any option of
     aubo-kite optimize --help
@@ -17,7 +17,7 @@ if __name__ == "__main__":
 
         raise SystemExit(main(["optimize", *sys.argv[1:]]))
     try:
-        result = plan(budget=30_030, seed=0)
+        result = plan(seed=0)  # the pipeline's default budget, 3,030 episodes
     except PlanningError as error:
         raise SystemExit(f"cannot plan: {error}") from None
     print(summary(result))

@@ -341,11 +341,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="scenario file (JSON or YAML; see README); default: the paper scenario. A file "
                      "with cycle: (a list of stop and pass points) plans the whole cycle as one motion")
     opt.add_argument("--optimizer", default="pipeline", choices=["pipeline", *sorted(OPTIMIZERS)],
-                     help="pipeline: BKA, then a CMA-ES refinement, on a 6-via-point spline; or one "
-                     "optimiser alone on a 2-via-point spline")
-    opt.add_argument("--budget", type=_whole(1), default=30_030,
-                     help="episode evaluations, the branch probes of pose ends included (default: 30,030, "
-                     "the seed's pop 30 x (1 + 2 x 500 iterations))")
+                     help="pipeline: BKA, then a CMA-ES refinement, then an SLSQP polish, on a "
+                     "6-via-point spline; or one optimiser alone on a 2-via-point spline")
+    opt.add_argument("--budget", type=_whole(1), default=None,
+                     help="episode evaluations, the branch probes of pose ends included (default: 3,030 "
+                     "for the pipeline, whose last stage is a gradient polish; 30,030 for one optimiser "
+                     "alone, the seed's pop 30 x (1 + 2 x 500 iterations); 10,010 a leg for a cycle)")
     opt.add_argument("--time-limit", type=_seconds_arg, default=None, metavar="S",
                      help="stop the search S seconds in, with the best strict plan found so far (the "
                      "re-check and the files follow; the summary says so)")

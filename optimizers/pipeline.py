@@ -1,4 +1,4 @@
-"""The planning pipeline: BKA over a few smooth detours, then CMA-ES over the whole spline.
+"""The planning pipeline: BKA over a few smooth detours, CMA-ES over the whole spline, an SLSQP polish.
 
 What it does
 ------------
@@ -32,7 +32,8 @@ Representation.  Via point k (k = 1..K) sits at phase ``s_k = k / (K+1)`` of the
 * The action is ``(q_k - line_k) / via_range``, clipped to [-1, 1], timing values 0.  The
   map is affine and deterministic.
 
-Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
+Stages (fractions of the budget less the polish's 3 episodes; the default 3,030 episodes
+-> 908 then 2,119, then the polish):
 
 1. **BKA** (the reference, pop 30) over the 18 bump coefficients, box +-0.5 rad around
    the base: the global search, which picks the way around the obstacle.  The reference
@@ -52,6 +53,18 @@ Stages (fractions of the budget; 30,030 episodes -> 9,030 then 21,000):
    faster), and ended no slower on the paper task's seeds 0-9 (median 0.7036 s against
    0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median;
    measured when it was chosen, on an earlier version: plan_quality.md has today's figures).
+3. **SLSQP polish** (:mod:`optimizers.polish`, :class:`Polisher`): from the best so far, the
+   least time along its way round, by sequential quadratic programming on the via points
+   and the motion time with the limits and the sampled clearances as constraints (the path
+   in normalised time is linear in the via points, and does not depend on the time).  Its
+   candidate is scored by the episode like any other action (1 episode); one the certified
+   check refuses is polished again keeping 0.5 mm more clearance at the samples (3
+   candidates at most).  Measured when it was added (``benchmarks/results/plan_quality.md``
+   has today's figures): the paper task's seeds 0-4 all end at 0.7001 s from 3,030 episodes,
+   where 30,030 episodes of stages 1-2 alone ended at 0.7006-0.7083 s; on the seven hard
+   tasks and our two, the medians at 3,030 episodes are 0.990-1.010x those of stages 1-2
+   at 30,030, every run strict.  The crawl down the valley that took CMA-ES about 20,000
+   episodes takes SLSQP tens of iterations.
 
 What BKA contributes, plainly: the global stage picks the way round the obstacles and
 starts the refinement there.  CMA-ES alone over the same representation, started from the
@@ -94,6 +107,39 @@ CLEARANCE_MARGIN = 0.001
 REFINE_WITHIN = 1.5
 
 
+#: Candidates the polish may offer (each one episode): the first keeps POLISH_DELTA (m) above
+#: the margins at the sampled instants; one the certified check refuses is polished again
+#: with POLISH_DELTA_STEP more.  The paper and the hard tasks' first candidates pass.
+POLISH_TRIES = 3
+POLISH_DELTA, POLISH_DELTA_STEP = 0.001, 0.0005
+
+
+class Polisher:
+    """The pipeline's last stage: :func:`optimizers.polish.polish` of its best via points on
+    the task's own model and margins (obstacle and floor ``clearance_margin``, own pairs
+    ``self_margin``; m), inside the env's action box (``via_range`` rad around the line)."""
+
+    def __init__(self, scenario, num_via_points: int, clearance_margin: float = CLEARANCE_MARGIN,
+                 self_margin: float = 0.0, via_range: float = np.pi / 2) -> None:
+        self.scenario, self.num_via = scenario, int(num_via_points)
+        self.margins = np.array([clearance_margin, clearance_margin, self_margin], dtype=float)
+        fractions = np.arange(1, self.num_via + 1) / (self.num_via + 1)
+        self.line = scenario.start + fractions[:, None] * (scenario.goal - scenario.start)
+        self.via_range = float(via_range)
+
+    def candidate(self, offsets: np.ndarray, delta: float):
+        """The polished via-point offsets (K, 6) rad from the line, or None, and the work."""
+        from .polish import polish
+
+        sc = self.scenario
+        knots = np.vstack([sc.start, self.line + offsets, sc.goal])
+        # Just inside the action box, so that the action's clipping leaves the path alone.
+        room = self.via_range * (1.0 - 1e-6)
+        box = (self.line - room, self.line + room)
+        polished, stats = polish(sc, knots, self.margins, box=box, delta=delta)
+        return (None if polished is None else polished[1:-1] - self.line), stats
+
+
 def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
                         clearance_margin: float = CLEARANCE_MARGIN, self_margin: float = 0.0) -> dict:
     """The env / :class:`~optimizers.objective.EpisodeObjective` keyword arguments the
@@ -117,7 +163,7 @@ class PlanPipeline(AskTell):
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
                  via_range: float = np.pi / 2, pop: int = 30, refine_below: float = np.inf,
-                 warm_sigma: float = 0.03) -> None:
+                 warm_sigma: float = 0.03, polish: Polisher | None = None) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
         if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
@@ -141,7 +187,15 @@ class PlanPipeline(AskTell):
         self.refine_below = float(refine_below)
         #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
         self.warm_sigma = float(warm_sigma)
+        #: The last stage, after the search: a gradient polish of the best (None: none).
+        self.polish = polish
+        if polish is not None and polish.num_via != self.num_via:
+            raise ValueError(f"the polish plans {polish.num_via} via points, the pipeline {self.num_via}")
 
+    @property
+    def stage_names(self) -> list[str]:
+        """The stages' kinds in order, the polish last when there is one."""
+        return [kind for kind, _, _ in self.stages] + (["sqp-polish"] if self.polish is not None else [])
     def takes_warm_start(self, cost: float) -> bool:
         """Whether a warm start scoring ``cost`` (s) is refined with the global stage
         skipped: at or below :attr:`refine_below`."""
@@ -185,6 +239,10 @@ class PlanPipeline(AskTell):
         self._own_best_f = np.inf
         self._z = None
         self._warm, self._warmed = None, False
+        self._polish_offsets = None  # what the polish starts from, then its candidate while scored
+        self._polish_delta, self._polish_done = POLISH_DELTA, False
+        #: Each polish try: its clearance at the samples (m), its cost and its work.
+        self.polish_record: list[dict] = []
         if self.x0_unit is not None:  # a warm start: first scored alone (see _tell_warm)
             self._warm = self.x0_unit[: 6 * self.num_via].reshape(self.num_via, 6) * 2.0 - 1.0
             self._warm = self._warm * self.via_range
@@ -197,7 +255,10 @@ class PlanPipeline(AskTell):
                              f"{least} (one batch of a stage; every stage runs from {every})")
 
     def stage_budgets(self, budget: int) -> list[int]:
-        """Each stage's share of ``budget`` evaluations (the last takes the rounding)."""
+        """Each search stage's share of ``budget`` evaluations (the last takes the rounding),
+        after the polish's :data:`POLISH_TRIES` when there is one."""
+        if self.polish is not None:
+            budget = max(int(budget) - POLISH_TRIES, 0)
         fractions = np.array([f for _, f, _ in self.stages])
         budgets = np.floor(budget * fractions / fractions.sum()).astype(int)
         budgets[-1] = budget - budgets[:-1].sum()
@@ -251,11 +312,35 @@ class PlanPipeline(AskTell):
             self._sub = sub
             self.batch_size = sub.batch_size
             return
+        if self.polish is not None and not self.polish_record and np.isfinite(self._own_best_f) \
+                and self._polish_offsets is None:
+            self._polish_next(self._best_offsets, POLISH_DELTA)  # after a search that ran
+            return
         self.batch_size = self.budget + 1  # nothing left: minimize stops
+
+    def _polish_next(self, offsets: np.ndarray, delta: float) -> None:
+        """The next batch is one polish candidate: ``offsets`` (K, 6) rad polished keeping
+        ``delta`` m above the margins at the samples (worked out when asked, so that its
+        seconds count as the polish's)."""
+        if self.evaluations + 1 > self.budget:
+            self.batch_size = self.budget + 1
+            return
+        self._polish_offsets, self._polish_delta, self.batch_size = offsets, float(delta), 1
 
     def _ask_unit(self) -> np.ndarray:
         if self._warm is not None:  # the warm start, alone
             return (self.actions(self._warm[None]) + 1.0) / 2.0
+        if self._polish_offsets is not None:  # the polish's candidate, alone
+            while True:  # a try that ends with no clean solve is tried again, keeping more
+                candidate, stats = self.polish.candidate(self._polish_offsets, self._polish_delta)
+                self.polish_record.append({"delta_m": self._polish_delta, **stats.to_dict(), "cost": None})
+                if candidate is not None or len(self.polish_record) >= POLISH_TRIES:
+                    break
+                self._polish_delta += POLISH_DELTA_STEP
+            # No candidate: the best is asked again (one episode), and the polish ends.
+            self._polish_offsets = self._best_offsets if candidate is None else candidate
+            self._polish_done = candidate is None
+            return (self.actions(self._polish_offsets[None]) + 1.0) / 2.0
         self._z = self._sub.ask()
         return (self.actions(self._offsets(self._z)) + 1.0) / 2.0
 
@@ -280,6 +365,9 @@ class PlanPipeline(AskTell):
         if self._warm is not None:
             self._tell_warm(float(f[0]))
             return
+        if self._polish_offsets is not None:
+            self._tell_polish(float(f[0]))
+            return
         i = int(np.argmin(f))
         if f[i] < self._own_best_f:  # the same rule as the base class's best_x
             self._own_best_f = float(f[i])
@@ -290,16 +378,42 @@ class PlanPipeline(AskTell):
         if sub.evaluations + sub.batch_size > sub.budget:
             self._next_stage()
 
+    def _tell_polish(self, f: float) -> None:
+        """A faster candidate is the plan; one that is not (the certified check found it
+        short of a margin between the samples) is polished again with more clearance kept,
+        up to :data:`POLISH_TRIES` candidates."""
+        self.polish_record[-1]["cost"] = f
+        offsets, self._polish_offsets = self._polish_offsets, None
+        if f < self._own_best_f:
+            self._own_best_f, self._best_offsets = f, offsets
+        elif not self._polish_done and len(self.polish_record) < POLISH_TRIES:
+            self._polish_next(offsets, self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP)
+            return
+        self.batch_size = self.budget + 1
+
     @property
     def stage(self) -> int:
-        """Index of the running stage (len(stages) when done)."""
-        return self._stage if self._sub is not None else len(self.stages)
+        """Index of the running stage in :attr:`stage_names` (their number when done)."""
+        if self._sub is not None:
+            return self._stage
+        if self._polish_offsets is not None:
+            return len(self.stages)
+        return len(self.stage_names)
 
 
-#: Episode settings of the planners when the caller gives none: the pipeline plans its
-#: fine spline with a 1 mm margin; every other optimiser the seed's 2 via points, margin 0.
-PLANNER_DEFAULTS = {"pipeline": {"num_via_points": NUM_VIA_POINTS, "clearance_margin": CLEARANCE_MARGIN}}
-OTHER_DEFAULTS = {"num_via_points": 2, "clearance_margin": 0.0}
+#: Episode settings and budgets of the planners when the caller gives none: the pipeline
+#: plans its fine spline with a 1 mm margin in 3,030 episodes (its polish does what 27,000
+#: more episodes of CMA-ES did not: ``benchmarks/results/plan_quality.md``); every other
+#: optimiser the seed's 2 via points, margin 0, at the seed's 30,030 (pop 30 x (1 + 2 x 500)).
+PLANNER_DEFAULTS = {"pipeline": {"num_via_points": NUM_VIA_POINTS, "clearance_margin": CLEARANCE_MARGIN,
+                                 "budget": 3_030}}
+OTHER_DEFAULTS = {"num_via_points": 2, "clearance_margin": 0.0, "budget": 30_030}
+
+
+def default_budget(optimizer) -> int:
+    """Episodes a planner gets when the caller names none (:data:`PLANNER_DEFAULTS`)."""
+    name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
+    return int(PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)["budget"])
 
 
 def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing: str = "min_feasible",
@@ -322,7 +436,7 @@ def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing
     if optimizer == "pipeline":
         if timing != "min_feasible":
             raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
-        optimizer = make_pipeline(scenario, k)
+        optimizer = make_pipeline(scenario, k, kept["clearance_margin"], kept["self_margin"])
     return optimizer, {"num_via_points": k, "timing": timing, **kept}
 
 
@@ -363,11 +477,14 @@ def kept_margins(configurations: np.ndarray, names, collision, clearance_margin:
     return kept
 
 
-def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs) -> PlanPipeline:
-    """The default pipeline for a scenario (object, file, mapping or None for the paper's).
+def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS,
+                  clearance_margin: float = CLEARANCE_MARGIN, self_margin: float = 0.0,
+                  **kwargs) -> PlanPipeline:
+    """The default pipeline for a scenario (object, file, mapping or None for the paper's),
+    its polish keeping the margins (m) of the env it runs in.
 
     Use it with the env settings of :func:`pipeline_env_kwargs`, e.g.
-    ``plan(sc, make_pipeline(sc), 30_030, seed, **pipeline_env_kwargs())``."""
+    ``plan(sc, make_pipeline(sc), 3_030, seed, **pipeline_env_kwargs())``."""
     from aubo_env.episode import EpisodeConfig
     from aubo_env.scenario import as_scenario
     from aubo_env.trajectory import bang_bang_time
@@ -378,4 +495,6 @@ def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS, **kwargs)
     bound = bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
     kwargs.setdefault("refine_below", min(EpisodeConfig(num_via_points=num_via_points).time_limit,
                                           REFINE_WITHIN * bound))
+    kwargs.setdefault("polish", Polisher(sc, num_via_points, clearance_margin, self_margin,
+                                         kwargs.get("via_range", np.pi / 2)))
     return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

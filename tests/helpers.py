@@ -37,3 +37,12 @@ def refused(capsys, argv) -> str:
     assert code == 2, err
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
     return err
+
+
+def unpolished(monkeypatch) -> None:
+    """Pipelines made from here on have no polish stage: for tests of the search stages'
+    own behaviour (warm starts, probes, the direct cubic's fallback), which the polish, by
+    planning nearly every task to its optimum in a few thousand episodes, would hide."""
+    from optimizers import pipeline
+
+    monkeypatch.setattr(pipeline, "Polisher", lambda *args, **kwargs: None)

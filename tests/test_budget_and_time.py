@@ -50,9 +50,13 @@ def test_the_budget_holds_the_probes_and_one_bar_counts_every_episode(monkeypatc
 def test_the_probes_resume_from_their_checkpoints(tmp_path, monkeypatch):
     """A run killed in its second probe (after that probe's first checkpoint) resumes from
     the checkpoints and ends with the very plan of the run that was not killed; the finished
-    first probe is read, not rerun."""
+    first probe is read, not rerun.  Without the polish, whose first probe would leave the
+    others' bounds above it (nothing left to kill)."""
+    from helpers import unpolished
+
     from optimizers.planning import branches
 
+    unpolished(monkeypatch)
     whole = plan(POSE_TASK, "pipeline", 6_060, 0, progress=False)
     checkpoint = tmp_path / "checkpoint.pkl"
     real, calls = branches.minimize, []

@@ -50,8 +50,10 @@ def test_csv_is_a_feasible_trajectory_from_start_to_goal(outputs):
 
 
 def test_toppra_retiming_is_faster_on_the_same_path_and_still_feasible(tmp_path):
-    done = run("--budget", "3030", "--seed", "1", "--out", str(tmp_path), "--quiet", "--retime", "toppra",
-               "--no-plots")
+    # The paper's BKA on its 2 via points: a path whose cubic is not at its limits throughout
+    # (the pipeline's polished cubic is, and TOPP-RA cannot beat it).
+    done = run("--optimizer", "bka", "--budget", "3030", "--seed", "1", "--out", str(tmp_path), "--quiet",
+               "--retime", "toppra", "--no-plots")
     assert done.returncode == 0, done.stderr
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["cubic"] is False and result["retimed"] == "toppra"

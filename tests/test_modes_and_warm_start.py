@@ -70,12 +70,14 @@ def test_the_modes_space_holds_the_pipelines_plan():
 
 def test_a_feasible_warm_start_is_where_the_refinement_starts():
     """From a plan found with 9,030 episodes, 600 more warm episodes end no slower than it and
-    begin with it; a cold run of 600 is far slower: a pipeline that ignored x0 would be it."""
+    begin with it; a cold run of 600 is far slower: a pipeline that ignored x0 would be it.
+    The search stages alone (no polish, which would take both runs to the optimum)."""
     sc = paper_scenario()
     objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
-    good = minimize(objective, objective.bounds, make_pipeline(sc), 9030, 0, progress=False)
-    warm = minimize(objective, objective.bounds, make_pipeline(sc), 600, 1, progress=False, x0=good.x)
-    cold = minimize(objective, objective.bounds, make_pipeline(sc), 600, 1, progress=False)
+    good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
+    warm = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 600, 1, progress=False,
+                    x0=good.x)
+    cold = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 600, 1, progress=False)
     assert warm.history[0] == (1, pytest.approx(good.f, abs=1e-9))  # x0, scored alone first
     assert warm.f <= good.f + 1e-12 < cold.f - 0.05
     assert warm.evaluations <= 600
@@ -84,16 +86,17 @@ def test_a_feasible_warm_start_is_where_the_refinement_starts():
 def test_a_slow_way_round_is_not_refined_but_a_good_plan_is():
     """The gate: a feasible warm start is refined alone only within 1.5x the bang-bang bound
     (the paper task's, by hand: joint 1 moves 45 deg at 2.5964 rad/s and its acceleration
-    limit, the slowest joint).  A 3,030-episode plan (about 1.02 s) is beyond it and leaves
-    the global stage running; a 9,030-episode plan (about 0.87 s) is within it."""
+    limit, the slowest joint).  A 3,030-episode plan of the search stages (about 1.02 s) is
+    beyond it and leaves the global stage running; a 9,030-episode one (about 0.87 s) is
+    within it."""
     from aubo_env.robot import JointLimits
 
     sc = paper_scenario()
     v, a, d = 2.5964, float(JointLimits().acceleration[0]), np.deg2rad(45)
     bound = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
     objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
-    slow = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
-    good = minimize(objective, objective.bounds, make_pipeline(sc), 9030, 0, progress=False)
+    slow = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 3030, 0, progress=False)
+    good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
     assert good.f < 1.5 * bound < slow.f
     for x0, refined in ((slow.x, False), (good.x, True)):
         pipeline = make_pipeline(sc)

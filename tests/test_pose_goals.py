@@ -315,8 +315,14 @@ def _probe_rule_holds(probes):
 
 @pytest.fixture(scope="module", params=["blocking", "aside"])
 def probed(request):
+    """Planned without the polish: its probe of the blocked branch ends so fast that the
+    other branches' bounds are above it, and the case of a slower least bound is gone."""
+    from helpers import unpolished
+
     obstacles = {"blocking": [BLOCKING], "aside": [ASIDE]}[request.param]
-    p = plan(task(obstacles), budget=BUDGET, seed=0, progress=False)
+    with pytest.MonkeyPatch.context() as patch:
+        unpolished(patch)
+        p = plan(task(obstacles), budget=BUDGET, seed=0, progress=False)
     return request.param, obstacles, p
 
 

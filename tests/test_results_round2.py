@@ -35,10 +35,15 @@ def joint_6_move(degrees: float) -> Scenario:
     return Scenario(start, goal, (), link_radius=0.05, name="joint 6")
 
 
-def test_a_small_budget_returns_the_free_direct_cubic_when_the_optimiser_finds_nothing_faster(tmp_path):
-    """The issue's case: joint 6 moved 0.5 deg; at 600 episodes the pipeline's best is
-    slower than the direct rest-to-rest cubic, which is free: the cubic is the plan, and
-    every file (a trajectory with no via point) says so."""
+def test_a_small_budget_returns_the_free_direct_cubic_when_the_optimiser_finds_nothing_faster(
+        tmp_path, monkeypatch):
+    """The issue's case: joint 6 moved 0.5 deg; at 600 episodes the pipeline's search (its
+    polish off, which would find the optimum) is slower than the direct rest-to-rest cubic,
+    which is free: the cubic is the plan, and every file (a trajectory with no via point)
+    says so."""
+    from helpers import unpolished
+
+    unpolished(monkeypatch)
     sc = joint_6_move(0.5)
     direct = direct_cubic(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
     p = plan(sc, "pipeline", 600, 0, progress=False)

@@ -28,7 +28,7 @@ from ..base import AskTell
 from ..bka import BlackWingedKite
 from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
-from ..pipeline import PlanPipeline, planner_setup
+from ..pipeline import PlanPipeline, default_budget, planner_setup
 from .branches import choose_branches
 from .policy import pipeline_warm_start, pipeline_warm_start_record, policy_proposal
 from .verdict import by_kind, infeasible_reason, near_contact_end
@@ -133,7 +133,7 @@ def _optimizer_settings(optimizer) -> dict:
 
 
 def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell = "pipeline",
-         budget: int = 30_030, seed: int = 0, num_via_points: int | None = None,
+         budget: int | None = None, seed: int = 0, num_via_points: int | None = None,
          timing: str = "min_feasible", clearance_margin: float | None = None,
          executor: Executor | None = None, progress: bool = True, retime: str | None = None,
          checkpoint: str | Path | None = None, resume: bool = False, callback=None,
@@ -163,9 +163,10 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     (the scenario, the env settings, the optimiser and its settings, seed, budget, the
     package version, a warm start), and resuming refuses one of another run.
 
-    ``budget`` counts every episode: the inverse kinematics branch probes of pose ends
-    (:mod:`.branches`; each checkpointed beside ``checkpoint``, on the same progress bar)
-    take their share and the winning branch the rest.  ``time_limit`` (s): no batch starts
+    ``budget`` (default per planner, :func:`~optimizers.pipeline.default_budget`: 3,030 for
+    the pipeline, 30,030 for the others) counts every episode: the inverse kinematics branch
+    probes of pose ends (:mod:`.branches`; each checkpointed beside ``checkpoint``, on the
+    same progress bar) take their share and the winning branch the rest.  ``time_limit`` (s): no batch starts
     later than that after the call; the plan is then the best strict one found so far (the
     re-check and the files follow), and ``settings["stopped"]`` says so.
 
@@ -183,6 +184,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
         require_toppra()  # now, not after the optimisation
     deadline = None if time_limit is None else time.monotonic() + float(time_limit)
     scenario = as_scenario(scenario)
+    budget = default_budget(optimizer) if budget is None else int(budget)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -259,8 +261,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     stage = [0]  # the pipeline's stage when the batch was asked (the told one may move it on)
 
     def timed(opt) -> None:
-        stages = getattr(opt, "stages", None)
-        watch.lap(f"search: {stages[stage[0]][0]}" if stages and stage[0] < len(stages) else "search")
+        stages = getattr(opt, "stage_names", None)
+        watch.lap(f"search: {stages[stage[0]]}" if stages and stage[0] < len(stages) else "search")
         stage[0] = getattr(opt, "stage", 0)
         if callback is not None:
             callback(opt)

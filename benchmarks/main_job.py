@@ -57,7 +57,7 @@ def stages(quick: bool = False) -> str:
     of the process (imports, files, plots) is the whole process less the stages."""
     rows, names = [], []
     for label, arguments in STAGE_TASKS[:1] if quick else STAGE_TASKS:
-        result, seconds, cpu, _ = _run(arguments + (["--budget", "3030"] if quick else []))
+        result, seconds, cpu, _ = _run(arguments)
         timing = {k: v for k, v in result["timing_s"].items() if k != "stages"}
         names += [n for n in timing if n not in names]
         rest = [seconds - sum(w for w, _ in timing.values()), cpu - sum(c for _, c in timing.values())]
@@ -73,10 +73,11 @@ def stages(quick: bool = False) -> str:
 
 def run(quick: bool = False) -> str:
     grid = ([(3030, "pipeline", None)] if quick else
-            [(30_030, "pipeline", None), (3030, "pipeline", None), (60_030, "pipeline", None),
-             (30_030, "pipeline", 4), (30_030, "pipeline", 8), (30_030, "bka", None),
-             # anytime: what the default plans when the search must stop at 1.5 s and 1 s
-             (30_030, "pipeline", None, 1.5), (30_030, "pipeline", None, 1.0)])
+            [(3030, "pipeline", None), (1530, "pipeline", None), (30_030, "pipeline", None),
+             (3030, "pipeline", 4), (3030, "pipeline", 8), (30_030, "bka", None),
+             # anytime: what the default plans when the search must stop at 1 s and 0.5 s
+             # (the polish comes after the search: a stopped search is not polished)
+             (3030, "pipeline", None, 1.0), (3030, "pipeline", None, 0.5)])
     rows = [_one(*job) for job in grid]
     return (markdown_table(["budget", "planner", "via points", "time limit (s)", "wall time (s)",
                             "CPU time (s)", "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"],

@@ -51,9 +51,9 @@ CURVE_POINTS = 200
 #: where that is faster.  A task without a record (your own) falls back to this run's best,
 #: and the table says which reference each task used.
 BEST_KNOWN = {
-    "paper": {"time_s": 0.6986,
+    "paper": {"time_s": 0.6908,
               "source": "benchmarks/results/main_job.md: aubo-kite optimize --via-points 8 (the pipeline, "
-                        "8 via points, 30,030 episodes, seed 0), re-checked by PyBullet every 1 ms"},
+                        "8 via points, 3,030 episodes, seed 0), re-checked by PyBullet every 1 ms"},
     "hard-02 (3 spheres)": {"time_s": 1.5218,
                             "source": "benchmarks/hard_tasks.json, hard-02's peer.T_best_s: VP-STO's best "
                                       "of 5 strict seeds (PyBullet every 1 ms) at 30,025 evaluations"},

@@ -53,10 +53,11 @@ Stages (fractions of the budget less the polish's 3 episodes; the default 3,030 
    faster), and ended no slower on the paper task's seeds 0-9 (median 0.7036 s against
    0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median;
    measured when it was chosen, on an earlier version: plan_quality.md has today's figures).
-3. **SLSQP polish** (:mod:`optimizers.polish`, :class:`Polisher`): from the best so far, the
-   least time along its way round, by sequential quadratic programming on the via points
-   and the motion time with the limits and the sampled clearances as constraints (the path
-   in normalised time is linear in the via points, and does not depend on the time).  Its
+3. **SLSQP polish** (:mod:`optimizers.polish`, its :class:`~optimizers.polish.Polisher`):
+   from the best so far, the least time along its way round, by sequential quadratic
+   programming on the via points and the motion time with the limits and the sampled
+   clearances as constraints (the path in normalised time is linear in the via points, and
+   does not depend on the time).  Its
    candidate is scored by the episode like any other action (1 episode); one the certified
    check refuses is polished again keeping 0.5 mm more clearance at the samples (3
    candidates at most).  Measured when it was added (``benchmarks/results/plan_quality.md``
@@ -93,6 +94,7 @@ from aubo_env.modes import (  # noqa: F401  (the representation's parts, re-expo
 from .base import AskTell
 from .bka import BlackWingedKite
 from .peers import CMAES
+from .polish import Polisher
 
 #: Fine via points of the default episode.
 NUM_VIA_POINTS = 6
@@ -112,32 +114,6 @@ REFINE_WITHIN = 1.5
 #: with POLISH_DELTA_STEP more.  The paper and the hard tasks' first candidates pass.
 POLISH_TRIES = 3
 POLISH_DELTA, POLISH_DELTA_STEP = 0.001, 0.0005
-
-
-class Polisher:
-    """The pipeline's last stage: :func:`optimizers.polish.polish` of its best via points on
-    the task's own model and margins (obstacle and floor ``clearance_margin``, own pairs
-    ``self_margin``; m), inside the env's action box (``via_range`` rad around the line)."""
-
-    def __init__(self, scenario, num_via_points: int, clearance_margin: float = CLEARANCE_MARGIN,
-                 self_margin: float = 0.0, via_range: float = np.pi / 2) -> None:
-        self.scenario, self.num_via = scenario, int(num_via_points)
-        self.margins = np.array([clearance_margin, clearance_margin, self_margin], dtype=float)
-        fractions = np.arange(1, self.num_via + 1) / (self.num_via + 1)
-        self.line = scenario.start + fractions[:, None] * (scenario.goal - scenario.start)
-        self.via_range = float(via_range)
-
-    def candidate(self, offsets: np.ndarray, delta: float):
-        """The polished via-point offsets (K, 6) rad from the line, or None, and the work."""
-        from .polish import polish
-
-        sc = self.scenario
-        knots = np.vstack([sc.start, self.line + offsets, sc.goal])
-        # Just inside the action box, so that the action's clipping leaves the path alone.
-        room = self.via_range * (1.0 - 1e-6)
-        box = (self.line - room, self.line + room)
-        polished, stats = polish(sc, knots, self.margins, box=box, delta=delta)
-        return (None if polished is None else polished[1:-1] - self.line), stats
 
 
 def pipeline_env_kwargs(num_via_points: int = NUM_VIA_POINTS,
@@ -196,6 +172,7 @@ class PlanPipeline(AskTell):
     def stage_names(self) -> list[str]:
         """The stages' kinds in order, the polish last when there is one."""
         return [kind for kind, _, _ in self.stages] + (["sqp-polish"] if self.polish is not None else [])
+
     def takes_warm_start(self, cost: float) -> bool:
         """Whether a warm start scoring ``cost`` (s) is refined with the global stage
         skipped: at or below :attr:`refine_below`."""

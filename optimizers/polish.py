@@ -32,7 +32,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize as scipy_minimize
 
 from aubo_env.trajectory import spline_coefficients
 
@@ -112,6 +111,8 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
     floor, self; m) plus ``delta`` at every sampled instant and at a dense check: its knots
     (K+2, 6), or None when no solve passed the dense check.  ``box``: (low, high) (K, 6) rad
     the via points must stay in (the episode's action box).  Deterministic."""
+    from scipy.optimize import minimize as scipy_minimize  # its import is a second: paid when used
+
     began = time.perf_counter()
     stats = PolishStats()
     knots = np.asarray(knots, dtype=float)
@@ -139,17 +140,17 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
         return float(max((np.abs(vel_rows @ q_knots) / vmax).max(),
                          np.sqrt((np.abs(acc_rows @ q_knots) / amax).max())))
 
-    def clearances(q: np.ndarray) -> np.ndarray:  # q (6, M)
+    def clearances(q: np.ndarray, needed: np.ndarray | None = None) -> np.ndarray:  # q (6, M)
         stats.configurations += q.shape[1]
-        return model.clearances(q)
+        return model.clearances(q, needed)
 
     u_set = rows.grid(CLEARANCE_SAMPLES)
     z = np.concatenate([np.clip(knots[1:-1].ravel(), low, high), [least_time(knots)]])
     best = None
     for solve in range(int(outer)):
         q_knots = full(z)
-        # Velocity rows where each joint's |q'| peaks on each segment now (the peaks move
-        # little within a trust region), and at the knots.
+        # This solve's limit rows (velocity, acceleration, position: _joint_rows) and the
+        # sampled instants whose clearance is near its margin.
         rows_of, joint_of, limit_of, power_of = _joint_rows(rows, q_knots, u_vel, vel_rows, grid_rows,
                                                             acc_rows, lim)
         pos_rows, _ = rows.position_velocity(u_set)
@@ -157,6 +158,11 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
         kind, which = np.nonzero(sampled - (need + delta)[:, None] < NEAR)
         c_rows = pos_rows[which]
         index = np.arange(kind.size)
+        # Each row's own kind only: a cell's kinds (tool against boxes, links against
+        # cylinders...) are most of the cost, and a row needs one.
+        own = np.zeros((model.num_kinds, kind.size), dtype=bool)
+        own[kind, index] = True
+        own7 = np.tile(own, (1, 7))
 
         def limits_fun(z, r=rows_of, j=joint_of, bound=limit_of, power=power_of):
             value = np.einsum("nk,nk->n", r, full(z)[:, j].T)
@@ -172,14 +178,14 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
             jac[:, :, -1] = bound * power * z[-1] ** np.maximum(power - 1, 0)
             return jac.reshape(-1, n_z)
 
-        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index):
-            return clearances((c_rows @ full(z)).T)[kind, index] - need[kind] - delta
+        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own):
+            return clearances((c_rows @ full(z)).T, own)[kind, index] - need[kind] - delta
 
-        def clearance_jac(z, c_rows=c_rows, kind=kind, index=index):
+        def clearance_jac(z, c_rows=c_rows, kind=kind, index=index, own7=own7):
             q = (c_rows @ full(z)).T
             n = kind.size
             moved = np.concatenate([q] + [q + _EPS * np.eye(6)[:, [j]] for j in range(6)], axis=1)
-            c = clearances(moved)[kind]
+            c = clearances(moved, own7)[kind]
             moves = [c[index, (j + 1) * n + index] - c[index, index] for j in range(6)]
             grad = np.stack(moves, axis=1) / _EPS
             jac = np.zeros((n, n_z))
@@ -217,6 +223,31 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
             break
     stats.seconds = time.perf_counter() - began
     return (None if best is None else best[0]), stats
+
+
+class Polisher:
+    """The last stage of :class:`~optimizers.pipeline.PlanPipeline`: :func:`polish` of its
+    best via points on the task's own model and margins (obstacle and floor
+    ``clearance_margin``, own pairs ``self_margin``; m), inside the env's action box
+    (``via_range`` rad around the line)."""
+
+    def __init__(self, scenario, num_via_points: int, clearance_margin: float, self_margin: float = 0.0,
+                 via_range: float = np.pi / 2) -> None:
+        self.scenario, self.num_via = scenario, int(num_via_points)
+        self.margins = np.array([clearance_margin, clearance_margin, self_margin], dtype=float)
+        fractions = np.arange(1, self.num_via + 1) / (self.num_via + 1)
+        self.line = scenario.start + fractions[:, None] * (scenario.goal - scenario.start)
+        self.via_range = float(via_range)
+
+    def candidate(self, offsets: np.ndarray, delta: float) -> tuple[np.ndarray | None, PolishStats]:
+        """The polished via-point offsets (K, 6) rad from the line, or None, and the work."""
+        sc = self.scenario
+        knots = np.vstack([sc.start, self.line + offsets, sc.goal])
+        # Just inside the action box, so that the action's clipping leaves the path alone.
+        room = self.via_range * (1.0 - 1e-6)
+        box = (self.line - room, self.line + room)
+        polished, stats = polish(sc, knots, self.margins, box=box, delta=delta)
+        return (None if polished is None else polished[1:-1] - self.line), stats
 
 
 def _joint_rows(rows: SplineRows, q_knots, u_vel, vel_rows, grid_rows, acc_rows, lim) -> tuple:

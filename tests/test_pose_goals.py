@@ -353,7 +353,10 @@ def test_plan_probes_every_feasible_branch_and_takes_the_fastest(probed):
         assert all(r["bound_s"] > best for r in probes if "skipped" in r)
 
 
-def test_the_probe_times_recorded_are_those_of_each_branch_planned_named(probed):
+def test_the_probe_times_recorded_are_those_of_each_branch_planned_named(probed, monkeypatch):
+    from helpers import unpolished
+
+    unpolished(monkeypatch)  # as the probes were
     _, obstacles, p = probed
     for row in p.ik["probes"]:
         if "skipped" in row:

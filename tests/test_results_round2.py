@@ -157,7 +157,7 @@ def recorded_sources() -> dict:
     table = (ROOT / "benchmarks/results/main_job.md").read_text().splitlines()
     header = next(line.split("|")[1:-1] for line in table if line.startswith("| budget |"))
     column = [h.strip() for h in header].index("motion time (s)")
-    rows = [line.split("|")[1:-1] for line in table if line.startswith("| 30030 | pipeline | 8 |")]
+    rows = [line.split("|")[1:-1] for line in table if line.startswith("| 3030 | pipeline | 8 |")]
     assert len(rows) == 1
     hard = {t["name"]: t for t in json.loads((ROOT / "benchmarks/hard_tasks.json").read_text())}
     runs = json.loads((ROOT / "benchmarks/results/compare/compare.json").read_text())["runs"]

@@ -259,8 +259,10 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                "optimizer_settings": _optimizer_settings(optimizer), "seed": int(seed),
                "budget": int(budget), "version": __version__, "x0": x0}
     stage = [0]  # the pipeline's stage when the batch was asked (the told one may move it on)
+    live = []  # the optimiser that ran (on resume, minimize's own copy from the checkpoint)
 
     def timed(opt) -> None:
+        live[:1] = [opt]
         stages = getattr(opt, "stage_names", None)
         watch.lap(f"search: {stages[stage[0]]}" if stages and stage[0] < len(stages) else "search")
         stage[0] = getattr(opt, "stage", 0)
@@ -274,6 +276,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     if x0 is not None and isinstance(opt, PlanPipeline):
         policy_record.update(pipeline_warm_start_record(result.history[0][1], opt,
                                                         objective.episode.config.time_limit))
+    if live and getattr(live[0], "polish", None) is not None:  # each polish try: its work and cost
+        settings["polish"] = list(live[0].polish_record)
     source = "optimizer"
     if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better
         result = dataclasses.replace(result, x=probe_best[0], f=probe_best[1])

@@ -118,8 +118,8 @@ MUTATIONS = [
              "        if best is not None and bound < best[0]:\n",
              ("tests/test_pose_goals.py",)),
     Mutation("branch probing takes the first feasible probe", "optimizers/planning/branches.py",
-             "        if found is not None and (best is None or found < best[0]):\n",
-             "        if found is not None and best is None:\n",
+             "        if found is not None and (best is None or found < best[0]):\n            best = (found, pick,",
+             "        if found is not None and best is None:\n            best = (found, pick,",
              ("tests/test_pose_goals.py",)),
     # The continuous check's stand-in for far boxes and cylinders must stay a lower bound.
     Mutation("bounding capsule of a box half as wide", "aubo_env/collision.py",

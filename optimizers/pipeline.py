@@ -63,7 +63,7 @@ Stages (fractions of the budget less the polish's 3 episodes; the default 3,030 
    candidates at most).  Measured when it was added (``benchmarks/results/plan_quality.md``
    has today's figures): the paper task's seeds 0-4 all end at 0.7001 s from 3,030 episodes,
    where 30,030 episodes of stages 1-2 alone ended at 0.7006-0.7083 s; on the seven hard
-   tasks and our two, the medians at 3,030 episodes are 0.990-1.010x those of stages 1-2
+   tasks and our two, the medians at 3,030 episodes are 0.989-1.007x those of stages 1-2
    at 30,030, every run strict.  The crawl down the valley that took CMA-ES about 20,000
    episodes takes SLSQP tens of iterations.
 

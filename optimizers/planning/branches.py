@@ -45,6 +45,20 @@ def probe_checkpoint(checkpoint: str | Path | None, index: int) -> Path | None:
     return None if checkpoint is None else Path(f"{checkpoint}.probe{index}")
 
 
+def _run_probe(objective, opt, each: int, seed: int, executor, checkpoint, index: int, resume: bool,
+               key: dict, deadline, bar):
+    """Probe ``index``: ``opt`` over ``objective`` for ``each`` episodes, checkpointed beside
+    ``checkpoint``; None when ``each`` is below one batch (probing cannot tell)."""
+    try:
+        return minimize(objective, objective.bounds, opt, each, seed, executor, progress=False,
+                        checkpoint=probe_checkpoint(checkpoint, index), resume=resume, run_key=key,
+                        deadline=deadline, bar=bar)
+    except ValueError as error:
+        if "too small" not in str(error):
+            raise
+        return None
+
+
 def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, seed: int,
                     num_via_points: int | None, timing: str, clearance_margin: float | None,
                     executor: Executor | None = None, self_margin: float | None = None,
@@ -74,13 +88,9 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
         key = {"probe": index, "scenario": {k: v for k, v in variant.to_dict().items() if k != "name"},
                "env": env_kwargs, "optimizer": make_optimizer(opt).name, "seed": int(seed),
                "budget": each, "version": __version__}
-        try:
-            result = minimize(objective, objective.bounds, opt, each, seed, executor, progress=False,
-                              checkpoint=probe_checkpoint(checkpoint, index), resume=resume, run_key=key,
-                              deadline=deadline, bar=bar)
-        except ValueError as error:  # a probe budget below one batch: probing cannot tell
-            if "too small" not in str(error):
-                raise
+        result = _run_probe(objective, opt, each, seed, executor, checkpoint, index, resume, key, deadline,
+                            bar)
+        if result is None:
             row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below one batch"
             probes.append(row)
             break
@@ -147,13 +157,9 @@ def choose_cycle_branches(cycle, budget: int, seed: int, env_kwargs, optimizer="
                              else copy.deepcopy(optimizer))
         key = {"probe": index, "branches": row["branches"], "env": kwargs, "optimizer": opt.name,
                "seed": int(seed), "budget": each, "version": __version__}
-        try:
-            result = minimize(objective, objective.bounds, opt, each, seed, executor, progress=False,
-                              checkpoint=probe_checkpoint(checkpoint, index), resume=resume, run_key=key,
-                              deadline=deadline, bar=bar)
-        except ValueError as error:  # a probe budget below one population a leg: probing cannot tell
-            if "too small" not in str(error):
-                raise
+        result = _run_probe(objective, opt, each, seed, executor, checkpoint, index, resume, key, deadline,
+                            bar)
+        if result is None:
             row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below one population a leg"
             probes.append(row)
             break

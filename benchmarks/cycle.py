@@ -114,7 +114,7 @@ def run(quick: bool = False, workers: int = 2) -> str:
     from aubo_env.files import append_line, read_json_lines
 
     seeds = SEEDS[:1] if quick else SEEDS
-    budget = 3_000 if quick else BUDGET
+    budget = 1_500 if quick else BUDGET
     log = RESULTS / "cycle.jsonl"
     done = {r["seed"]: r for r in read_json_lines(log)
             if r.get("budget") == budget and r.get("version") == __version__}

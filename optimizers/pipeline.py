@@ -289,9 +289,9 @@ class PlanPipeline(AskTell):
             self._sub = sub
             self.batch_size = sub.batch_size
             return
-        if self.polish is not None and not self.polish_record and np.isfinite(self._own_best_f) \
-                and self._polish_offsets is None:
-            self._polish_next(self._best_offsets, POLISH_DELTA)  # after a search that ran
+        # The search is over (this runs once, after its last stage): polish what it found.
+        if self.polish is not None and np.isfinite(self._own_best_f):
+            self._polish_next(self._best_offsets, POLISH_DELTA)
             return
         self.batch_size = self.budget + 1  # nothing left: minimize stops
 

@@ -29,7 +29,7 @@ when it is feasible and faster (:class:`~optimizers.pipeline.PlanPipeline`).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -68,7 +68,6 @@ class PolishStats:
     solves: int = 0
     configurations: int = 0
     seconds: float = 0.0
-    history: list = field(default_factory=list)  # (solve, T s, dense worst m) per solve
 
     def to_dict(self) -> dict:
         return {"iterations": self.iterations, "solves": self.solves, "configurations": self.configurations,
@@ -147,7 +146,7 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
     u_set = rows.grid(CLEARANCE_SAMPLES)
     z = np.concatenate([np.clip(knots[1:-1].ravel(), low, high), [least_time(knots)]])
     best = None
-    for solve in range(int(outer)):
+    for _ in range(int(outer)):
         q_knots = full(z)
         # This solve's limit rows (velocity, acceleration, position: _joint_rows) and the
         # sampled instants whose clearance is near its margin.
@@ -206,7 +205,6 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
         path = dense_rows @ full(new)
         dense = clearances(path.T) - need[:, None]
         worst = float(dense.min())
-        stats.history.append((solve, float(new[-1]), worst))
         ok = worst >= CLEAN * delta and bool(np.all(np.abs(path) <= qmax))
         if ok and (best is None or new[-1] < best[1]):
             best = (full(new), float(new[-1]))

@@ -15,7 +15,7 @@ from aubo_env.trajectory import CubicTrajectory
 from optimizers.driver import minimize
 from optimizers.objective import EpisodeObjective
 from optimizers.pipeline import make_pipeline, pipeline_env_kwargs
-from optimizers.polish import SplineRows
+from optimizers.polish import PolishStats, SplineRows
 
 
 def test_the_spline_rows_are_the_splines_own_samples():
@@ -87,12 +87,7 @@ def test_a_candidate_the_certified_check_refuses_leaves_the_search_best(monkeypa
     from optimizers import pipeline
 
     def colliding(self, offsets, delta):
-        return np.zeros_like(offsets), pipeline_polish_stats()
-
-    def pipeline_polish_stats():
-        from optimizers.polish import PolishStats
-
-        return PolishStats()
+        return np.zeros_like(offsets), PolishStats()
 
     unpolished, _ = _search(None, 1_527, polish=False)
     monkeypatch.setattr(pipeline.Polisher, "candidate", colliding)

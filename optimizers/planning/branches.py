@@ -6,8 +6,6 @@ import copy
 from concurrent.futures import Executor
 from pathlib import Path
 
-import numpy as np
-
 from aubo_env import __version__
 from aubo_env.scenario import Scenario
 
@@ -59,6 +57,40 @@ def _run_probe(objective, opt, each: int, seed: int, executor, checkpoint, index
         return None
 
 
+def _probe_in_turn(choices: list, prepare, each: int, seed: int, executor, checkpoint, resume: bool,
+                   deadline, bar, one_batch: str) -> tuple[list, tuple | None]:
+    """The probes of ``choices`` ((bound, pick), ...), in order, of ``each`` episodes.
+
+    ``prepare(index, bound, pick)`` gives the choice's record row, the least time (s) its
+    probe could find, the words it is skipped with, and a function building its run:
+    (objective, optimiser, run key, the highest cost of a feasible plan, s).  A choice whose
+    least time is at or above the best probe's is skipped, unbuilt; a budget below
+    ``one_batch`` ends the probing.  Returns the rows and the best probe (seconds, index,
+    action), or None."""
+    probes, best = [], None
+    for index, (bound, pick) in enumerate(choices):
+        row, least, skip_why, build = prepare(index, bound, pick)
+        if best is not None and least >= best[0]:
+            row["probe_s"], row["skipped"] = None, skip_why
+            probes.append(row)
+            continue
+        objective, opt, key, feasible_up_to = build()
+        result = _run_probe(objective, opt, each, seed, executor, checkpoint, index, resume, key, deadline,
+                            bar)
+        if result is None:
+            row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below {one_batch}"
+            probes.append(row)
+            break
+        found = result.f if result.f <= feasible_up_to else None
+        row["probe_s"], row["episodes"] = found, int(result.evaluations)
+        probes.append(row)
+        if found is not None and (best is None or found < best[0]):
+            best = (found, index, result.x)
+        if result.stopped:
+            break
+    return probes, best
+
+
 def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, seed: int,
                     num_via_points: int | None, timing: str, clearance_margin: float | None,
                     executor: Executor | None = None, self_margin: float | None = None,
@@ -74,43 +106,34 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
     (``time.monotonic()``).  Returns the task at the winning branches, the record of why,
     and the winning probe's best (action, seconds), or None."""
     each = probe_budget(budget, len(choices))
-    probes, best = [], None
-    for index, (bound, pick) in enumerate(choices):
+
+    def prepare(index, bound, pick):
+        def build():
+            variant = scenario.with_branches(pick, "probe")
+            opt = optimizer if isinstance(optimizer, str) else copy.deepcopy(optimizer)
+            opt, env_kwargs = planner_setup(opt, variant, num_via_points, timing, clearance_margin,
+                                            self_margin)
+            objective = EpisodeObjective("AuboTrajectory-v0", variant, **env_kwargs)
+            key = {"probe": index, "scenario": {k: v for k, v in variant.to_dict().items() if k != "name"},
+                   "env": env_kwargs, "optimizer": make_optimizer(opt).name, "seed": int(seed),
+                   "budget": each, "version": __version__}
+            return objective, opt, key, objective.episode.config.time_limit
+
         row = {"branches": {end: int(b) for end, (b, _) in pick.items()}, "bound_s": bound}
-        if best is not None and bound >= best[0]:
-            row["probe_s"], row["skipped"] = None, f"its bound {bound:.4f} s is at or above the best probe"
-            probes.append(row)
-            continue
-        variant = scenario.with_branches(pick, "probe")
-        opt = optimizer if isinstance(optimizer, str) else copy.deepcopy(optimizer)
-        opt, env_kwargs = planner_setup(opt, variant, num_via_points, timing, clearance_margin, self_margin)
-        objective = EpisodeObjective("AuboTrajectory-v0", variant, **env_kwargs)
-        key = {"probe": index, "scenario": {k: v for k, v in variant.to_dict().items() if k != "name"},
-               "env": env_kwargs, "optimizer": make_optimizer(opt).name, "seed": int(seed),
-               "budget": each, "version": __version__}
-        result = _run_probe(objective, opt, each, seed, executor, checkpoint, index, resume, key, deadline,
-                            bar)
-        if result is None:
-            row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below one batch"
-            probes.append(row)
-            break
-        found = result.f if result.f <= objective.episode.config.time_limit else None
-        row["probe_s"], row["episodes"] = found, int(result.evaluations)
-        probes.append(row)
-        if found is not None and (best is None or found < best[0]):
-            best = (found, pick, result.x)
-        if result.stopped:
-            break
+        return row, bound, f"its bound {bound:.4f} s is at or above the best probe", build
+
+    probes, best = _probe_in_turn(choices, prepare, each, seed, executor, checkpoint, resume, deadline, bar,
+                                  "one batch")
     if best is None:  # no probe found a motion: the least bound gets the rest of the budget
         bound, pick = choices[0]
         why = (f"the least bang-bang bound ({bound:.4f} s) of {len(choices)} feasible choices: no "
                f"{each}-episode probe found a feasible motion")
         return scenario.with_branches(pick, why), _probe_record(each, probes), None
-    fastest, pick, action = best
+    fastest, index, action = best
     tried = sum("skipped" not in r for r in probes)
     why = (f"fastest in a {each}-episode probe ({fastest:.4f} s) of {len(choices)} feasible "
            f"choices ({tried} planned, the others' bounds at or above it)")
-    return scenario.with_branches(pick, why), _probe_record(each, probes), (action, fastest)
+    return scenario.with_branches(choices[index][1], why), _probe_record(each, probes), (action, fastest)
 
 
 def _probe_record(each: int, probes: list) -> dict:
@@ -141,37 +164,29 @@ def choose_cycle_branches(cycle, budget: int, seed: int, env_kwargs, optimizer="
     if len(choices) < 2:
         return cycle, None, None
     each = min(PROBE_BUDGET * len(cycle.legs), int(int(budget) * CYCLE_PROBE_SHARE) // len(choices))
-    probes, best = [], None
-    for index, (bound, pick) in enumerate(choices):
-        variant = cycle.with_branches(pick)
+    variants = {}
+
+    def prepare(index, bound, pick):
+        variant = variants[index] = cycle.with_branches(pick)
         lower = float(sum(variant.bounds()))
+
+        def build():
+            kwargs = env_kwargs(variant)
+            objective = EpisodeObjective("AuboCycle-v0", variant, **kwargs)
+            opt = make_optimizer(CyclePipeline.for_episode(objective.episode) if optimizer == "pipeline"
+                                 else copy.deepcopy(optimizer))
+            key = {"probe": index, "branches": row["branches"], "env": kwargs, "optimizer": opt.name,
+                   "seed": int(seed), "budget": each, "version": __version__}
+            # Any infeasible leg puts a cycle above every leg at its longest plus the dwells.
+            return objective, opt, key, objective.episode.time_limit + variant.dwell_s
+
         row = {"branches": [p.branch for p in variant.points], "bound_s": bound, "legs_bound_s": lower}
-        if best is not None and lower >= best[0] - variant.dwell_s:
-            row["probe_s"] = None
-            row["skipped"] = f"its legs' bounds {lower:.4f} s are at or above the best probe"
-            probes.append(row)
-            continue
-        kwargs = env_kwargs(variant)
-        objective = EpisodeObjective("AuboCycle-v0", variant, **kwargs)
-        opt = make_optimizer(CyclePipeline.for_episode(objective.episode) if optimizer == "pipeline"
-                             else copy.deepcopy(optimizer))
-        key = {"probe": index, "branches": row["branches"], "env": kwargs, "optimizer": opt.name,
-               "seed": int(seed), "budget": each, "version": __version__}
-        result = _run_probe(objective, opt, each, seed, executor, checkpoint, index, resume, key, deadline,
-                            bar)
-        if result is None:
-            row["probe_s"], row["skipped"] = None, f"a {each}-episode probe is below one population a leg"
-            probes.append(row)
-            break
-        feasible = bool(objective.episode.evaluate(np.asarray(result.x, np.float32)[None])["feasible"][0])
-        found = float(result.f) if feasible else None
-        row["probe_s"], row["episodes"] = found, int(result.evaluations)
-        probes.append(row)
-        if found is not None and (best is None or found < best[0]):
-            best = (found, variant, result.x)
-        if result.stopped:
-            break
+        skip_why = f"its legs' bounds {lower:.4f} s are at or above the best probe"
+        return row, lower + variant.dwell_s, skip_why, build
+
+    probes, best = _probe_in_turn(choices, prepare, each, seed, executor, checkpoint, resume, deadline, bar,
+                                  "one population a leg")
     if best is None:
         return cycle, _probe_record(each, probes), None
-    fastest, variant, action = best
-    return variant, _probe_record(each, probes), (action, fastest)
+    fastest, index, action = best
+    return variants[index], _probe_record(each, probes), (action, fastest)

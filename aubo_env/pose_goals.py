@@ -7,7 +7,7 @@ the base frame, metres; roll, pitch, yaw about the fixed x, y, z axes as in URDF
 :func:`~aubo_env.ik.inverse_kinematics` gives up to 8 joint solutions; an end can use
 those within the joint limits and clear of the obstacles, the floor and the arm itself
 (at zero margin: a planner's default margin shrinks to what its ends allow, see
-:func:`optimizers.pipeline.planner_setup`).
+:func:`optimizers.planner_setup.planner_setup`).
 
 Which one: a branch the user names (``ik_branch``), or else the one whose rest-to-rest
 bang-bang bound from the other end is least (a valid lower bound of every motion between

@@ -83,6 +83,7 @@ def stop_everywhere(cycle, budget: int, seed: int) -> dict:
 
 def one_seed(seed: int, budget: int = BUDGET) -> dict:
     from aubo_env.cycle import Cycle
+    from aubo_env.cycle_legs import anchor_knots
     from optimizers.planning import plan
     from optimizers.planning.cycle import plan_cycle
 
@@ -94,7 +95,14 @@ def one_seed(seed: int, budget: int = BUDGET) -> dict:
     plan(ONE_LEG, budget=budget // len(cycle.legs), seed=seed, progress=False)
     leg_wall = time.perf_counter() - wall
     baseline = stop_everywhere(cycle, budget, seed)
+    k = joint.settings["num_via_points"]
+    lines_s = sum(float(traj.durations[anchor_knots(leg, k)[line.first_knot]:
+                                       anchor_knots(leg, k)[line.first_knot + line.segments]].sum())
+                  for leg, traj in zip(cycle.legs, joint.trajectory.legs, strict=True) for line in leg.lines)
+    accepted = [r for r in joint.settings.get("polish", []) if r.get("accepted")]
     return {"seed": seed, "joint_s": joint.trajectory.duration, "legs_s": joint.trajectory.leg_durations,
+            "joint_lines_s": lines_s, "polished_legs": len(accepted),
+            "polish_s": sum(r["seconds"] for r in joint.settings.get("polish", [])),
             "bounds_s": joint.leg_bounds, "dwell_s": cycle.dwell_s,
             "worst_line_mm": max(line["deviation_m"] for line in joint.lines) * 1e3,
             "tolerance_mm": min(line["tolerance_m"] for line in joint.lines) * 1e3,
@@ -154,6 +162,22 @@ def run(quick: bool = False, workers: int = 2) -> str:
             "any cycle through these stops. 'one leg's wall': today's single-motion pipeline on "
             f"`examples/work_cell.yaml` at {budget // 3:,} episodes (the cycle's budget per leg), "
             "same process."]
+    if all("joint_lines_s" in r for r in rows):
+        def med(values):
+            return float(np.median(list(values)))
+
+        b0 = r0["baseline"]
+        free_s = med(sum(r["baseline"]["free_s"]) for r in rows)
+        free_ratio = med(sum(r["baseline"]["free_s"]) / sum(r["baseline"]["bounds_s"]) for r in rows)
+        lines_s = med(r["joint_lines_s"] for r in rows)
+        rest_s = med(sum(r["legs_s"]) - r["joint_lines_s"] for r in rows)
+        text += ["", "Where the time goes (medians over the seeds): the baseline's "
+                 f"{len(b0['free_s'])} free motions take {free_s:.3f} s, {free_ratio:.3f}x their own "
+                 f"bang-bang bounds (little is left to gain there); its {len(b0['line_s'])} line motions "
+                 f"{sum(b0['line_s']):.3f} s; the dwell {r0['dwell_s']:.1f} s. The joint cycle spends "
+                 f"{lines_s:.3f} s on its lines and {rest_s:.3f} s on the rest of its legs. Its legs' polish "
+                 f"(accepted on {med(r['polished_legs'] for r in rows):.0f} of {len(r0['legs_s'])} legs)"
+                 f" took {med(r['polish_s'] for r in rows):.1f} s of its wall."]
     return "\n".join(text)
 
 

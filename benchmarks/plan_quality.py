@@ -19,7 +19,7 @@ evaluations, each path stretched to the exact limits, then checked every 1 ms
 
 Planners, each at 30,030 episodes but the default, and a 1 mm clearance margin:
 
-* ``pipeline``: the default, :func:`optimizers.pipeline.make_pipeline` (BKA over smooth
+* ``pipeline``: the default, :func:`optimizers.planner_setup.make_pipeline` (BKA over smooth
   detours, then CMA-ES over all sine modes, then the SLSQP polish, 6 via points, equal
   segment times), at its default 3,030 episodes;
 * ``pipeline@30030``: the same at 30,030 (what ten times the episodes still give);
@@ -54,7 +54,8 @@ import aubo_env  # noqa: F401
 from aubo_env.robot import forward_kinematics
 from aubo_env.scenario import Scenario, paper_scenario
 from aubo_env.trajectory import CubicTrajectory, direct_cubic
-from optimizers.pipeline import PlanPipeline, pipeline_env_kwargs, planner_setup
+from optimizers.pipeline import PlanPipeline, pipeline_env_kwargs
+from optimizers.planner_setup import planner_setup
 from optimizers.planning import PlanningError, plan
 
 HARD_TASKS = Path(__file__).resolve().parent / "hard_tasks.json"
@@ -108,7 +109,7 @@ def _optimizer(method: str, sc: Scenario):
         return planner_setup("pipeline", sc)
     if method == "unpolished@30030":  # the pipeline before its polish stage (the last version's)
         opt, env_kwargs = planner_setup("pipeline", sc)
-        opt.polish = None
+        opt.polish, opt.restarts = None, 1
         return opt, env_kwargs
     if method == "cmaes@fine":
         opt = PlanPipeline(sc.start, sc.goal, stages=(("cmaes-sines", 1.0, 1.0),))
@@ -145,10 +146,22 @@ def run_one(sc: Scenario, method: str, budget: int, seed: int) -> dict:
     wall = time.perf_counter() - tic
     final = p.result.f
     within = next(e for e, f in p.result.history if f <= final * 1.01)
-    row = {"time": p.trajectory.duration, "wall": wall, "episodes_1pct": int(within),
-           "toppra": retime_toppra(p.trajectory, sc.limits).duration}
+    try:
+        toppra = retime_toppra(p.trajectory, sc.limits).duration
+    except RuntimeError:  # TOPP-RA's own solver finds no parametrisation of some paths
+        toppra = None
+    row = {"time": p.trajectory.duration, "wall": wall, "episodes_1pct": int(within), "toppra": toppra}
     row.update(strict_check(sc, p.trajectory, env_kwargs))
     return row
+
+
+def _toppra_ratio(runs: list[dict]) -> str:
+    """Median cubic / TOPP-RA time over the runs TOPP-RA could parametrise (how many, if not all)."""
+    ratios = [r["time"] / r["toppra"] for r in runs if r.get("toppra")]
+    if not ratios:
+        return ""
+    some = "" if len(ratios) == len(runs) else f" ({len(ratios)} of {len(runs)})"
+    return f"{np.median(ratios):.3f}{some}"
 
 
 def _cell(v: float) -> str:
@@ -185,7 +198,7 @@ def run(quick: bool = False) -> str:
                 sc.name, method, f"{budget:,}", _cell(med), _cell(times.max()), f"{len(ok)}/{len(runs)}",
                 f"{np.median([r['episodes_1pct'] for r in ok]):.0f}" if ok else "",
                 f"{np.median([r['wall'] for r in runs]):.1f}",
-                f"{np.median([r['time'] / r['toppra'] for r in ok]):.3f}" if ok else "",
+                _toppra_ratio(ok),
                 ratio,
             ])
     return markdown_table(["task", "planner", "episodes", "median (s)", "worst (s)", "strict",

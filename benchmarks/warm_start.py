@@ -78,7 +78,8 @@ def section(path, prefix: str, quick: bool = False) -> str:
     from tqdm.auto import tqdm
 
     from optimizers import rl
-    from optimizers.pipeline import REFINE_WITHIN, make_pipeline
+    from optimizers.pipeline import REFINE_WITHIN
+    from optimizers.planner_setup import make_pipeline
     from optimizers.rl import held_out_task
 
     model = rl.load(path)

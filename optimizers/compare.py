@@ -30,7 +30,7 @@ from aubo_env.scenario import Scenario, as_scenario, paper_scenario, random_scen
 
 from .driver import minimize
 from .objective import EpisodeObjective
-from .pipeline import planner_setup
+from .planner_setup import planner_setup
 
 #: hard-02 of the hard development tasks (degrees, metres, 5 cm links: the task as it was
 #: made and measured; without the radius it would take the fitted arm, whose capsules put
@@ -84,7 +84,7 @@ def _curve(history: list[tuple[int, float]], budget: int, limit: float) -> list[
 
 
 def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) -> dict:
-    """One run; each optimiser on its default episode (:func:`~optimizers.pipeline.planner_setup`:
+    """One run; each optimiser on its default episode (:func:`~optimizers.planner_setup.planner_setup`:
     the pipeline on 6 via points with a 1 mm margin, the others and RL on the env's default)."""
     optimizer, env_kwargs = planner_setup(method if method not in RL_METHODS else "rl", scenario)
     objective = EpisodeObjective(scenario=scenario, **env_kwargs)

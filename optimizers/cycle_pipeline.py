@@ -17,6 +17,11 @@ share of the budget in proportion to its number of action values, and three stag
    search from it keeps its shape.
 3. **CMA-ES from the best so far** (of stages 1 and 2), the same settings, 60%: the
    refinement.
+4. **The polish** of the leg's best (:mod:`optimizers.cycle_polish`: SLSQP on its free
+   sections' sine-mode values with its timing values held, the lines as constraints, each
+   clean solve certified by the episode), one episode per candidate, up to
+   :data:`~optimizers.pipeline.POLISH_TRIES` a leg reserved from its share; the leg's best
+   stands when no candidate is faster.
 
 Why (each measured once, seed 0 unless said, at 30,030 episodes for the example cycle
 ``examples/cycle.yaml`` and 20,020 for the paper cycle and the test cycle of
@@ -51,7 +56,9 @@ from aubo_env.modes import bump_basis, sine_basis
 
 from .base import AskTell
 from .bka import BlackWingedKite
+from .cycle_polish import LegPolisher
 from .peers import CMAES
+from .pipeline import POLISH_DELTA, POLISH_DELTA_STEP, POLISH_TRIES
 
 #: Each leg's stages: (kind, share of its episodes).
 STAGES = (("bka-detours", 0.1), ("cmaes-base", 0.3), ("cmaes-best", 0.6))
@@ -73,7 +80,7 @@ class CyclePipeline(AskTell):
     name = "cycle-pipeline"
 
     def __init__(self, legs, modes_range: float = 1.0, sigma0: float = SIGMA0,
-                 stages: tuple = STAGES) -> None:
+                 stages: tuple = STAGES, polish: LegPolisher | None = None) -> None:
         self.legs = tuple((int(f), int(k), int(t)) for f, k, t in legs)
         if not self.legs:
             raise ValueError("a cycle has at least one leg")
@@ -83,13 +90,17 @@ class CyclePipeline(AskTell):
                                  f"got {(kind, fraction)}")
         self.stages = tuple((str(k), float(f)) for k, f in stages)
         self.modes_range, self.sigma0 = float(modes_range), float(sigma0)
+        #: Each leg's last stage (None: none): :class:`~optimizers.cycle_polish.LegPolisher`.
+        self.polish = polish
         import cma  # noqa: F401  (its import is paid here, not mid-search)
 
     @classmethod
-    def for_episode(cls, episode, **kwargs) -> CyclePipeline:
-        """The pipeline for a :class:`~aubo_env.cycle_episode.CycleEpisode`'s layout."""
+    def for_episode(cls, episode, polish: bool = True, **kwargs) -> CyclePipeline:
+        """The pipeline for a :class:`~aubo_env.cycle_episode.CycleEpisode`'s layout, each
+        leg polished last on the episode's cell unless ``polish`` is False."""
         legs = [(len(layout.free), layout.k, layout.size - layout.modes_size) for layout in episode.layouts]
-        return cls(legs, episode.config.modes_range, **kwargs)
+        polisher = LegPolisher(episode) if polish else None
+        return cls(legs, episode.config.modes_range, polish=polisher, **kwargs)
 
     @property
     def block_sizes(self) -> list[int]:
@@ -125,6 +136,11 @@ class CyclePipeline(AskTell):
         #: The evaluations done when each leg's search started.
         self.leg_starts: list[int] = []
         self._leg, self._stage = -1, len(self.stages)
+        self._polish_block = None  # the leg block being polished, then its candidate while scored
+        self._polish_delta, self._polish_done, self._polished = POLISH_DELTA, False, -1
+        #: Each leg's polish tries: the leg, its clearance at the samples (m), its work, the
+        #: cycle's cost with it and whether it was faster than the leg's best (accepted).
+        self.polish_record: list[dict] = []
         self._next()
 
     # -- the detours' map: stage-1 coordinates z -> the leg's block ------------------------
@@ -144,12 +160,16 @@ class CyclePipeline(AskTell):
         self._sub = None
         while True:
             if self._stage + 1 >= len(self.stages):
+                if self._polish_next(POLISH_DELTA):
+                    return
                 self._leg += 1
                 self._stage = -1
                 if self._leg >= len(self.legs):
                     self.batch_size = self.budget + 1  # nothing left: minimize stops
                     return
                 budget = self._budgets[self._leg]
+                if self.polish is not None and self.polish.polishable(self._leg):
+                    budget = max(budget - POLISH_TRIES, 0)  # the polish's candidates come last
                 self._leg_best = np.inf
                 shares = np.floor(budget * np.array([f for _, f in self.stages])).astype(int)
                 shares[-1] = budget - shares[:-1].sum()
@@ -182,12 +202,61 @@ class CyclePipeline(AskTell):
             self.batch_size = sub.batch_size
             return
 
+    def _polish_next(self, delta: float) -> bool:
+        """After a leg's last stage: its next batch is one polish candidate of its best
+        block (worked out when asked), if it has one to polish and the budget room."""
+        leg = self._leg
+        if (self.polish is None or leg < 0 or self._polished >= leg or not np.isfinite(self._leg_best)
+                or not self.polish.polishable(leg) or self.evaluations + 1 > self.budget):
+            return False
+        lo, hi = self._edges[leg], self._edges[leg + 1]
+        self._polish_block, self._polish_delta, self.batch_size = self._best[lo:hi].copy(), float(delta), 1
+        self._polish_done = False
+        return True
+
+    def _ask_polish(self) -> np.ndarray:
+        tries = [r for r in self.polish_record if r["leg"] == self._leg]
+        while True:  # a try that ends with no clean solve is tried again, keeping more
+            candidate, stats = self.polish.candidate(self._leg, self._polish_block, self._polish_delta)
+            self.polish_record.append({"leg": self._leg, "delta_m": self._polish_delta, **stats.to_dict(),
+                                       "cost": None})
+            tries.append(self.polish_record[-1])
+            if candidate is not None or len(tries) >= POLISH_TRIES:
+                break
+            self._polish_delta += POLISH_DELTA_STEP
+        lo, hi = self._edges[self._leg], self._edges[self._leg + 1]
+        self._polish_done = candidate is None  # then the best is asked again (one episode)
+        self._polish_block = self._best[lo:hi].copy() if candidate is None else candidate
+        rows = self._best.copy()
+        rows[lo:hi] = self._polish_block
+        return (rows[None] + 1.0) / 2.0
+
+    def _tell_polish(self, f: float) -> None:
+        """A faster candidate is the leg's best; one the episode refuses is polished again
+        with more clearance kept, up to :data:`~optimizers.pipeline.POLISH_TRIES`."""
+        self.polish_record[-1]["cost"] = f
+        self.polish_record[-1]["accepted"] = bool(f < self._leg_best)
+        block, self._polish_block = self._polish_block, None
+        lo, hi = self._edges[self._leg], self._edges[self._leg + 1]
+        tries = sum(r["leg"] == self._leg for r in self.polish_record)
+        if f < self._leg_best:
+            self._leg_best, self._best[lo:hi] = f, block
+        elif not self._polish_done and tries < POLISH_TRIES and self.evaluations + 1 <= self.budget:
+            self._polish_block = block
+            self._polish_delta = self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP
+            self.batch_size = 1
+            return
+        self._polished = self._leg
+        self._next()
+
     @property
     def leg(self) -> int:
         """The index of the leg being searched (the number of legs when done)."""
-        return self._leg if self._sub is not None else len(self.legs)
+        return self._leg if self._sub is not None or self._polish_block is not None else len(self.legs)
 
     def _ask_unit(self) -> np.ndarray:
+        if self._polish_block is not None:
+            return self._ask_polish()
         self._z = self._sub.ask()
         if self.stages[self._stage][0] == "bka-detours":
             block = self._detour_block(self._z)
@@ -199,6 +268,9 @@ class CyclePipeline(AskTell):
         return (rows + 1.0) / 2.0
 
     def _tell_unit(self, unit: np.ndarray, f: np.ndarray) -> None:
+        if self._polish_block is not None:
+            self._tell_polish(float(f[0]))
+            return
         i = int(np.argmin(f))
         if f[i] < self._leg_best:  # the best over every stage of this leg
             self._leg_best = float(f[i])

@@ -47,7 +47,7 @@ def expert_plan(seed: int, budget: int = EXPERT_BUDGET) -> dict:
     from aubo_env.envs.trajectory_env import observe
     from aubo_env.modes import modes_of_offsets
 
-    from .pipeline import make_pipeline
+    from .planner_setup import make_pipeline
     from .planning import PlanningError, plan
 
     scenario = random_scenario(np.random.default_rng(seed))

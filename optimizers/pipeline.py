@@ -32,8 +32,10 @@ Representation.  Via point k (k = 1..K) sits at phase ``s_k = k / (K+1)`` of the
 * The action is ``(q_k - line_k) / via_range``, clipped to [-1, 1], timing values 0.  The
   map is affine and deterministic.
 
-Stages (fractions of the budget less the polish's 3 episodes; the default 3,030 episodes
--> 908 then 2,119, then the polish):
+Runs and stages.  The budget is split into :attr:`PlanPipeline.restarts` equal runs (the
+default pipeline's :data:`RESTARTS`: 3), each from the base motion through the stages
+below, the best run kept.  Stages take fractions of a run's budget less the polish's 3
+episodes (the default 3,030 episodes -> runs of 1,010 -> 302 then 705, then the polish):
 
 1. **BKA** (the reference, pop 30) over the 18 bump coefficients, box +-0.5 rad around
    the base: the global search, which picks the way around the obstacle.  The reference
@@ -54,18 +56,17 @@ Stages (fractions of the budget less the polish's 3 episodes; the default 3,030 
    0.7059 s; worst 0.7063 s against 0.7102 s; three times the default: 0.7035 s median;
    measured when it was chosen, on an earlier version: plan_quality.md has today's figures).
 3. **SLSQP polish** (:mod:`optimizers.polish`, its :class:`~optimizers.polish.Polisher`):
-   from the best so far, the least time along its way round, by sequential quadratic
+   from the run's best, the least time along its way round, by sequential quadratic
    programming on the via points and the motion time with the limits and the sampled
    clearances as constraints (the path in normalised time is linear in the via points, and
-   does not depend on the time).  Its
-   candidate is scored by the episode like any other action (1 episode); one the certified
-   check refuses is polished again keeping 0.5 mm more clearance at the samples (3
-   candidates at most).  Measured when it was added (``benchmarks/results/plan_quality.md``
-   has today's figures): the paper task's seeds 0-4 all end at 0.7001 s from 3,030 episodes,
-   where 30,030 episodes of stages 1-2 alone ended at 0.7006-0.7083 s; on the seven hard
-   tasks and our two, the medians at 3,030 episodes are 0.989-1.007x those of stages 1-2
-   at 30,030, every run strict.  The crawl down the valley that took CMA-ES about 20,000
-   episodes takes SLSQP tens of iterations.
+   does not depend on the time); a clean solve the episode's own certified check refuses
+   is solved again keeping 0.5 mm more.  Its candidate is scored by the episode like any
+   other action (1 episode); one the episode refuses is polished again keeping 0.5 mm more
+   clearance at the samples (3 candidates a run at most).  Measured when it was added, in
+   one run (``benchmarks/results/plan_quality.md`` has today's figures): the paper task's
+   seeds 0-4 all ended at 0.7001 s from 3,030 episodes, where 30,030 episodes of stages
+   1-2 alone ended at 0.7006-0.7083 s.  The crawl down the valley that took CMA-ES about
+   20,000 episodes takes SLSQP tens of iterations.
 
 What BKA contributes, plainly: the global stage picks the way round the obstacles and
 starts the refinement there.  CMA-ES alone over the same representation, started from the
@@ -109,6 +110,15 @@ CLEARANCE_MARGIN = 0.001
 REFINE_WITHIN = 1.5
 
 
+#: Independent runs of the default pipeline (:func:`~optimizers.planner_setup.make_pipeline`),
+#: each with an equal share of the budget, polished; the best is kept.  With the polish a
+#: short run plans as well as a long one along its way round, and which way round a run
+#: finds varies with the seed.  Measured at 3,030 episodes, seeds 0-4, medians: hard-06 1.3528 s
+#: in one run, 1.2496 s in three; hard-07 1.4036 and 1.3949 s (``benchmarks/results/
+#: plan_quality.md`` has today's figures).  Without the polish a short run ends far up
+#: CMA-ES's valley, and the default is one run.
+RESTARTS = 3
+
 #: Candidates the polish may offer (each one episode): the first keeps POLISH_DELTA (m) above
 #: the margins at the sampled instants; one the certified check refuses is polished again
 #: with POLISH_DELTA_STEP more.  The paper and the hard tasks' first candidates pass.
@@ -139,7 +149,7 @@ class PlanPipeline(AskTell):
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
                  via_range: float = np.pi / 2, pop: int = 30, refine_below: float = np.inf,
-                 warm_sigma: float = 0.03, polish: Polisher | None = None) -> None:
+                 warm_sigma: float = 0.03, polish: Polisher | None = None, restarts: int = 1) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
         if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
@@ -158,13 +168,18 @@ class PlanPipeline(AskTell):
             import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
         self.via_range, self.pop = float(via_range), int(pop)
         #: A warm start ``x0`` scoring at or below this (s) is refined and the global stage
-        #: skipped (below); :func:`make_pipeline` sets it to a feasible plan within
+        #: skipped (below); :func:`~optimizers.planner_setup.make_pipeline` sets it to a feasible plan within
         #: :data:`REFINE_WITHIN` of the bang-bang bound.
         self.refine_below = float(refine_below)
         #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
         self.warm_sigma = float(warm_sigma)
         #: The last stage, after the search: a gradient polish of the best (None: none).
         self.polish = polish
+        if int(restarts) != restarts or restarts < 1:
+            raise ValueError(f"restarts must be a whole number >= 1, got {restarts}")
+        #: Independent runs of the stages (each with its share of the budget, from the base
+        #: motion, polished), the best of them kept.
+        self.restarts = int(restarts)
         if polish is not None and polish.num_via != self.num_via:
             raise ValueError(f"the polish plans {polish.num_via} via points, the pipeline {self.num_via}")
 
@@ -208,7 +223,10 @@ class PlanPipeline(AskTell):
                              f"{7 * self.num_via + 1} dimensions, got {self.dim}")
         if not (np.all(self.lower == -1.0) and np.all(self.upper == 1.0)):
             raise ValueError("the pipeline's bounds must be the env's action box [-1, 1]")
-        self._budgets = self.stage_budgets(self.budget)
+        self._runs = self.run_budgets(self.budget)
+        self._run = 0
+        self._budgets = self.stage_budgets(self._runs[0])
+        self._kept = (np.inf, None)  # the best of the finished runs: (cost, offsets)
         self._stage = -1
         self._stage_evals = 0
         self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
@@ -231,9 +249,16 @@ class PlanPipeline(AskTell):
             raise ValueError(f"budget {self.budget} is too small for the pipeline: the least budget is "
                              f"{least} (one batch of a stage; every stage runs from {every})")
 
+    def run_budgets(self, budget: int, runs: int | None = None) -> list[int]:
+        """Each run's share of ``budget`` evaluations (equal; the first ones take one more
+        each for the rounding); ``runs`` defaults to :attr:`restarts`."""
+        runs = self.restarts if runs is None else int(runs)
+        each, extra = divmod(int(budget), runs)
+        return [each + 1] * extra + [each] * (runs - extra)
+
     def stage_budgets(self, budget: int) -> list[int]:
-        """Each search stage's share of ``budget`` evaluations (the last takes the rounding),
-        after the polish's :data:`POLISH_TRIES` when there is one."""
+        """Each search stage's share of one run's ``budget`` evaluations (the last takes the
+        rounding), after the polish's :data:`POLISH_TRIES` when there is one."""
         if self.polish is not None:
             budget = max(int(budget) - POLISH_TRIES, 0)
         fractions = np.array([f for _, f, _ in self.stages])
@@ -250,13 +275,15 @@ class PlanPipeline(AskTell):
 
     def least_budgets(self) -> tuple[int, int]:
         """The least budget with which a stage runs a batch (a stage whose share is below
-        one batch is skipped), and the least with which every stage does."""
+        one batch is skipped), and the least with which every stage does (in the first run:
+        a later one may have one episode less)."""
         batches = [self.stage_batch(kind) for kind, _, _ in self.stages]
         least = every = None
         budget = 0
         while every is None:  # each share grows without bound with the budget: this ends
             budget += 1
-            fits = [b >= n for b, n in zip(self.stage_budgets(budget), batches, strict=True)]
+            fits = [b >= n for b, n in zip(self.stage_budgets(self.run_budgets(budget)[0]), batches,
+                                           strict=True)]
             least = least or (budget if any(fits) else None)
             every = budget if all(fits) else None
         return least, every
@@ -289,18 +316,36 @@ class PlanPipeline(AskTell):
             self._sub = sub
             self.batch_size = sub.batch_size
             return
-        # The search is over (this runs once, after its last stage): polish what it found.
+        # The run's search is over (this runs once, after its last stage): polish what it found.
         if self.polish is not None and np.isfinite(self._own_best_f):
             self._polish_next(self._best_offsets, POLISH_DELTA)
             return
+        self._end_run()
+
+    def _end_run(self) -> None:
+        """Keep the run's best if it is the best so far; start the next run from the base
+        motion, or end (the best of the runs as the pipeline's best)."""
+        if self._own_best_f < self._kept[0]:
+            self._kept = (self._own_best_f, self._best_offsets.copy())
+        self._run += 1
+        if self._run < len(self._runs):
+            self._stage = -1
+            self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
+            self._best_offsets, self._own_best_f = self._center.copy(), np.inf
+            self._budgets = self.stage_budgets(self._runs[self._run])
+            self._next_stage()
+            return
+        if self._kept[1] is not None:
+            self._own_best_f, self._best_offsets = self._kept[0], self._kept[1]
         self.batch_size = self.budget + 1  # nothing left: minimize stops
 
     def _polish_next(self, offsets: np.ndarray, delta: float) -> None:
         """The next batch is one polish candidate: ``offsets`` (K, 6) rad polished keeping
         ``delta`` m above the margins at the samples (worked out when asked, so that its
         seconds count as the polish's)."""
-        if self.evaluations + 1 > self.budget:
-            self.batch_size = self.budget + 1
+        if self.evaluations + 1 > self.budget:  # no room for it, nor for another run
+            self._run = len(self._runs) - 1
+            self._end_run()
             return
         self._polish_offsets, self._polish_delta, self.batch_size = offsets, float(delta), 1
 
@@ -310,8 +355,9 @@ class PlanPipeline(AskTell):
         if self._polish_offsets is not None:  # the polish's candidate, alone
             while True:  # a try that ends with no clean solve is tried again, keeping more
                 candidate, stats = self.polish.candidate(self._polish_offsets, self._polish_delta)
-                self.polish_record.append({"delta_m": self._polish_delta, **stats.to_dict(), "cost": None})
-                if candidate is not None or len(self.polish_record) >= POLISH_TRIES:
+                self.polish_record.append({"run": self._run, "delta_m": self._polish_delta, **stats.to_dict(),
+                                           "cost": None})
+                if candidate is not None or self._run_tries() >= POLISH_TRIES:
                     break
                 self._polish_delta += POLISH_DELTA_STEP
             # No candidate: the best is asked again (one episode), and the polish ends.
@@ -326,9 +372,12 @@ class PlanPipeline(AskTell):
         :attr:`refine_below`) is where the refinement starts, with the whole budget left:
         the global stage, whose job is to find a way round, is skipped.  Any other warm start
         (infeasible, or a slow way round that refining would keep) changes nothing but the
-        one evaluation it took from the last stage's share."""
-        self._budgets = self.stage_budgets(self.budget - 1)
-        if self.takes_warm_start(f):
+        one evaluation it took from the last run's share.  A refined warm start is one run
+        with the whole budget (the restarts are for finding ways round)."""
+        taken = self.takes_warm_start(f)
+        self._runs = [self.budget - 1] if taken else self.run_budgets(self.budget - 1)
+        self._budgets = self.stage_budgets(self._runs[0])
+        if taken:
             self._own_best_f, self._best_offsets, self._warmed = float(f), self._warm, True
             refine = [i for i, (kind, _, _) in enumerate(self.stages) if kind == "cmaes-sines"]
             if refine:  # every stage before the first refinement gives it its share
@@ -363,10 +412,13 @@ class PlanPipeline(AskTell):
         offsets, self._polish_offsets = self._polish_offsets, None
         if f < self._own_best_f:
             self._own_best_f, self._best_offsets = f, offsets
-        elif not self._polish_done and len(self.polish_record) < POLISH_TRIES:
+        elif not self._polish_done and self._run_tries() < POLISH_TRIES:
             self._polish_next(offsets, self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP)
             return
-        self.batch_size = self.budget + 1
+        self._end_run()
+
+    def _run_tries(self) -> int:
+        return sum(r["run"] == self._run for r in self.polish_record)
 
     @property
     def stage(self) -> int:
@@ -376,102 +428,3 @@ class PlanPipeline(AskTell):
         if self._polish_offsets is not None:
             return len(self.stages)
         return len(self.stage_names)
-
-
-#: Episode settings and budgets of the planners when the caller gives none: the pipeline
-#: plans its fine spline with a 1 mm margin in 3,030 episodes (its polish does what 27,000
-#: more episodes of CMA-ES did not: ``benchmarks/results/plan_quality.md``); every other
-#: optimiser the seed's 2 via points, margin 0, at the seed's 30,030 (pop 30 x (1 + 2 x 500)).
-PLANNER_DEFAULTS = {"pipeline": {"num_via_points": NUM_VIA_POINTS, "clearance_margin": CLEARANCE_MARGIN,
-                                 "budget": 3_030}}
-OTHER_DEFAULTS = {"num_via_points": 2, "clearance_margin": 0.0, "budget": 30_030}
-
-
-def default_budget(optimizer) -> int:
-    """Episodes a planner gets when the caller names none (:data:`PLANNER_DEFAULTS`)."""
-    name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
-    return int(PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)["budget"])
-
-
-def planner_setup(optimizer, scenario, num_via_points: int | None = None, timing: str = "min_feasible",
-                  clearance_margin: float | None = None, self_margin: float | None = None) -> tuple:
-    """(optimiser, env keyword arguments) for a planner name or :class:`AskTell` instance on
-    ``scenario``: ``"pipeline"`` becomes :func:`make_pipeline` for its start and goal; the
-    via points and the margins (m) default per planner (:data:`PLANNER_DEFAULTS`).
-
-    ``clearance_margin`` keeps the arm and its tool that far from the obstacles and the
-    floor; ``self_margin`` (default 0) the arm's own links and the tool from each other.
-    A default margin larger than the start's or the goal's own clearance of its kinds
-    shrinks below it (by half the check's tolerance, the most a certified bound can sit
-    below the truth; to 0 at least); a margin given that way raises ``ValueError`` with the
-    largest one that the task's ends allow: no motion could keep more."""
-    name = optimizer if isinstance(optimizer, str) else getattr(optimizer, "name", "")
-    defaults = PLANNER_DEFAULTS.get(name, OTHER_DEFAULTS)
-    k = defaults["num_via_points"] if num_via_points is None else int(num_via_points)
-    kept = kept_margins(np.stack([scenario.start, scenario.goal]), ("start", "goal"), scenario.collision,
-                        clearance_margin, self_margin, defaults["clearance_margin"])
-    if optimizer == "pipeline":
-        if timing != "min_feasible":
-            raise ValueError(f"the pipeline plans with timing 'min_feasible' only, got {timing!r}")
-        optimizer = make_pipeline(scenario, k, kept["clearance_margin"], kept["self_margin"])
-    return optimizer, {"num_via_points": k, "timing": timing, **kept}
-
-
-def kept_margins(configurations: np.ndarray, names, collision, clearance_margin: float | None,
-                 self_margin: float | None, default_clearance: float) -> dict:
-    """The margins (m) a motion through the fixed ``configurations`` (N, 6) rad (``names``:
-    what each is, for the message) can keep: ``{"clearance_margin": ..., "self_margin": ...}``.
-
-    A default margin (``None``: ``default_clearance``, and 0 for the arm's own pairs) larger
-    than a configuration's own clearance of its kinds shrinks below it (by half the check's
-    tolerance, the most a certified bound can sit below the truth; to 0 at least); a margin
-    given that way raises ``ValueError`` with the largest one that those configurations
-    allow: no motion could keep more."""
-    from aubo_env.collision import CLEARANCE_KINDS, configuration_clearances
-    from aubo_env.continuous import ClearanceCheck
-
-    given = {"clearance_margin": clearance_margin, "self_margin": self_margin}
-    defaults = {"clearance_margin": float(default_clearance), "self_margin": 0.0}
-    kinds_of = {"clearance_margin": (0, 1), "self_margin": (2,)}
-    margins = {key: (defaults[key] if value is None else float(value), value is not None, kinds_of[key])
-               for key, value in given.items()}
-    own_clearances = configuration_clearances(np.asarray(configurations, dtype=float), collision)
-    slack = 0.5 * ClearanceCheck().tolerance
-    kept = {}
-    for key, (margin, asked, kinds) in margins.items():
-        own = own_clearances[:, list(kinds)]
-        closest = float(own.min())
-        if margin > 0 and closest < margin:
-            if asked:  # say why it cannot be kept, and what can
-                where = names[int(np.argmin(own.min(axis=1)))]
-                kind = CLEARANCE_KINDS[kinds[int(np.argmin(own.min(axis=0)))]]
-                flag = "--margin" if key == "clearance_margin" else "--self-margin"
-                raise ValueError(f"{key.replace('_', ' ')} {margin} m is more than the {where}'s own {kind} "
-                                 f"clearance {closest:.4f} m: no motion can keep it; at most "
-                                 f"{max(0.0, closest - slack):.4f} m can be certified ({flag})")
-            margin = max(0.0, closest - slack)
-        kept[key] = margin
-    return kept
-
-
-def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS,
-                  clearance_margin: float = CLEARANCE_MARGIN, self_margin: float = 0.0,
-                  **kwargs) -> PlanPipeline:
-    """The default pipeline for a scenario (object, file, mapping or None for the paper's),
-    its polish keeping the margins (m) of the env it runs in.
-
-    Use it with the env settings of :func:`pipeline_env_kwargs`, e.g.
-    ``plan(sc, make_pipeline(sc), 3_030, seed, **pipeline_env_kwargs())``."""
-    from aubo_env.episode import EpisodeConfig
-    from aubo_env.scenario import as_scenario
-    from aubo_env.trajectory import bang_bang_time
-
-    sc = as_scenario(scenario)
-    # A warm start is refined when it is feasible (at most the env's T_max) and within
-    # REFINE_WITHIN of the bang-bang bound; a slower way round is left to the global stage.
-    bound = bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
-    kwargs.setdefault("refine_below", min(EpisodeConfig(num_via_points=num_via_points).time_limit,
-                                          REFINE_WITHIN * bound))
-    kwargs.setdefault("polish", Polisher(sc, num_via_points, clearance_margin, self_margin,
-                                         kwargs.get("via_range", np.pi / 2)))
-    return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

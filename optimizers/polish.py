@@ -44,9 +44,13 @@ TRUST = 0.3
 OUTER = 8
 #: SLSQP iterations per solve at most.
 MAX_ITER = 40
-#: Samples per segment: of the clearance constraints to start with, of the velocity peaks'
-#: search and of the dense check.
-CLEARANCE_SAMPLES, VELOCITY_SAMPLES, DENSE_SAMPLES = 12, 24, 64
+#: Solves in a row that fail (or jump) before the polish gives up: past that the
+#: linearisation is not working, and further solves spend seconds for nothing (the paper
+#: task's seed 0 third run: six failed solves, 4.1 s, no candidate).
+MAX_FAILURES = 2
+#: Samples per segment: of the clearance constraints to start with, of the position rows
+#: and of the dense check.
+CLEARANCE_SAMPLES, POSITION_SAMPLES, DENSE_SAMPLES = 12, 24, 64
 #: A solve is clean when the dense check finds at least this fraction of ``delta`` above
 #: every margin (and every joint within its limit): a candidate for the certified check.
 CLEAN = 0.5
@@ -56,39 +60,59 @@ NEAR = 0.05
 POSITION_NEAR = 0.9
 #: Kept inside a position limit (rad) at those samples: the spline bulges between them.
 POSITION_SLACK = 1e-3
+#: Clearance (m) added to ``delta`` each time the caller's check refuses a clean solve.
+CERTIFY_STEP = 0.0005
 _EPS = 1e-6  # rad, the forward-difference step
 
 
 @dataclass
 class PolishStats:
     """What a polish cost: SLSQP iterations, solves, configurations whose clearances were
-    computed, wall seconds."""
+    computed, clean solves the caller's check refused, wall seconds."""
 
     iterations: int = 0
     solves: int = 0
     configurations: int = 0
+    refused: int = 0
     seconds: float = 0.0
 
     def to_dict(self) -> dict:
         return {"iterations": self.iterations, "solves": self.solves, "configurations": self.configurations,
-                "seconds": round(self.seconds, 4)}
+                "refused": self.refused, "seconds": round(self.seconds, 4)}
 
 
 class SplineRows:
-    """The clamped cubic spline through K+2 knots at equal segment times, in normalised time
-    u in [0, 1], as rows of linear maps of the knots: ``q(u) = rows @ knots``."""
+    """The clamped cubic spline through N knots, each segment a fixed fraction of the motion
+    time (equal by default: N = K+2 knots), in normalised time u in [0, 1], as rows of
+    linear maps of the knots: ``q(u) = rows @ knots``."""
 
-    def __init__(self, num_via_points: int) -> None:
+    def __init__(self, num_via_points: int, fractions: np.ndarray | None = None) -> None:
         k = int(num_via_points)
-        self.segments, self.h = k + 1, 1.0 / (k + 1)
+        if fractions is None:
+            self.segments = k + 1
+            self.h = np.full(k + 1, 1.0 / (k + 1))
+            self.edges = np.arange(k + 2) * (1.0 / (k + 1))
+        else:
+            f = np.asarray(fractions, dtype=float)
+            if f.shape != (k + 1,) or not np.all(f > 0):
+                raise ValueError(f"fractions must be {k + 1} positive shares of the motion time, got {f}")
+            self.segments, self.h = k + 1, f / f.sum()
+            self.edges = np.concatenate([[0.0], np.cumsum(self.h)])
+            self.edges[-1] = 1.0
+        self._uniform = fractions is None
         eye = np.eye(k + 2)[None]  # each knot alone: the spline is linear in them
-        self._c = spline_coefficients(eye, np.full((1, k + 1), self.h))[0]  # (K+1, 4, K+2)
+        self._c = spline_coefficients(eye, self.h[None])[0]  # (K+1, 4, K+2)
+
+    def _segment(self, u: np.ndarray) -> np.ndarray:
+        if self._uniform:
+            return np.minimum((u / self.h[0]).astype(int), self.segments - 1)
+        return np.clip(np.searchsorted(self.edges, u, side="right") - 1, 0, self.segments - 1)
 
     def position_velocity(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rows (len(u), K+2) of q and dq/du at normalised times ``u``."""
         u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-        seg = np.minimum((u / self.h).astype(int), self.segments - 1)
-        t = (u - seg * self.h)[:, None]
+        seg = self._segment(u)
+        t = (u - (seg * self.h[0] if self._uniform else self.edges[seg]))[:, None]
         c = self._c[seg]
         q = c[:, 0] + t * (c[:, 1] + t * (c[:, 2] + t * c[:, 3]))
         qd = c[:, 1] + t * (2.0 * c[:, 2] + 3.0 * t * c[:, 3])
@@ -97,61 +121,165 @@ class SplineRows:
     def acceleration_ends(self) -> np.ndarray:
         """Rows (2 (K+1), K+2) of d2q/du2 at both ends of every segment: its extremes, since
         it is linear on each."""
-        c, h = self._c, self.h
+        c, h = self._c, self.h[:, None]
         return np.stack([2.0 * c[:, 2], 2.0 * c[:, 2] + 6.0 * h * c[:, 3]], axis=1).reshape(-1, c.shape[-1])
 
+    def velocity_peaks(self, knots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where each joint's velocity peaks inside each segment (the vertex of its
+        quadratic, clipped to the segment) as rows of dq/du there, (K+1, 6, K+2), and those
+        velocities (K+1, 6).  By the envelope theorem the rows are also the peaks'
+        gradients in the knots: the peak's own move does not change it to first order."""
+        c = self._c  # (S, 4, K+2)
+        a = np.einsum("sik,kj->sij", c, knots)  # (S, 4, 6) each joint's coefficients
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(a[:, 3] != 0.0, -a[:, 2] / (3.0 * a[:, 3]), 0.0)
+        t = np.clip(t, 0.0, self.h[:, None])[:, :, None]  # (S, 6, 1)
+        rows = c[:, None, 1] + 2.0 * t * c[:, None, 2] + 3.0 * t**2 * c[:, None, 3]
+        return rows, np.einsum("sjk,kj->sj", rows, knots)
+
     def grid(self, per_segment: int) -> np.ndarray:
-        return np.linspace(0.0, 1.0, self.segments * int(per_segment) + 1)
+        """``per_segment`` equal steps in every segment, both ends included."""
+        n = int(per_segment)
+        if self._uniform:
+            return np.linspace(0.0, 1.0, self.segments * n + 1)
+        steps = self.edges[:-1, None] + self.h[:, None] * (np.arange(n) / n)[None]
+        return np.append(steps.ravel(), 1.0)
+
+
+@dataclass
+class KnotMap:
+    """The knots (N, 6) rad as an affine map of P free rows z (P, 6): ``offset + basis @ z``
+    (``offset`` (N, 6), ``basis`` (N, P)).  :meth:`inner`: the inner knots free, the ends
+    fixed; a cycle leg's map frees its sections' sine-mode coefficients instead."""
+
+    offset: np.ndarray
+    basis: np.ndarray
+
+    @classmethod
+    def inner(cls, knots: np.ndarray) -> KnotMap:
+        knots = np.asarray(knots, dtype=float)
+        offset = np.zeros_like(knots)
+        offset[[0, -1]] = knots[[0, -1]]
+        return cls(offset, np.eye(len(knots))[:, 1:-1])
+
+    def knots(self, z: np.ndarray) -> np.ndarray:
+        return self.offset + self.basis @ z
+
+
+@dataclass
+class LineRows:
+    """The TCP kept within ``room`` (m) of the segment ``begin``-``end`` (3,) m at normalised
+    times ``u``; ``tcp`` (4, 4) its frame in the flange's."""
+
+    u: np.ndarray
+    begin: np.ndarray
+    end: np.ndarray
+    room: float
+    tcp: np.ndarray
+
+    def deviation(self, q: np.ndarray) -> np.ndarray:
+        """Distances (...) m from the segment of the TCP at joint angles (..., 6) rad."""
+        from aubo_env.cycle_episode import distance_to_segment
+        from aubo_env.cycle_legs import tcp_positions
+
+        return distance_to_segment(tcp_positions(q, self.tcp), self.begin, self.end)
 
 
 def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None = None, delta: float = DELTA,
-           trust: float = TRUST, outer: int = OUTER) -> tuple[np.ndarray | None, PolishStats]:
-    """The least-time spline near ``knots`` (K+2, 6) rad that keeps ``margins`` (obstacle,
-    floor, self; m) plus ``delta`` at every sampled instant and at a dense check: its knots
-    (K+2, 6), or None when no solve passed the dense check.  ``box``: (low, high) (K, 6) rad
-    the via points must stay in (the episode's action box).  Deterministic."""
+           trust: float = TRUST, outer: int = OUTER, certify=None) -> tuple[np.ndarray | None, PolishStats]:
+    """The least-time spline near ``knots`` (K+2, 6) rad, equal segment times, that keeps
+    ``margins`` (obstacle, floor, self; m) plus ``delta`` at every sampled instant and at a
+    dense check: its knots (K+2, 6), or None when no solve passed the dense check.  ``box``:
+    (low, high) (K, 6) rad the via points must stay in (the episode's action box; default
+    the joint limits); ``certify``: None or a function of the knots, as in
+    :func:`polish_map`.  Deterministic."""
+    knots = np.asarray(knots, dtype=float)
+    lim = scenario.limits.position
+    low, high = np.broadcast_to(-lim, knots[1:-1].shape), np.broadcast_to(lim, knots[1:-1].shape)
+    if box is not None:
+        low, high = np.maximum(low, box[0]), np.minimum(high, box[1])
+    knot_map = KnotMap.inner(knots)
+    check = None if certify is None else (lambda z: certify(knot_map.knots(z)))
+    z, stats = polish_map(scenario, knot_map, knots[1:-1], (low, high), margins, delta=delta, trust=trust,
+                          outer=outer, certify=check)
+    return (None if z is None else knot_map.knots(z)), stats
+
+
+def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins: np.ndarray,
+               delta: float = DELTA, trust: float = TRUST, outer: int = OUTER,
+               fractions: np.ndarray | None = None, lines: tuple = (), certify=None
+               ) -> tuple[np.ndarray | None, PolishStats]:
+    """:func:`polish` over the free rows z (P, 6) of ``knot_map``, from ``z0``, within
+    ``box`` (low, high) (P, 6); ``fractions`` (N-1,): each segment's share of the motion
+    time (held; default equal); ``lines``: :class:`LineRows` kept as constraints (checked at
+    their own instants).  ``certify``: None, or a function of z (P, 6) saying whether the
+    caller's own check accepts it; a solve it refuses keeps :data:`CERTIFY_STEP` more
+    clearance from then on (the certified check's bound is looser where points move fast,
+    as a tool's do).  Returns the best clean z (P, 6), or None, and the work."""
     from scipy.optimize import minimize as scipy_minimize  # its import is a second: paid when used
 
     began = time.perf_counter()
     stats = PolishStats()
-    knots = np.asarray(knots, dtype=float)
-    k = knots.shape[0] - 2
+    z0 = np.asarray(z0, dtype=float)
+    n_free = z0.shape[0]
     model, lim = scenario.collision, scenario.limits
     need = np.asarray(margins, dtype=float)[np.asarray(model.public_index, dtype=int)]  # per kind
-    rows = SplineRows(k)
-    start, goal = knots[0], knots[-1]
-    n_z = 6 * k + 1  # the via points, then T
-    u_vel = rows.grid(VELOCITY_SAMPLES)
-    grid_rows, vel_rows = rows.position_velocity(u_vel)
+    rows = SplineRows(knot_map.basis.shape[0] - 2, fractions)
+    basis = knot_map.basis
+    n_z = 6 * n_free + 1  # the free rows, then T
+    grid_rows, _ = rows.position_velocity(rows.grid(POSITION_SAMPLES))
+    _, knot_rows = rows.position_velocity(rows.grid(1))
     acc_rows = rows.acceleration_ends()
     u_dense = rows.grid(DENSE_SAMPLES)
     dense_rows, _ = rows.position_velocity(u_dense)
     vmax, amax, qmax = lim.velocity, lim.acceleration, lim.position
-    low = np.tile(-lim.position, k)
-    high = np.tile(lim.position, k)
-    if box is not None:
-        low, high = np.maximum(low, np.ravel(box[0])), np.minimum(high, np.ravel(box[1]))
+    low, high = np.ravel(box[0]), np.ravel(box[1])
+    line_rows = [rows.position_velocity(line.u)[0] for line in lines]
 
     def full(z: np.ndarray) -> np.ndarray:
-        return np.vstack([start, z[:-1].reshape(k, 6), goal])
+        return knot_map.knots(z[:-1].reshape(n_free, 6))
 
-    def least_time(q_knots: np.ndarray) -> float:
-        return float(max((np.abs(vel_rows @ q_knots) / vmax).max(),
+    def spread(r: np.ndarray, j: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """Jacobian rows (n, 6P) of ``values`` (n,) x the knot rows ``r`` (n, N) of joint ``j``
+        (n,), through the map."""
+        jac = np.zeros((len(j), n_free, 6))
+        jac[np.arange(len(j)), :, j] = values[:, None] * (r @ basis)
+        return jac.reshape(len(j), -1)
+
+    def least_time(q_knots: np.ndarray) -> float:  # exact: the peaks, the knots, the segment ends
+        return float(max((np.abs(rows.velocity_peaks(q_knots)[1]) / vmax).max(),
+                         (np.abs(knot_rows @ q_knots) / vmax).max(),
                          np.sqrt((np.abs(acc_rows @ q_knots) / amax).max())))
 
     def clearances(q: np.ndarray, needed: np.ndarray | None = None) -> np.ndarray:  # q (6, M)
         stats.configurations += q.shape[1]
         return model.clearances(q, needed)
 
+    def lines_fun(z):
+        q_knots = full(z)
+        return np.concatenate([line.room - line.deviation(r @ q_knots) for line, r in zip(lines, line_rows,
+                                                                                           strict=True)])
+
+    def lines_jac(z):
+        q_knots = full(z)
+        blocks = []
+        for line, r in zip(lines, line_rows, strict=True):
+            q = r @ q_knots  # (L, 6)
+            moved = line.deviation(q[None] + _EPS * np.eye(6)[:, None])  # (6, L)
+            grad = (moved - line.deviation(q)[None]) / _EPS
+            jac = np.zeros((len(q), n_z))
+            jac[:, :-1] = -((r @ basis)[:, :, None] * grad.T[:, None, :]).reshape(len(q), -1)
+            blocks.append(jac)
+        return np.vstack(blocks)
+
     u_set = rows.grid(CLEARANCE_SAMPLES)
-    z = np.concatenate([np.clip(knots[1:-1].ravel(), low, high), [least_time(knots)]])
-    best = None
+    z = np.concatenate([np.clip(z0.ravel(), low, high), [least_time(knot_map.knots(z0))]])
+    best, failures = None, 0
     for _ in range(int(outer)):
         q_knots = full(z)
         # This solve's limit rows (velocity, acceleration, position: _joint_rows) and the
         # sampled instants whose clearance is near its margin.
-        rows_of, joint_of, limit_of, power_of = _joint_rows(rows, q_knots, u_vel, vel_rows, grid_rows,
-                                                            acc_rows, lim)
+        rows_of, joint_of, limit_of, power_of = _joint_rows(q_knots, knot_rows, grid_rows, acc_rows, lim)
         pos_rows, _ = rows.position_velocity(u_set)
         sampled = clearances((pos_rows @ q_knots).T)
         kind, which = np.nonzero(sampled - (need + delta)[:, None] < NEAR)
@@ -170,14 +298,23 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
 
         def limits_jac(z, r=rows_of, j=joint_of, bound=limit_of, power=power_of):
             jac = np.zeros((2, j.size, n_z))
-            n = np.arange(j.size)
-            for k_via in range(k):
-                jac[0, n, 6 * k_via + j] = -r[:, k_via + 1]
+            jac[0, :, :-1] = spread(r, j, -np.ones(j.size))
             jac[1, :, :-1] = -jac[0, :, :-1]
             jac[:, :, -1] = bound * power * z[-1] ** np.maximum(power - 1, 0)
             return jac.reshape(-1, n_z)
 
-        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own):
+        def peaks_fun(z):
+            return (vmax * z[-1] - np.abs(rows.velocity_peaks(full(z))[1])).ravel()
+
+        def peaks_jac(z):
+            at, speed = rows.velocity_peaks(full(z))  # (S, 6, N), (S, 6)
+            jac = np.zeros((at.shape[0] * 6, n_z))
+            jac[:, :-1] = spread(at.reshape(-1, at.shape[-1]), np.tile(np.arange(6), at.shape[0]),
+                                 -np.sign(speed).ravel())
+            jac[:, -1] = np.tile(vmax, at.shape[0])
+            return jac
+
+        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own, delta=delta):
             return clearances((c_rows @ full(z)).T, own)[kind, index] - need[kind] - delta
 
         def clearance_jac(z, c_rows=c_rows, kind=kind, index=index, own7=own7):
@@ -188,15 +325,18 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
             moves = [c[index, (j + 1) * n + index] - c[index, index] for j in range(6)]
             grad = np.stack(moves, axis=1) / _EPS
             jac = np.zeros((n, n_z))
-            jac[:, :-1] = (c_rows[:, 1:-1, None] * grad[:, None, :]).reshape(n, -1)
+            jac[:, :-1] = ((c_rows @ basis)[:, :, None] * grad[:, None, :]).reshape(n, -1)
             return jac
 
+        constraints = [{"type": "ineq", "fun": limits_fun, "jac": limits_jac},
+                       {"type": "ineq", "fun": peaks_fun, "jac": peaks_jac},
+                       {"type": "ineq", "fun": clearance_fun, "jac": clearance_jac}]
+        if lines:
+            constraints.append({"type": "ineq", "fun": lines_fun, "jac": lines_jac})
         centre = z[:-1]
         bounds = list(zip(np.maximum(low, centre - trust), np.minimum(high, centre + trust), strict=True))
         result = scipy_minimize(lambda z: (z[-1], np.eye(n_z)[-1]), z, jac=True, method="SLSQP",
-                                bounds=bounds + [(1e-3, None)],
-                                constraints=[{"type": "ineq", "fun": limits_fun, "jac": limits_jac},
-                                             {"type": "ineq", "fun": clearance_fun, "jac": clearance_jac}],
+                                bounds=bounds + [(1e-3, None)], constraints=constraints,
                                 options={"maxiter": MAX_ITER, "ftol": 1e-10})
         stats.iterations += int(result.nit)
         stats.solves += 1
@@ -206,15 +346,25 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
         dense = clearances(path.T) - need[:, None]
         worst = float(dense.min())
         ok = worst >= CLEAN * delta and bool(np.all(np.abs(path) <= qmax))
+        ok = ok and (not lines or bool(lines_fun(new).min() >= 0.0))
+        if ok and certify is not None and not certify(new[:-1].reshape(n_free, 6)):
+            stats.refused += 1
+            delta += CERTIFY_STEP
+            z = new  # solved again from there: only the kept clearance changed
+            continue
         if ok and (best is None or new[-1] < best[1]):
-            best = (full(new), float(new[-1]))
+            best = (new[:-1].reshape(n_free, 6), float(new[-1]))
         if not ok:  # the dense minima below the margin join the sampled instants
             lowest = (dense <= np.roll(dense, 1, axis=1)) & (dense <= np.roll(dense, -1, axis=1))
             dips = (dense < delta) & lowest
             u_set = np.unique(np.concatenate([u_set, u_dense[np.nonzero(dips)[1]]]))
         if not result.success or new[-1] > 1.2 * z[-1]:
+            failures += 1
+            if failures >= MAX_FAILURES:
+                break
             trust *= 0.5
             continue
+        failures = 0
         settled = ok and abs(new[-1] - z[-1]) < 1e-4 * z[-1]
         z = new
         if settled:
@@ -227,7 +377,8 @@ class Polisher:
     """The last stage of :class:`~optimizers.pipeline.PlanPipeline`: :func:`polish` of its
     best via points on the task's own model and margins (obstacle and floor
     ``clearance_margin``, own pairs ``self_margin``; m), inside the env's action box
-    (``via_range`` rad around the line)."""
+    (``via_range`` rad around the line), each clean solve certified by the episode's own
+    check (the env's, for these margins and via points)."""
 
     def __init__(self, scenario, num_via_points: int, clearance_margin: float, self_margin: float = 0.0,
                  via_range: float = np.pi / 2) -> None:
@@ -236,6 +387,21 @@ class Polisher:
         fractions = np.arange(1, self.num_via + 1) / (self.num_via + 1)
         self.line = scenario.start + fractions[:, None] * (scenario.goal - scenario.start)
         self.via_range = float(via_range)
+        self._episode = None
+
+    def certified(self, knots: np.ndarray) -> bool:
+        """Whether the episode's certified check and limits accept the spline through
+        ``knots`` (K+2, 6) rad at equal segment times (scaled to the limits)."""
+        if self._episode is None:
+            from aubo_env.envs.trajectory_env import episode_config
+            from aubo_env.episode import Episode
+
+            margin, _, self_margin = self.margins
+            self._episode = Episode(self.scenario, episode_config(
+                num_via_points=self.num_via, timing="min_feasible", clearance_margin=float(margin),
+                self_margin=float(self_margin)))
+        durations = np.full((1, self.num_via + 1), 1.0 / (self.num_via + 1))
+        return bool(self._episode.score(np.asarray(knots)[None], durations)["feasible"][0])
 
     def candidate(self, offsets: np.ndarray, delta: float) -> tuple[np.ndarray | None, PolishStats]:
         """The polished via-point offsets (K, 6) rad from the line, or None, and the work."""
@@ -244,25 +410,18 @@ class Polisher:
         # Just inside the action box, so that the action's clipping leaves the path alone.
         room = self.via_range * (1.0 - 1e-6)
         box = (self.line - room, self.line + room)
-        polished, stats = polish(sc, knots, self.margins, box=box, delta=delta)
+        polished, stats = polish(sc, knots, self.margins, box=box, delta=delta, certify=self.certified)
         return (None if polished is None else polished[1:-1] - self.line), stats
 
 
-def _joint_rows(rows: SplineRows, q_knots, u_vel, vel_rows, grid_rows, acc_rows, lim) -> tuple:
-    """The limit constraints of a solve as rows of the knots, one joint each: (rows (n, K+2),
-    joint (n,), limit (n,), power of T (n,)), meaning ``|rows @ q[:, joint]| <= limit T^power``.
-    Velocity where each joint's |q'| peaks on each segment now and at the knots (the peaks
-    move little within a trust region); acceleration at every segment end (exact: linear on
-    each); position where a joint comes near its limit (a spline may overshoot a knot)."""
-    speed = np.abs(vel_rows @ q_knots)  # (U, 6)
-    seg = np.minimum((u_vel / rows.h).astype(int), rows.segments - 1)
-    # Every joint at every joint's peak: a peak that moves within the trust region is then
-    # still held near where another joint's was.
-    peaks = np.concatenate([np.flatnonzero(seg == s)[np.argmax(speed[seg == s], axis=0)]
-                            for s in range(rows.segments)])
-    at = np.unique(np.concatenate([peaks, np.searchsorted(u_vel, rows.grid(1))]))
-    vel_r = np.repeat(vel_rows[at], 6, axis=0)
-    vel_j = np.tile(np.arange(6), at.size)
+def _joint_rows(q_knots, knot_rows, grid_rows, acc_rows, lim) -> tuple:
+    """The linear limit constraints of a solve as rows of the knots, one joint each: (rows
+    (n, K+2), joint (n,), limit (n,), power of T (n,)), meaning ``|rows @ q[:, joint]| <=
+    limit T^power``.  Velocity at the knots (a segment's inner peak is the nonlinear
+    ``peaks`` constraint); acceleration at every segment end (exact: linear on each);
+    position where a joint comes near its limit (a spline may overshoot a knot)."""
+    vel_r = np.repeat(knot_rows, 6, axis=0)
+    vel_j = np.tile(np.arange(6), len(knot_rows))
     acc_r = np.repeat(acc_rows, 6, axis=0)
     acc_j = np.tile(np.arange(6), len(acc_rows))
     near_at, near_j = np.nonzero(np.abs(grid_rows @ q_knots) > POSITION_NEAR * lim.position)

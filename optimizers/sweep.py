@@ -28,7 +28,8 @@ from aubo_env.scenario import Scenario, paper_scenario, random_scenario
 
 from .driver import OPTIMIZERS, minimize
 from .objective import EpisodeObjective
-from .pipeline import MIN_VIA_POINTS, planner_setup
+from .pipeline import MIN_VIA_POINTS
+from .planner_setup import planner_setup
 
 KNOWN_KEYS = ("scenarios", "optimizers", "seeds", "budget", "num_via_points", "timing", "clearance_margin")
 

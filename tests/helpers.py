@@ -43,6 +43,6 @@ def unpolished(monkeypatch) -> None:
     """Pipelines made from here on have no polish stage: for tests of the search stages'
     own behaviour (warm starts, probes, the direct cubic's fallback), which the polish, by
     planning nearly every task to its optimum in a few thousand episodes, would hide."""
-    from optimizers import pipeline
+    from optimizers import planner_setup
 
-    monkeypatch.setattr(pipeline, "Polisher", lambda *args, **kwargs: None)
+    monkeypatch.setattr(planner_setup, "Polisher", lambda *args, **kwargs: None)

@@ -258,7 +258,7 @@ def least_budget(message: str) -> int:
 
 
 def test_a_budget_too_small_for_the_pipeline_says_the_least_that_runs(capsys, tmp_path):
-    from optimizers.pipeline import make_pipeline
+    from optimizers.planner_setup import make_pipeline
 
     err = refused(capsys, ["optimize", "--budget", "1", "--out", str(tmp_path), "--quiet", "--no-plots"])
     least = least_budget(err)

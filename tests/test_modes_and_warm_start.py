@@ -10,7 +10,8 @@ from aubo_env.episode import Episode, EpisodeConfig
 from aubo_env.scenario import paper_scenario
 from optimizers.driver import minimize
 from optimizers.objective import EpisodeObjective
-from optimizers.pipeline import make_pipeline, pipeline_env_kwargs
+from optimizers.pipeline import pipeline_env_kwargs
+from optimizers.planner_setup import make_pipeline
 
 K = 6
 

@@ -12,11 +12,11 @@ from optimizers.pipeline import (
     PlanPipeline,
     base_offsets,
     bump,
-    make_pipeline,
     pipeline_env_kwargs,
     rest_to_rest,
     sine_basis,
 )
+from optimizers.planner_setup import make_pipeline
 
 K = 6
 
@@ -119,7 +119,7 @@ def test_short_run_is_feasible_and_within_the_limits(objective):
 
 
 def test_planner_setup_defaults_per_planner_and_refuses_free_timing():
-    from optimizers.pipeline import planner_setup
+    from optimizers.planner_setup import planner_setup
 
     sc = paper_scenario()
     opt, kwargs = planner_setup("pipeline", sc)
@@ -142,7 +142,7 @@ def test_the_margin_never_exceeds_the_tasks_own_clearance():
     from aubo_env.collision import configuration_clearances
     from aubo_env.obstacles import HalfSpace
     from aubo_env.scenario import Scenario
-    from optimizers.pipeline import planner_setup
+    from optimizers.planner_setup import planner_setup
 
     start, goal = np.deg2rad([17, 93, 83, 0, -26, 110]), np.deg2rad([-60, 47, 56, 100, -161, -80])
     sc = Scenario(start, goal, (), 0.05)

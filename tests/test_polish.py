@@ -14,7 +14,8 @@ from aubo_env.scenario import Scenario, as_scenario
 from aubo_env.trajectory import CubicTrajectory
 from optimizers.driver import minimize
 from optimizers.objective import EpisodeObjective
-from optimizers.pipeline import make_pipeline, pipeline_env_kwargs
+from optimizers.pipeline import pipeline_env_kwargs
+from optimizers.planner_setup import make_pipeline
 from optimizers.polish import PolishStats, SplineRows
 
 
@@ -83,13 +84,14 @@ def test_a_polished_plan_keeps_the_margin_from_boxes_and_cylinders_by_pybullet(o
 
 def test_a_candidate_the_certified_check_refuses_leaves_the_search_best(monkeypatch):
     """A polish whose candidates all collide (the straight line through the sphere): the
-    pipeline keeps what the search found, after its three tries."""
+    pipeline keeps what the search found, after its three tries in each of its runs."""
     from optimizers import pipeline
 
     def colliding(self, offsets, delta):
         return np.zeros_like(offsets), PolishStats()
 
-    unpolished, _ = _search(None, 1_527, polish=False)
+    # The same runs without the polish's reserved episodes: 3 runs of 510 - 3.
+    unpolished, _ = _search(None, 1_521, polish=False)
     monkeypatch.setattr(pipeline.Polisher, "candidate", colliding)
     keep = []
     objective = EpisodeObjective("AuboTrajectory-v0", None, **pipeline_env_kwargs())
@@ -97,5 +99,77 @@ def test_a_candidate_the_certified_check_refuses_leaves_the_search_best(monkeypa
                       callback=lambda o: keep[:1] or keep.append(o))
     assert result.f == unpolished.f  # the search's best stands
     tries = keep[0].polish_record
-    assert len(tries) == 3 and all(t["cost"] > 30.0 for t in tries)  # each scored: in collision
-    assert [t["delta_m"] for t in tries] == pytest.approx([0.001, 0.0015, 0.002])
+    assert len(tries) == 9 and all(t["cost"] > 30.0 for t in tries)  # each scored: in collision
+    assert [t["run"] for t in tries] == [0, 0, 0, 1, 1, 1, 2, 2, 2]
+    assert [t["delta_m"] for t in tries] == pytest.approx([0.001, 0.0015, 0.002] * 3)
+
+
+def test_the_velocity_peaks_are_the_splines_sampled_maxima():
+    rng = np.random.default_rng(1)
+    k = 4
+    knots = rng.uniform(-1, 1, (k + 2, 6))
+    rows = SplineRows(k)
+    at, speed = rows.velocity_peaks(knots)
+    traj = CubicTrajectory(knots, np.full(k + 1, 1.0 / (k + 1)))  # T = 1: d/dt = d/du
+    for s in range(k + 1):
+        t = np.linspace(s / (k + 1), (s + 1) / (k + 1) - 1e-12, 20_001)
+        qd = traj.sample(t)[1]
+        inner = np.abs(qd).max(axis=0)
+        # the vertex (or an end when it lies outside): at most the sampled maximum, and the
+        # maximum itself where it is inside the segment
+        assert np.all(np.abs(speed[s]) <= inner * (1 + 1e-7))  # the samples are 1e-5 apart
+        interior = (np.abs(qd[0]) < inner - 1e-6) & (np.abs(qd[-1]) < inner - 1e-6)
+        np.testing.assert_allclose(np.abs(speed[s])[interior], inner[interior], rtol=1e-6)
+        np.testing.assert_allclose(np.einsum("jk,kj->j", at[s], knots), speed[s], atol=1e-12)
+
+
+def test_the_polish_reaches_the_least_time_a_grid_search_finds():
+    """No obstacle, only joint 1 moving, two via points: the least time of the clamped
+    spline is a 2-D problem a grid search solves with the spline's own exact peaks."""
+    from aubo_env.robot import JointLimits
+    from aubo_env.trajectory import min_feasible_scale, spline_coefficients
+    from optimizers.polish import polish
+
+    start = np.deg2rad([0.0, 0.0, 90.0, 0.0, 90.0, 0.0])
+    goal = start + np.array([2.0, 0, 0, 0, 0, 0])
+    scenario = Scenario(start, goal, [], link_radius=0.05)
+    lim = JointLimits()
+    grid = np.linspace(0.0, 2.0, 401)
+    a, b = np.meshgrid(grid, grid, indexing="ij")
+    knots = np.repeat(np.stack([start, start, start, goal])[None], a.size, axis=0)
+    knots[:, 1, 0] += a.ravel()
+    knots[:, 2, 0] += b.ravel()
+    unit = np.full((a.size, 3), 1.0)
+    least = min_feasible_scale(spline_coefficients(knots, unit), unit, lim.velocity, lim.acceleration)
+    line = np.stack([start, start + (goal - start) / 3, start + 2 * (goal - start) / 3, goal])
+    polished, _ = polish(scenario, line, np.zeros(3))
+    traj = CubicTrajectory(polished, np.full(3, 1.0))
+    found = float(min_feasible_scale(traj.coefficients[None], traj.durations[None], lim.velocity,
+                                     lim.acceleration)[0])
+    assert found <= least.min() * (1 + 2e-4)  # the grid's step is 5 mrad: it is not exact either
+    assert found >= least.min() * (1 - 2e-3)
+
+
+def test_a_solve_the_callers_check_refuses_keeps_more_clearance():
+    """The caller's check here is PyBullet's: at least 3 mm of obstacle clearance every
+    millisecond.  The polish, told 1 mm, ends where PyBullet finds the 3 mm."""
+    import gymnasium as gym
+
+    from optimizers.polish import polish
+
+    paper = as_scenario(None)
+    found, _ = _search(paper, 1_527, polish=False)
+    env = gym.make("AuboTrajectory-v0", scenario=paper, **pipeline_env_kwargs()).unwrapped
+    knots = env.unwrapped.episode.decode(np.asarray(found.x, np.float32)[None])[0][0]
+
+    def pybullet_3mm(q_knots):
+        traj = CubicTrajectory(q_knots, np.full(len(q_knots) - 1, 1.0))
+        return bool(env.exact_clearances(traj, dt=0.001)[0] >= 0.003)
+
+    try:
+        polished, stats = polish(paper, knots, np.array([0.001, 0.001, 0.0]), certify=pybullet_3mm)
+        assert polished is not None and stats.refused >= 1
+        traj = CubicTrajectory(polished, np.full(len(polished) - 1, 1.0))
+        assert env.exact_clearances(traj, dt=0.001)[0] >= 0.003
+    finally:
+        env.close()

@@ -204,7 +204,7 @@ def test_the_margin_keeps_obstacles_away_but_not_the_arms_own_links():
 
 def test_a_margin_the_ends_cannot_keep_is_refused_with_the_one_that_would_work():
     from aubo_env.scenario import Scenario
-    from optimizers.pipeline import planner_setup
+    from optimizers.planner_setup import planner_setup
 
     start, goal = np.deg2rad([0, 0, 0, 60, 30, 0]), np.deg2rad([30, 10, 20, 60, 30, 0])
     q = forward_kinematics(start)

@@ -11,7 +11,7 @@ from aubo_env.scenario import Scenario
 
 from ..driver import make_optimizer, minimize
 from ..objective import EpisodeObjective
-from ..pipeline import planner_setup
+from ..planner_setup import planner_setup
 
 #: The most episodes a probe of one branch choice takes (the pipeline's stages need about
 #: 3,000); with many choices each takes less, so that the probes spend at most half the run's
@@ -113,6 +113,8 @@ def choose_branches(scenario: Scenario, choices: list, optimizer, budget: int, s
             opt = optimizer if isinstance(optimizer, str) else copy.deepcopy(optimizer)
             opt, env_kwargs = planner_setup(opt, variant, num_via_points, timing, clearance_margin,
                                             self_margin)
+            if getattr(opt, "restarts", 1) > 1:  # a probe ranks the choice: one run, one polish
+                opt.restarts = 1
             objective = EpisodeObjective("AuboTrajectory-v0", variant, **env_kwargs)
             key = {"probe": index, "scenario": {k: v for k, v in variant.to_dict().items() if k != "name"},
                    "env": env_kwargs, "optimizer": make_optimizer(opt).name, "seed": int(seed),

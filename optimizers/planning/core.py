@@ -28,7 +28,8 @@ from ..base import AskTell
 from ..bka import BlackWingedKite
 from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
-from ..pipeline import PlanPipeline, default_budget, planner_setup
+from ..pipeline import PlanPipeline
+from ..planner_setup import default_budget, planner_setup
 from .branches import choose_branches
 from .policy import pipeline_warm_start, pipeline_warm_start_record, policy_proposal
 from .verdict import by_kind, infeasible_reason, near_contact_end
@@ -143,7 +144,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     ``optimizer``: ``"pipeline"`` (the default, :mod:`optimizers.pipeline`), a name in
     :data:`~optimizers.driver.OPTIMIZERS` or an :class:`AskTell` instance.
     ``num_via_points`` and ``clearance_margin`` (m, to the obstacles and the floor, for the
-    arm and its tool) default per planner (:data:`~optimizers.pipeline.PLANNER_DEFAULTS`: 6
+    arm and its tool) default per planner (:data:`~optimizers.planner_setup.PLANNER_DEFAULTS`: 6
     via points and 1 mm for the pipeline, 2 and 0 for the others); ``self_margin`` (m,
     between the arm's own links and the tool) defaults to 0.  ``retime="toppra"`` also re-times
     the best path with TOPP-RA (time-optimal on its grid of path points, then stretched to
@@ -163,7 +164,7 @@ def plan(scenario: Scenario | str | dict | None = None, optimizer: str | AskTell
     (the scenario, the env settings, the optimiser and its settings, seed, budget, the
     package version, a warm start), and resuming refuses one of another run.
 
-    ``budget`` (default per planner, :func:`~optimizers.pipeline.default_budget`: 3,030 for
+    ``budget`` (default per planner, :func:`~optimizers.planner_setup.default_budget`: 3,030 for
     the pipeline, 30,030 for the others) counts every episode: the inverse kinematics branch
     probes of pose ends (:mod:`.branches`; each checkpointed beside ``checkpoint``, on the
     same progress bar) take their share and the winning branch the rest.  ``time_limit`` (s): no batch starts

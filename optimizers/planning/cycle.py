@@ -30,7 +30,8 @@ from ..base import AskTell
 from ..cycle_pipeline import CyclePipeline
 from ..driver import OptimizeResult, make_optimizer, minimize
 from ..objective import EpisodeObjective
-from ..pipeline import CLEARANCE_MARGIN, kept_margins
+from ..pipeline import CLEARANCE_MARGIN
+from ..planner_setup import kept_margins
 from .branches import choose_cycle_branches
 from .core import EXACT_DT, PYBULLET_AGREEMENT, PlanningError
 
@@ -187,6 +188,7 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
         settings["leg_budgets"] = opt.leg_budgets(search_budget)
         if live:  # a resumed run that had nothing left to do ran no batch: its legs' starts are unknown
             settings["leg_starts"] = list(live[0].leg_starts)
+            settings["polish"] = list(live[0].polish_record)
     if result.stopped:
         settings["stopped"] = (f"{result.stopped}: the search stopped {time_limit:g} s in, after "
                                f"{result.evaluations} of its {budget} evaluations")

@@ -139,9 +139,11 @@ class PlanPipeline(AskTell):
 
     ``start``, ``goal`` (6,) rad: the task's, for the base motion.  ``stages``: a tuple of
     (kind, fraction, half-width) with kind ``"bka-bumps"`` or ``"cmaes-sines"``,
-    ``fraction`` of the budget, ``half-width`` (rad) of the coefficient box.
-    ``via_range`` (rad) must be the env's (default pi/2).  The caller's bounds must be the
-    env's action box, (7K+1) x [-1, 1].
+    ``fraction`` of a run's budget, ``half-width`` (rad) of the coefficient box.
+    ``via_range`` (rad) must be the env's (default pi/2).  ``polish``: the last stage of each
+    run (:class:`~optimizers.polish.Polisher`, or None); ``restarts``: the runs the budget
+    is split into, each from the base motion, the best kept.  The caller's bounds must be
+    the env's action box, (7K+1) x [-1, 1].
     """
 
     name = "pipeline"

@@ -59,6 +59,7 @@ from .bka import BlackWingedKite
 from .cycle_polish import LegPolisher
 from .peers import CMAES
 from .pipeline import POLISH_DELTA, POLISH_DELTA_STEP, POLISH_TRIES
+from .polish import polish_tries
 
 #: Each leg's stages: (kind, share of its episodes).
 STAGES = (("bka-detours", 0.1), ("cmaes-base", 0.3), ("cmaes-best", 0.6))
@@ -215,15 +216,13 @@ class CyclePipeline(AskTell):
         return True
 
     def _ask_polish(self) -> np.ndarray:
-        tries = [r for r in self.polish_record if r["leg"] == self._leg]
-        while True:  # a try that ends with no clean solve is tried again, keeping more
-            candidate, stats = self.polish.candidate(self._leg, self._polish_block, self._polish_delta)
-            self.polish_record.append({"leg": self._leg, "delta_m": self._polish_delta, **stats.to_dict(),
-                                       "cost": None})
-            tries.append(self.polish_record[-1])
-            if candidate is not None or len(tries) >= POLISH_TRIES:
-                break
-            self._polish_delta += POLISH_DELTA_STEP
+        leg = self._leg
+
+        def candidate_of(block, delta):
+            return self.polish.candidate(leg, block, delta)
+
+        candidate = polish_tries(candidate_of, self._polish_block, self._polish_delta, self._leg_tries(),
+                                 POLISH_TRIES, POLISH_DELTA_STEP, self.polish_record, {"leg": leg})
         lo, hi = self._edges[self._leg], self._edges[self._leg + 1]
         self._polish_done = candidate is None  # then the best is asked again (one episode)
         self._polish_block = self._best[lo:hi].copy() if candidate is None else candidate
@@ -238,16 +237,19 @@ class CyclePipeline(AskTell):
         self.polish_record[-1]["accepted"] = bool(f < self._leg_best)
         block, self._polish_block = self._polish_block, None
         lo, hi = self._edges[self._leg], self._edges[self._leg + 1]
-        tries = sum(r["leg"] == self._leg for r in self.polish_record)
         if f < self._leg_best:
             self._leg_best, self._best[lo:hi] = f, block
-        elif not self._polish_done and tries < POLISH_TRIES and self.evaluations + 1 <= self.budget:
+        elif (not self._polish_done and self._leg_tries() < POLISH_TRIES
+              and self.evaluations + 1 <= self.budget):
             self._polish_block = block
             self._polish_delta = self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP
             self.batch_size = 1
             return
         self._polished = self._leg
         self._next()
+
+    def _leg_tries(self) -> int:
+        return sum(r["leg"] == self._leg for r in self.polish_record)
 
     @property
     def leg(self) -> int:

@@ -95,7 +95,7 @@ from aubo_env.modes import (  # noqa: F401  (the representation's parts, re-expo
 from .base import AskTell
 from .bka import BlackWingedKite
 from .peers import CMAES
-from .polish import Polisher
+from .polish import Polisher, polish_tries
 
 #: Fine via points of the default episode.
 NUM_VIA_POINTS = 6
@@ -228,7 +228,6 @@ class PlanPipeline(AskTell):
         self._runs = self.run_budgets(self.budget)
         self._run = 0
         self._budgets = self.stage_budgets(self._runs[0])
-        self._kept = (np.inf, None)  # the best of the finished runs: (cost, offsets)
         self._stage = -1
         self._stage_evals = 0
         self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
@@ -325,10 +324,8 @@ class PlanPipeline(AskTell):
         self._end_run()
 
     def _end_run(self) -> None:
-        """Keep the run's best if it is the best so far; start the next run from the base
-        motion, or end (the best of the runs as the pipeline's best)."""
-        if self._own_best_f < self._kept[0]:
-            self._kept = (self._own_best_f, self._best_offsets.copy())
+        """Start the next run from the base motion, or end.  The best of the runs needs no
+        keeping here: it is the base class's ``best_x``, over every evaluation told."""
         self._run += 1
         if self._run < len(self._runs):
             self._stage = -1
@@ -337,8 +334,6 @@ class PlanPipeline(AskTell):
             self._budgets = self.stage_budgets(self._runs[self._run])
             self._next_stage()
             return
-        if self._kept[1] is not None:
-            self._own_best_f, self._best_offsets = self._kept[0], self._kept[1]
         self.batch_size = self.budget + 1  # nothing left: minimize stops
 
     def _polish_next(self, offsets: np.ndarray, delta: float) -> None:
@@ -355,13 +350,9 @@ class PlanPipeline(AskTell):
         if self._warm is not None:  # the warm start, alone
             return (self.actions(self._warm[None]) + 1.0) / 2.0
         if self._polish_offsets is not None:  # the polish's candidate, alone
-            while True:  # a try that ends with no clean solve is tried again, keeping more
-                candidate, stats = self.polish.candidate(self._polish_offsets, self._polish_delta)
-                self.polish_record.append({"run": self._run, "delta_m": self._polish_delta, **stats.to_dict(),
-                                           "cost": None})
-                if candidate is not None or self._run_tries() >= POLISH_TRIES:
-                    break
-                self._polish_delta += POLISH_DELTA_STEP
+            candidate = polish_tries(self.polish.candidate, self._polish_offsets, self._polish_delta,
+                                     self._run_tries(), POLISH_TRIES, POLISH_DELTA_STEP, self.polish_record,
+                                     {"run": self._run})
             # No candidate: the best is asked again (one episode), and the polish ends.
             self._polish_offsets = self._best_offsets if candidate is None else candidate
             self._polish_done = candidate is None

@@ -373,6 +373,23 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     return (None if best is None else best[0]), stats
 
 
+def polish_tries(candidate_of, start, delta: float, tried: int, tries: int, step: float, record: list,
+                 tag: dict):
+    """A pipeline's next polish candidate: ``candidate_of(start, delta)`` -> (candidate or None,
+    :class:`PolishStats`), tried again keeping ``step`` m more while it finds none, until
+    ``tries`` tries in all (``tried`` of them made before).  Each try is appended to
+    ``record`` as ``tag`` with its ``delta_m``, its work and ``cost`` None (the caller fills
+    it in once the candidate is scored).  Returns the candidate, or None when no try found
+    one."""
+    while True:
+        candidate, stats = candidate_of(start, delta)
+        record.append({**tag, "delta_m": delta, **stats.to_dict(), "cost": None})
+        tried += 1
+        if candidate is not None or tried >= tries:
+            return candidate
+        delta += step
+
+
 class Polisher:
     """The last stage of :class:`~optimizers.pipeline.PlanPipeline`: :func:`polish` of its
     best via points on the task's own model and margins (obstacle and floor

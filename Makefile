@@ -30,7 +30,7 @@ optimize: $(VENV)/.core
 
 test: $(VENV)/.full
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
 $(VENV)/.bench: $(VENV)/.core
 	$(EDITABLE) ".[bench]"

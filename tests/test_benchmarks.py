@@ -1,16 +1,31 @@
-"""Benchmarks are not tests, but each must run: a smoke run at tiny sizes."""
+"""Benchmarks are not tests, but each must run: a smoke run at tiny sizes, one benchmark a
+test (so that a parallel test run spreads them over its workers)."""
 
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
+#: Each benchmark of ``benchmarks/run.py --only`` and what its table must print.
+PRINTS = {
+    "throughput": ["## Trajectory evaluations per second", "batched / PyBullet"],
+    "plans": ["## Plan quality", "### The same tasks with the real arm's envelope"],
+    "main": ["## The main job"],
+    "cycle": ["## Whole cycles"],
+    "gap": ["## The gap to the limit"],
+    "league": ["## The optimiser league: CEC-2022"],
+    "quality": ["BKA's pull toward the origin", "median / bang-bang bound"],
+    "warm": ["## The kept random-task policies"],
+}
 
-def test_benchmarks_run_at_tiny_size_and_print_their_tables():
-    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "run.py"), "--quick"],
+
+@pytest.mark.parametrize("name", sorted(PRINTS))
+def test_each_benchmark_runs_at_tiny_size_and_prints_its_table(name):
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "run.py"), "--quick", "--only", name],
                           capture_output=True, text=True, cwd=ROOT, timeout=900)
     assert done.returncode == 0, done.stderr
-    assert "batched / PyBullet" in done.stdout
-    assert "BKA's pull toward the origin" in done.stdout
-    assert "median / bang-bang bound" in done.stdout
+    for text in PRINTS[name]:
+        assert text in done.stdout, f"{name}: {text!r} not printed"

@@ -53,19 +53,10 @@ def _run(scenario, budget: int, policy=None) -> dict:
 
 
 def _policy_row(model, seed: int) -> dict:
-    import gymnasium as gym
-
     from optimizers import rl
-    from optimizers.rl import held_out_task
 
-    scenario, observed = held_out_task(seed, model)
-    env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed, **rl.episode_kwargs(model))
-    obs, _ = env.reset(seed=seed)
-    action, _ = model.predict(obs, deterministic=True)
-    *_, info = env.step(np.asarray(action, np.float32))
-    strict = bool(info["feasible"] and (env.unwrapped.exact_clearances(info["trajectory"]) >= 0).all())
-    env.close()
-    return {"feasible": bool(info["feasible"]), "strict": strict, "time": float(info["duration"])}
+    (row,) = rl.evaluate_policy(model, [seed], strict=True)
+    return {"feasible": bool(row["feasible"]), "strict": row["strict"], "time": float(row["duration_s"])}
 
 
 def run(quick: bool = False) -> str:

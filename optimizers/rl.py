@@ -220,8 +220,11 @@ def held_out_task(seed: int, model=None) -> tuple:
     return random_scenario(rng), {}
 
 
-def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None) -> list[dict]:
-    """Deterministic actions on the held-out random tasks of :func:`held_out_task`."""
+def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None,
+                    strict: bool = False) -> list[dict]:
+    """Deterministic actions on the held-out random tasks of :func:`held_out_task`; with
+    ``strict`` each row also says whether the motion is feasible and clear by PyBullet's
+    distances every 1 ms (``"strict"``)."""
     rows = []
     for seed in scenario_seeds:
         scenario, observed = held_out_task(seed, model)
@@ -232,6 +235,9 @@ def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None) -> li
         _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
         rows.append({"scenario_seed": int(seed), "feasible": info["feasible"], "duration_s": info["duration"],
                      "action": np.asarray(action, dtype=np.float32)})
+        if strict:
+            rows[-1]["strict"] = bool(info["feasible"] and (
+                env.unwrapped.exact_clearances(info["trajectory"]) >= 0).all())
         env.close()
     return rows
 

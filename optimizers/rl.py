@@ -237,7 +237,7 @@ def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None,
                      "action": np.asarray(action, dtype=np.float32)})
         if strict:
             rows[-1]["strict"] = bool(info["feasible"] and (
-                env.unwrapped.exact_clearances(info["trajectory"]) >= 0).all())
+                env.unwrapped.exact_clearances(info["trajectory"], dt=0.001) >= 0).all())
         env.close()
     return rows
 

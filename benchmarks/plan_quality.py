@@ -36,6 +36,8 @@ Every result is re-checked "strictly": the certified verdict of the episode, the
 A run that is not strict counts as an infinite time.  Per task and planner: median and
 worst time over the seeds, the strict rate, episodes to within 1 % of the run's final
 cost (median), wall time per run (median, one core), cubic / TOPP-RA on the same path,
+the episodes the default's runs used where they stopped early (median; ``AGREE`` in
+:mod:`optimizers.pipeline`: a run that plans the best time again ends them),
 and for the hard tasks our median / the peer's ``T_median_s``.  Resumable: each run is a
 line of ``results/plan_quality.jsonl``.
 """
@@ -150,7 +152,8 @@ def run_one(sc: Scenario, method: str, budget: int, seed: int) -> dict:
         toppra = retime_toppra(p.trajectory, sc.limits).duration
     except RuntimeError:  # TOPP-RA's own solver finds no parametrisation of some paths
         toppra = None
-    row = {"time": p.trajectory.duration, "wall": wall, "episodes_1pct": int(within), "toppra": toppra}
+    row = {"time": p.trajectory.duration, "wall": wall, "episodes_1pct": int(within), "toppra": toppra,
+           "episodes_used": int(p.evaluations)}
     row.update(strict_check(sc, p.trajectory, env_kwargs))
     return row
 
@@ -194,8 +197,11 @@ def run(quick: bool = False) -> str:
             ok = [r for r in runs if r["strict"]]
             med = float(np.median(times))
             ratio = f"{med / peer['T_median_s']:.3f}" if peer and np.isfinite(med) else ""
+            used = [r["episodes_used"] for r in runs if "episodes_used" in r]
+            early = used and np.median(used) < budget
+            spent = f"{budget:,}" + (f" ({np.median(used):,.0f} used)" if early else "")
             rows.append([
-                sc.name, method, f"{budget:,}", _cell(med), _cell(times.max()), f"{len(ok)}/{len(runs)}",
+                sc.name, method, spent, _cell(med), _cell(times.max()), f"{len(ok)}/{len(runs)}",
                 f"{np.median([r['episodes_1pct'] for r in ok]):.0f}" if ok else "",
                 f"{np.median([r['wall'] for r in runs]):.1f}",
                 _toppra_ratio(ok),
@@ -223,7 +229,7 @@ def run_fitted(quick: bool = False) -> str:
             where = "the start" if str(error).startswith("start") else "the goal"
             reason = str(error).split("collision (", 1)[-1].rstrip(")")
             before = [r["time"] if r["strict"] else np.inf for r in uniform]
-            rows.append([sc.name, "-", "-", f"{where} in collision: {reason}",
+            rows.append([sc.name, "-", "-", f"{where} in collision: {reason}", "",
                          _cell(float(np.median(before))), ""])
             continue
         runs = []
@@ -240,9 +246,11 @@ def run_fitted(quick: bool = False) -> str:
             strict += f"; at {3 * budget:,} episodes (seed 0): {verdict}"
         before = np.array([r["time"] if r["strict"] else np.inf for r in uniform])
         med, old = float(np.median(times)), float(np.median(before)) if len(before) else np.nan
-        rows.append([sc.name, _cell(med), _cell(times.max()), strict,
-                     _cell(old), f"{med / old:.3f}" if np.isfinite(med) and np.isfinite(old) else ""])
-    return markdown_table(["task", "median (s)", "worst (s)", "strict",
+        used = [r["episodes_used"] for r in runs if "episodes_used" in r]
+        spent = f"{np.median(used):,.0f}" if used else ""
+        ratio = f"{med / old:.3f}" if np.isfinite(med) and np.isfinite(old) else ""
+        rows.append([sc.name, _cell(med), _cell(times.max()), strict, spent, _cell(old), ratio])
+    return markdown_table(["task", "median (s)", "worst (s)", "strict", "episodes used (median)",
                            "5 cm capsules: median (s), seeds 0-4", "fitted / 5 cm"], rows)
 
 

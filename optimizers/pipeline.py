@@ -34,8 +34,11 @@ Representation.  Via point k (k = 1..K) sits at phase ``s_k = k / (K+1)`` of the
 
 Runs and stages.  The budget is split into :attr:`PlanPipeline.restarts` equal runs (the
 default pipeline's :data:`RESTARTS`: 3), each from the base motion through the stages
-below, the best run kept.  Stages take fractions of a run's budget less the polish's 3
-episodes (the default 3,030 episodes -> runs of 1,010 -> 302 then 705, then the polish):
+below, the best run kept; the default's runs stop early once a run plans the best time
+found before it again (within :data:`AGREE`; a branch probe's plan of the same task
+counts), and the budget's rest is left unused.  Stages take fractions of a run's budget
+less the polish's 3 episodes (the default 3,030 episodes -> runs of 1,010 -> 302 then 705,
+then the polish):
 
 1. **BKA** (the reference, pop 30) over the 18 bump coefficients, box +-0.5 rad around
    the base: the global search, which picks the way around the obstacle.  The reference
@@ -119,6 +122,16 @@ REFINE_WITHIN = 1.5
 #: CMA-ES's valley, and the default is one run.
 RESTARTS = 3
 
+#: The default pipeline's runs stop once a run ends within this fraction of the best time
+#: planned before it (by an earlier run, or by a probe of the same task,
+#: :attr:`PlanPipeline.known_costs`): the same plan found twice from independent starts.
+#: Measured on the plan-quality tasks (95 plans, seeds as ``benchmarks/plan_quality.py``'s
+#: default rows, 5 cm capsules and the fitted arm, 3 runs each, replayed): at 1e-5 the rule
+#: ends 37 of the 270 runs early and changes three plans, by at most 0.04% (the fitted arm's
+#: paper task, seed 0: 0.70103 s for 0.70073 s); at 1e-4 hard-06's seed 0 stops at 1.3536 s
+#: where its third run plans 1.3271 s.
+AGREE = 1e-5
+
 #: Candidates the polish may offer (each one episode): the first keeps POLISH_DELTA (m) above
 #: the margins at the sampled instants; one the certified check refuses is polished again
 #: with POLISH_DELTA_STEP more.  The paper and the hard tasks' first candidates pass.
@@ -151,7 +164,8 @@ class PlanPipeline(AskTell):
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
                  via_range: float = np.pi / 2, pop: int = 30, refine_below: float = np.inf,
-                 warm_sigma: float = 0.03, polish: Polisher | None = None, restarts: int = 1) -> None:
+                 warm_sigma: float = 0.03, polish: Polisher | None = None, restarts: int = 1,
+                 agree: float | None = None, feasible_up_to: float = np.inf) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
         if self.start_q.shape != (6,) or self.goal_q.shape != (6,):
@@ -182,6 +196,17 @@ class PlanPipeline(AskTell):
         #: Independent runs of the stages (each with its share of the budget, from the base
         #: motion, polished), the best of them kept.
         self.restarts = int(restarts)
+        if agree is not None and not (np.isfinite(agree) and agree >= 0):
+            raise ValueError(f"agree must be None or a fraction >= 0, got {agree}")
+        #: Runs stop once one ends within this fraction of the best time planned before it
+        #: (:data:`AGREE`; None: every run runs).
+        self.agree = None if agree is None else float(agree)
+        #: The highest cost (s) of a feasible plan (the episode's T_max): runs agree only on
+        #: feasible plans.
+        self.feasible_up_to = float(feasible_up_to)
+        #: Times (s) of plans of this very task already found by another search of this
+        #: pipeline (a branch probe): a run that plans one again ends the search.
+        self.known_costs: tuple = ()
         if polish is not None and polish.num_via != self.num_via:
             raise ValueError(f"the polish plans {polish.num_via} via points, the pipeline {self.num_via}")
 
@@ -239,6 +264,10 @@ class PlanPipeline(AskTell):
         self._polish_delta, self._polish_done = POLISH_DELTA, False
         #: Each polish try: its clearance at the samples (m), its cost and its work.
         self.polish_record: list[dict] = []
+        #: Each run's best time (s; inf: none feasible) and the evaluations when it ended.
+        self.run_record: list[dict] = []
+        #: Why the runs ended before the budget, or None.
+        self.converged: str | None = None
         if self.x0_unit is not None:  # a warm start: first scored alone (see _tell_warm)
             self._warm = self.x0_unit[: 6 * self.num_via].reshape(self.num_via, 6) * 2.0 - 1.0
             self._warm = self._warm * self.via_range
@@ -324,9 +353,23 @@ class PlanPipeline(AskTell):
         self._end_run()
 
     def _end_run(self) -> None:
-        """Start the next run from the base motion, or end.  The best of the runs needs no
-        keeping here: it is the base class's ``best_x``, over every evaluation told."""
+        """Start the next run from the base motion, or end: after the last run, or once a
+        run has planned the best time found before it again (:attr:`agree`).  The best of the
+        runs needs no keeping here: it is the base class's ``best_x``, over every evaluation
+        told."""
+        cost = float(self._own_best_f)
+        known = min((c for c in self.known_costs if c <= self.feasible_up_to), default=np.inf)
+        before = min((r["cost"] for r in self.run_record if r["cost"] <= self.feasible_up_to), default=np.inf)
+        self.run_record.append({"run": self._run, "cost": cost, "evaluations": int(self.evaluations)})
         self._run += 1
+        best = min(known, before)
+        if (self.agree is not None and self._run < len(self._runs) and np.isfinite(best)
+                and abs(cost - best) <= self.agree * best):
+            by = "a branch probe" if known <= before else "an earlier run"
+            self.converged = (f"run {self._run} of {len(self._runs)} planned {cost:.4f} s, within "
+                              f"{self.agree:g} of {by}'s {best:.4f} s: the runs stopped after "
+                              f"{self.evaluations} of {self.budget} evaluations")
+            self._run = len(self._runs)
         if self._run < len(self._runs):
             self._stage = -1
             self._center = base_offsets(self.start_q, self.goal_q, self.num_via)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .pipeline import CLEARANCE_MARGIN, NUM_VIA_POINTS, REFINE_WITHIN, RESTARTS, PlanPipeline
+from .pipeline import AGREE, CLEARANCE_MARGIN, NUM_VIA_POINTS, REFINE_WITHIN, RESTARTS, PlanPipeline
 from .polish import Polisher
 
 #: Episode settings and budgets of the planners when the caller gives none: the pipeline
@@ -106,9 +106,11 @@ def make_pipeline(scenario=None, num_via_points: int = NUM_VIA_POINTS,
     # A warm start is refined when it is feasible (at most the env's T_max) and within
     # REFINE_WITHIN of the bang-bang bound; a slower way round is left to the global stage.
     bound = bang_bang_time(sc.start, sc.goal, sc.limits.velocity, sc.limits.acceleration)
-    kwargs.setdefault("refine_below", min(EpisodeConfig(num_via_points=num_via_points).time_limit,
-                                          REFINE_WITHIN * bound))
+    t_max = EpisodeConfig(num_via_points=num_via_points).time_limit
+    kwargs.setdefault("refine_below", min(t_max, REFINE_WITHIN * bound))
+    kwargs.setdefault("feasible_up_to", t_max)
     kwargs.setdefault("polish", Polisher(sc, num_via_points, clearance_margin, self_margin,
                                          kwargs.get("via_range", np.pi / 2)))
     kwargs.setdefault("restarts", RESTARTS if kwargs["polish"] is not None else 1)  # see RESTARTS
+    kwargs.setdefault("agree", AGREE if kwargs["restarts"] > 1 else None)  # see AGREE
     return PlanPipeline(sc.start, sc.goal, num_via_points, **kwargs)

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aubo_env.collision import CULL_SLACK
 from aubo_env.trajectory import spline_coefficients
 
 #: Clearance (m) kept above each margin at the sampled instants: between samples and in the
@@ -40,8 +41,10 @@ from aubo_env.trajectory import spline_coefficients
 DELTA = 0.001
 #: Half-width (rad) of the first trust region around the start, per via-point coordinate.
 TRUST = 0.3
-#: Solves (each SLSQP run, then the dense check) at most.
-OUTER = 8
+#: Solves (each SLSQP run, then the dense check) at most.  Most polishes end before 8 (two
+#: failed solves in a row, or settled); the shelf's branch probe was still gaining at 8:
+#: with 16 it plans 0.8706 s where 8 left it at 1.0939 s (``examples/shelf.yaml``).
+OUTER = 16
 #: SLSQP iterations per solve at most.
 MAX_ITER = 40
 #: Solves in a row that fail (or jump) before the polish gives up: past that the
@@ -62,6 +65,9 @@ POSITION_NEAR = 0.9
 POSITION_SLACK = 1e-3
 #: Clearance (m) added to ``delta`` each time the caller's check refuses a clean solve.
 CERTIFY_STEP = 0.0005
+#: Room (m) above ``NEAR`` within which every clearance the polish reads is exact
+#: (:func:`reading_cull`): it covers ``delta`` and the refusals' steps.
+CULL_ROOM = 0.01
 _EPS = 1e-6  # rad, the forward-difference step
 
 
@@ -185,6 +191,17 @@ class LineRows:
         return distance_to_segment(tcp_positions(q, self.tcp), self.begin, self.end)
 
 
+def reading_cull(need: float) -> float:
+    """The ``cull`` (m) of the polish's clearance calls for a largest margin ``need`` (m):
+    every clearance up to ``need + NEAR + CULL_ROOM`` is exact (a tool box's separating-axis
+    stand-in begins ``CULL_SLACK - SEPARATION_SLACK`` below a cull, a shape's bounding ball
+    or capsule at it), and every one above that is a lower bound above it.  The polish reads
+    only clearances near a margin (its rows, their gradients, the dense check's dips); far
+    shapes then cost a bounding-ball test instead of an exact distance (bit for bit the
+    same plans on the example cells, about a fifth less polish time)."""
+    return float(need) + NEAR + CULL_ROOM + CULL_SLACK
+
+
 def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None = None, delta: float = DELTA,
            trust: float = TRUST, outer: int = OUTER, certify=None) -> tuple[np.ndarray | None, PolishStats]:
     """The least-time spline near ``knots`` (K+2, 6) rad, equal segment times, that keeps
@@ -251,9 +268,11 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
                          (np.abs(knot_rows @ q_knots) / vmax).max(),
                          np.sqrt((np.abs(acc_rows @ q_knots) / amax).max())))
 
+    cull = reading_cull(float(need.max()))
+
     def clearances(q: np.ndarray, needed: np.ndarray | None = None) -> np.ndarray:  # q (6, M)
         stats.configurations += q.shape[1]
-        return model.clearances(q, needed)
+        return model.clearances(q, needed, cull)
 
     def lines_fun(z):
         q_knots = full(z)

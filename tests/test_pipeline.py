@@ -9,6 +9,7 @@ import pytest
 from aubo_env.scenario import paper_scenario
 from optimizers import EpisodeObjective, minimize
 from optimizers.pipeline import (
+    AGREE,
     PlanPipeline,
     base_offsets,
     bump,
@@ -188,3 +189,44 @@ def test_the_cmaes_stage_starts_from_the_best_of_the_bka_stage():
     assert opt.stage == 1 and len(population) == 28
     centre = population.mean(axis=0)
     assert np.linalg.norm(centre - best) < 0.25 * np.linalg.norm(best - base)
+
+
+def _plateau(floor):
+    """A cost over the pipeline's action box whose least value ``floor`` is a whole plateau
+    (every run that reaches it ties exactly; the runs below end near 1.2), or None: a bowl,
+    whose runs end apart."""
+    def cost(x):
+        bowl = 0.4 + np.sum((x[:, :6 * K] - 0.3) ** 2, axis=1)
+        return bowl if floor is None else np.maximum(floor, bowl)
+    return cost
+
+
+def _three_runs(agree=1e-5, known=(), feasible_up_to=np.inf):
+    sc = paper_scenario()
+    opt = PlanPipeline(sc.start, sc.goal, K, restarts=3, agree=agree, feasible_up_to=feasible_up_to)
+    opt.known_costs = known
+    return opt
+
+
+def test_runs_stop_once_one_plans_the_best_time_again():
+    box = np.tile([-1.0, 1.0], (7 * K + 1, 1))
+    # Every run reaches the plateau at 1.5 (its own search ends there): the second run ties
+    # the first, and the third is not run.
+    opt = _three_runs()
+    result = minimize(_plateau(1.5), box, opt, 1800, seed=0, progress=False)
+    assert [r["cost"] for r in opt.run_record] == [1.5, 1.5]
+    assert result.f == 1.5 and result.evaluations == opt.run_record[1]["evaluations"] < 1800
+    assert "run 2 of 3" in opt.converged and "earlier run" in opt.converged
+    # A plan of that time already known (a branch probe's): the first run's tie ends it.
+    opt = _three_runs(known=(1.5,))
+    minimize(_plateau(1.5), box, opt, 1800, seed=0, progress=False)
+    assert len(opt.run_record) == 1 and "branch probe" in opt.converged
+    # No tie, no stop: every run runs; nor when the tie is infeasible, nor with the rule off.
+    for opt, cost in ((_three_runs(), _plateau(None)), (_three_runs(known=(1.45,)), _plateau(1.5)),
+                      (_three_runs(feasible_up_to=1.45), _plateau(1.5)), (_three_runs(agree=None),
+                                                                           _plateau(1.5))):
+        result = minimize(cost, box, opt, 1800, seed=0, progress=False)
+        assert len(opt.run_record) == 3 and opt.converged is None and result.evaluations > 1700
+    assert make_pipeline().agree == AGREE
+    with pytest.raises(ValueError, match="agree"):
+        _three_runs(agree=-1.0)

@@ -173,3 +173,28 @@ def test_a_solve_the_callers_check_refuses_keeps_more_clearance():
         assert env.exact_clearances(traj, dt=0.001)[0] >= 0.003
     finally:
         env.close()
+
+
+def test_the_polish_reads_exact_clearances_within_its_band():
+    """The polish's clearance calls let far shapes stand in by bounds (reading_cull): against
+    the exact distances (no cull), every value within the band it reads (a margin plus
+    NEAR plus CULL_ROOM) is exact, and every other one a lower bound above that band.  The
+    shelf: a gripper's boxes among boards, where a box's separating-axis stand-in is live."""
+    from pathlib import Path
+
+    from optimizers.polish import CULL_ROOM, NEAR, reading_cull
+
+    sc = Scenario.load(Path(__file__).resolve().parents[1] / "examples" / "shelf.yaml")
+    model = sc.collision
+    rng = np.random.default_rng(3)
+    s = rng.uniform(0, 1, 3000)
+    q = (sc.start[:, None] + s[None] * (sc.goal - sc.start)[:, None]) + rng.normal(0, 0.25, (6, s.size))
+    exact = model.clearances(q)
+    for need in (0.001, 0.01):
+        read = model.clearances(q, None, reading_cull(need))
+        band = exact <= need + NEAR + CULL_ROOM
+        assert np.array_equal(read[band], exact[band])
+        assert np.all(read[~band] > need + NEAR + CULL_ROOM) and np.all(read <= exact + 1e-12)
+        tool = [k for k, kind in enumerate(model.kinds) if kind.name == "obstacle: tool"][0]
+        assert np.count_nonzero(band[tool]) > 100  # the tool's rows are in the band, and
+        assert np.count_nonzero(read[tool] < exact[tool] - 1e-9) > 20  # stand in beyond it

@@ -392,3 +392,18 @@ def test_result_json_and_summary_say_which_branch_and_why(probed, tmp_path):
     np.testing.assert_array_equal(again.goal, p.scenario.goal)
     line = next(x for x in summary(p).splitlines() if x.startswith("goal pose"))
     assert f"branch {chosen} ({BRANCH_NAMES[chosen]})" in line and "fastest" in line
+
+
+def test_the_winning_probes_plan_counts_toward_the_runs_agreeing():
+    """The default pipeline's runs stop once one plans the best time found before it again,
+    and the winning branch's probe (a whole run of the same pipeline on the same task)
+    counts: here the first run re-plans the probe's time, and the other two do not run."""
+    seen = []
+    p = plan(task([ASIDE]), budget=PROBE, seed=0, progress=False,
+             callback=lambda opt: seen.append(opt.known_costs))
+    probe = min(r["probe_s"] for r in p.ik["probes"] if r["probe_s"] is not None)
+    assert seen[-1] == (probe,)
+    runs = p.settings["runs"]
+    assert len(runs) == 1 and abs(runs[0]["cost"] - probe) <= 1e-5 * probe
+    assert "branch probe" in p.settings["converged"]
+    assert p.evaluations == p.ik["probe_episodes"] + runs[0]["evaluations"] < PROBE

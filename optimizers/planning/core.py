@@ -231,6 +231,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
     search_budget = int(budget) - (ik_record or {}).get("probe_episodes", 0)
     optimizer, env_kwargs = planner_setup(optimizer, scenario, num_via_points, timing, clearance_margin,
                                           self_margin)
+    if probe_best is not None and isinstance(optimizer, PlanPipeline):
+        optimizer.known_costs = (float(probe_best[1]),)  # its runs may stop when they plan it again
     margins = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
     settings = {"optimizer": make_optimizer(optimizer).name, "budget": int(budget), "seed": int(seed),
                 **env_kwargs}
@@ -279,6 +281,10 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                                                         objective.episode.config.time_limit))
     if live and getattr(live[0], "polish", None) is not None:  # each polish try: its work and cost
         settings["polish"] = list(live[0].polish_record)
+    if live and isinstance(live[0], PlanPipeline):  # each run's best, and why the runs ended early
+        settings["runs"] = list(live[0].run_record)
+        if live[0].converged:
+            settings["converged"] = live[0].converged
     source = "optimizer"
     if probe_best is not None and probe_best[1] < result.f:  # the winning branch's probe did better
         result = dataclasses.replace(result, x=probe_best[0], f=probe_best[1])

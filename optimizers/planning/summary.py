@@ -51,6 +51,8 @@ def summary(p: Plan) -> str:
         + (f" ({p.ik['probe_episodes']} of them branch probes)" if (p.ik or {}).get("probe_episodes") else "")
         + f", seed {p.settings['seed']}",
     ]
+    if p.settings.get("converged"):
+        lines.append(f"converged           {p.settings['converged']}")
     if p.settings.get("stopped"):
         lines.append(f"stopped early       {p.settings['stopped']}; the plan is the best strict one found")
     for end, e in sc.poses.items():

@@ -7,8 +7,9 @@ training; :func:`optimizers.rl.held_out_task`).  Per task:
   check and strict (PyBullet's clearances every 1 ms >= 0);
 * the cold default pipeline at 30,030 episodes, seed 0;
 * where the policy's motion is feasible, the pipeline warm-started from it
-  (``plan(policy=...)``: the refinement alone, from the policy's motion at its 6 via
-  points, with the whole budget), seed 0: its final time and the episodes it took to come
+  (``plan(policy=...)``: within the gate, the policy's motion at its 6 via points polished,
+  then refined with the whole budget and polished again; beyond it, the cold pipeline),
+  seed 0: its final time and the episodes it took to come
   within 1 % of the cold run's final time, beside the cold run's.
 
 The issue's targets: the policy >= 90 % strict with a median <= 1.15 x the pipeline's on

@@ -262,6 +262,7 @@ class PlanPipeline(AskTell):
         self._warm, self._warmed = None, False
         self._polish_offsets = None  # what the polish starts from, then its candidate while scored
         self._polish_delta, self._polish_done = POLISH_DELTA, False
+        self._polish_first = False  # a refined warm start is polished before its refinement
         #: Each polish try: its clearance at the samples (m), its cost and its work.
         self.polish_record: list[dict] = []
         #: Each run's best time (s; inf: none feasible) and the evaluations when it ended.
@@ -393,9 +394,10 @@ class PlanPipeline(AskTell):
         if self._warm is not None:  # the warm start, alone
             return (self.actions(self._warm[None]) + 1.0) / 2.0
         if self._polish_offsets is not None:  # the polish's candidate, alone
+            tag = {"run": self._run, **({"of": "warm start"} if self._polish_first else {})}
             candidate = polish_tries(self.polish.candidate, self._polish_offsets, self._polish_delta,
                                      self._run_tries(), POLISH_TRIES, POLISH_DELTA_STEP, self.polish_record,
-                                     {"run": self._run})
+                                     tag)
             # No candidate: the best is asked again (one episode), and the polish ends.
             self._polish_offsets = self._best_offsets if candidate is None else candidate
             self._polish_done = candidate is None
@@ -409,7 +411,11 @@ class PlanPipeline(AskTell):
         the global stage, whose job is to find a way round, is skipped.  Any other warm start
         (infeasible, or a slow way round that refining would keep) changes nothing but the
         one evaluation it took from the last run's share.  A refined warm start is one run
-        with the whole budget (the restarts are for finding ways round)."""
+        with the whole budget (the restarts are for finding ways round), and with a polish
+        stage it is polished first: measured on the held-out tasks of
+        ``benchmarks/results/warm_start.md``, the two refined warm starts then planned the
+        cold run's final time at their second episode, where refining first took 5,489
+        episodes on one and the whole budget on the other."""
         taken = self.takes_warm_start(f)
         self._runs = [self.budget - 1] if taken else self.run_budgets(self.budget - 1)
         self._budgets = self.stage_budgets(self._runs[0])
@@ -420,6 +426,14 @@ class PlanPipeline(AskTell):
                 first = refine[0]
                 self._budgets[first] += sum(self._budgets[:first])
                 self._budgets[:first] = [0] * first
+            if self.polish is not None:
+                # The polish first, on the warm start's own way round: a good plan is then at
+                # its least time in a few episodes, not at the end of the refinement (which
+                # keeps its room for the last polish: these tries come off its share).
+                self._budgets[-1] = max(self._budgets[-1] - POLISH_TRIES, 0)
+                self._warm, self._polish_first = None, True
+                self._polish_next(self._best_offsets, POLISH_DELTA)
+                return
         self._warm = None
         self._next_stage()
 
@@ -451,10 +465,16 @@ class PlanPipeline(AskTell):
         elif not self._polish_done and self._run_tries() < POLISH_TRIES:
             self._polish_next(offsets, self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP)
             return
+        if self._polish_first:  # the warm start's polish: now its refinement, from the best
+            self._polish_first, self._polish_done = False, False
+            self._next_stage()
+            return
         self._end_run()
 
     def _run_tries(self) -> int:
-        return sum(r["run"] == self._run for r in self.polish_record)
+        """This run's polish tries so far (a warm start's own polish counted apart)."""
+        of = "warm start" if self._polish_first else None
+        return sum(r["run"] == self._run and r.get("of") == of for r in self.polish_record)
 
     @property
     def stage(self) -> int:

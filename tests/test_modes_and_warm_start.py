@@ -161,3 +161,21 @@ def test_a_policy_is_loaded_by_what_its_file_holds(tmp_path):
         archive.writestr("readme.txt", "hello")
     with pytest.raises(ValueError, match="not a Stable-Baselines3 model"):
         rl.algorithm_of(bad)
+
+
+def test_a_refined_warm_start_is_polished_first():
+    """A warm start within the gate is polished before it is refined: from a 9,030-episode
+    plan of the search stages (about 0.87 s), the second episode is already the paper
+    task's least time as the cold default pipeline plans it (0.7001 s on every seed, a
+    table fact), where refining first reached it only at the end of the budget."""
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
+    cold = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
+    pipeline = make_pipeline(sc)
+    warm = minimize(objective, objective.bounds, pipeline, 600, 1, progress=False, x0=good.x)
+    assert pipeline.refining_warm_start and good.f > 1.2 * cold.f
+    (n, after), *_ = [h for h in warm.history if h[0] > 1]
+    assert n == 2 and after <= cold.f * (1 + 1e-4)
+    assert [r.get("of") for r in pipeline.polish_record][0] == "warm start"
+    assert warm.f <= after and warm.evaluations <= 600

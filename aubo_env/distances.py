@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .obstacles import Box, Cylinder, _box_segment
+from .obstacles import Box, Cylinder, _box_segment, clamp
 
 __all__ = ["ball_clearances", "box_point", "box_segments", "box_solid", "dot", "point_segment_distance",
            "segment_segment_distance", "separating_gap"]
@@ -30,7 +30,7 @@ def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length=N
     ab = b - a
     ap = p - a
     length2 = dot(ab, ab) if length is None else np.square(length)
-    t = np.clip(dot(ap, ab) / np.maximum(length2, 1e-300), 0.0, 1.0)
+    t = clamp(dot(ap, ab) / np.maximum(length2, 1e-300), 0.0, 1.0)
     gap = ap - t * ab
     return np.sqrt(dot(gap, gap))
 
@@ -46,11 +46,11 @@ def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2:
     b, c, f = dot(d1, d2), dot(d1, r), dot(d2, r)
     denom = a * e - b * b
     with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(denom > 1e-12 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        s = np.where(denom > 1e-12 * a * e, clamp((b * f - c * e) / denom, 0.0, 1.0), 0.0)
     t = (b * s + f) / e
     low, high = t < 0.0, t > 1.0
-    s = np.where(low, np.clip(-c / a, 0.0, 1.0), np.where(high, np.clip((b - c) / a, 0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
+    s = np.where(low, clamp(-c / a, 0.0, 1.0), np.where(high, clamp((b - c) / a, 0.0, 1.0), s))
+    t = clamp(t, 0.0, 1.0)
     gap = r + d1 * s - d2 * t
     return np.sqrt(dot(gap, gap))
 
@@ -91,6 +91,10 @@ def box_point(local: np.ndarray, half: np.ndarray) -> np.ndarray:
     return outside + np.minimum(q.max(axis=0), 0.0)
 
 
+#: (i + 1) % 3 and (i + 2) % 3 for i = 0, 1, 2: the other two axes, in turn.
+_NEXT, _AFTER_NEXT = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def separating_gap(center, rotation, half, box) -> np.ndarray:
     """A lower bound (m') of the distance between moving boxes (centre (3, m'), rotation
     (3, 3, m'), half sizes (3,)) and a fixed box ``box`` (centre, rotation, half sizes): the
@@ -107,18 +111,16 @@ def separating_gap(center, rotation, half, box) -> np.ndarray:
     tb = b_rotation.T @ d  # d along B's axes
     gap = (np.abs(ta) - half[:, None] - np.einsum("ijm,j->im", ar, b_half)).max(axis=0)
     gap = np.maximum(gap, (np.abs(tb) - b_half[:, None] - np.einsum("ijm,i->jm", ar, half)).max(axis=0))
-    for i in range(3):
-        i1, i2 = (i + 1) % 3, (i + 2) % 3
-        for j in range(3):
-            j1, j2 = (j + 1) % 3, (j + 2) % 3
-            # Along A_i x B_j (of length sin of their angle; skipped where they are parallel).
-            along = np.abs(ta[i2] * r[i1, j] - ta[i1] * r[i2, j])
-            reach = half[i1] * ar[i2, j] + half[i2] * ar[i1, j]
-            reach += b_half[j1] * ar[i, j2] + b_half[j2] * ar[i, j1]
-            length = np.sqrt(np.maximum(1.0 - r[i, j] ** 2, 0.0))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                gap = np.maximum(gap, np.where(length > 1e-6, (along - reach) / length, -np.inf))
-    return gap
+    # Along A_i x B_j (of length sin of their angle; skipped where they are parallel), all
+    # nine at once on (3, 3, m') arrays: row i, column j.
+    one, two = _NEXT, _AFTER_NEXT
+    along = np.abs(ta[two][:, None] * r[one] - ta[one][:, None] * r[two])
+    reach = ((half[one, None, None] * ar[two] + half[two, None, None] * ar[one])
+             + (b_half[one][None, :, None] * ar[:, two] + b_half[two][None, :, None] * ar[:, one]))
+    length = np.sqrt(np.maximum(1.0 - r * r, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = np.where(length > 1e-6, (along - reach) / length, -np.inf)
+    return np.maximum(gap, cross.max(axis=(0, 1)))
 
 
 def _turned_back(rotation, v, i: int) -> np.ndarray:
@@ -129,16 +131,28 @@ def _turned_back(rotation, v, i: int) -> np.ndarray:
 def box_segments(center, rotation, half, a, b) -> np.ndarray:
     """Signed distance (C, m') of segments a-b (3, C, m', world) to moving boxes (centre
     (3, m'), rotation (3, 3, m'))."""
+    p0, dl = _in_box_frames(center, rotation, a, b)
+    return _box_segment(p0, dl, half).reshape(a.shape[1:])
+
+
+def _in_box_frames(center, rotation, a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Segments a-b (3, C, m', world) in the frames of moving boxes (centre (3, m'),
+    rotation (3, 3, m')) as ``p0 + t d``: p0 and d (3, C * m')."""
     rel, d = a - center[:, None], b - a
-    # Into each box's frame: R^T v, written out (einsum is slow on these shapes).
+    # R^T v, written out (einsum is slow on these shapes).
     p0 = np.stack([_turned_back(rotation, rel, i) for i in range(3)])
     dl = np.stack([_turned_back(rotation, d, i) for i in range(3)])
-    return _box_segment(p0.reshape(3, -1), dl.reshape(3, -1), half).reshape(a.shape[1:])
+    return p0.reshape(3, -1), dl.reshape(3, -1)
 
 
 def box_corners(center, rotation, half) -> np.ndarray:
     """World corners (3, 8, m') of moving boxes."""
     return center[:, None] + np.einsum("ijm,cj->icm", rotation, _CORNER_SIGNS * half)
+
+
+#: Up to this many edges of each box, :func:`box_solid` measures both boxes' edges in one
+#: call (a call's fixed cost dominates there); above it, in two (each fits the cache).
+MERGED_EDGES = 1024
 
 
 def box_solid(center, rotation, half, shape) -> np.ndarray:
@@ -155,9 +169,19 @@ def box_solid(center, rotation, half, shape) -> np.ndarray:
         return np.maximum(to_axis, box_solid(center, rotation, half, prism))
     corners = box_corners(center, rotation, half)
     i, j = (np.array(e) for e in zip(*_EDGES, strict=True))
-    mine = shape.segment_distance(corners[:, i], corners[:, j]).min(axis=0)
+    mine_p0, mine_d, _ = shape.segments_in_frame(corners[:, i], corners[:, j])  # in the fixed box's frame
     theirs_corners = np.asarray(shape.center)[:, None] + shape.rotation @ (_CORNER_SIGNS * shape.half_size).T
     ta = np.broadcast_to(theirs_corners[:, i][:, :, None], (3, len(i)) + center.shape[1:])
     tb = np.broadcast_to(theirs_corners[:, j][:, :, None], (3, len(j)) + center.shape[1:])
-    theirs = box_segments(center, rotation, half, ta, tb).min(axis=0)
-    return np.minimum(mine, theirs)
+    theirs_p0, theirs_d = _in_box_frames(center, rotation, ta, tb)  # in the moving boxes' frames
+    n = mine_p0.shape[1]
+    if n > MERGED_EDGES:
+        mine, theirs = _box_segment(mine_p0, mine_d, shape.half_size), _box_segment(theirs_p0, theirs_d, half)
+    else:  # both sets of edges in one call, each against its own box: half the fixed cost
+        sizes = np.concatenate([np.broadcast_to(shape.half_size[:, None], (3, n)),
+                                np.broadcast_to(half[:, None], (3, n))], axis=1)
+        both = _box_segment(np.concatenate([mine_p0, theirs_p0], axis=1),
+                            np.concatenate([mine_d, theirs_d], axis=1), sizes)
+        mine, theirs = both[:n], both[n:]
+    edges = (len(i),) + center.shape[1:]
+    return np.minimum(mine.reshape(edges).min(axis=0), theirs.reshape(edges).min(axis=0))

@@ -136,7 +136,7 @@ class Sphere:
         length2 = np.einsum("ij,ij->j", ab, ab)
         # t = clip(ac.ab / |ab|^2, 0, 1); a point segment (|ab| = 0) takes t = 0.
         t = np.einsum("ij,ij->j", ac, ab) / np.maximum(length2, np.finfo(float).tiny)
-        np.clip(t, 0.0, 1.0, out=t)
+        np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
         ac -= t * ab
         return (np.sqrt(np.einsum("ij,ij->j", ac, ac)) - self.radius).reshape(shape)
 
@@ -210,22 +210,37 @@ class Box:
 
     def segment_distance(self, a, b) -> np.ndarray:
         """Exact minimum over each segment a-b ((3, ...) each) of the signed distance, (...)."""
+        p0, d, shape = self.segments_in_frame(a, b)
+        return _box_segment(p0, d, self.half_size).reshape(shape)
+
+    def segments_in_frame(self, a, b) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+        """Segments a-b ((3, ...) each, world) in the box's frame as ``p0 + t d``: p0 and d
+        (3, N), and the leading shape (...)."""
         a, b, shape = _columns(a, b)
         rt = self._rotation.T
-        p0 = rt @ (a - np.array(self.center)[:, None])
-        d = rt @ (b - a)
-        return _box_segment(p0, d, self.half_size).reshape(shape)
+        return rt @ (a - np.array(self.center)[:, None]), rt @ (b - a), shape
+
+
+def clamp(x, low, high) -> np.ndarray:
+    """``np.clip(x, low, high)`` for ``low <= high``, bit for bit: np.clip's Python dispatch
+    costs a few microseconds a call, most of the work on the hot path's small arrays."""
+    return np.minimum(np.maximum(x, low), high)
 
 
 def _box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     """Minimum signed distance of segments p0 + t d, t in [0, 1] ((3, N) each, box frame) to
-    the box of half sizes h (3,) centred at the origin; see :class:`Box`.  Done in blocks
-    of :data:`_BLOCK` segments, whose (6, block) temporaries stay in cache."""
+    the box of half sizes h (3,) centred at the origin, or each to a box of its own (h
+    (3, N)); see :class:`Box`.  Done in blocks of :data:`_BLOCK` segments, whose (6, block)
+    temporaries stay in cache."""
     n = p0.shape[1]
+    h = np.asarray(h, dtype=float)
+    if h.ndim == 1:
+        h = h[:, None]
     if n > _BLOCK:
         out = np.empty(n)
         for k in range(0, n, _BLOCK):
-            out[k:k + _BLOCK] = _box_segment(p0[:, k:k + _BLOCK], d[:, k:k + _BLOCK], h)
+            block = slice(k, k + _BLOCK)
+            out[block] = _box_segment(p0[:, block], d[:, block], h if h.shape[1] == 1 else h[:, block])
         return out
     t = np.empty((6, n))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -242,7 +257,7 @@ def _box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     for i in range(3):
         np.multiply(t, d[i], out=x)
         x += p0[i]
-        np.clip(x, -h[i], h[i], out=clipped)
+        np.minimum(np.maximum(x, -h[i], out=clipped), h[i], out=clipped)
         x -= clipped
         x *= d[i]
         slope += x
@@ -264,13 +279,13 @@ def _box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     f = np.zeros(n)
     for i in range(3):
         xi = p0[i] + ts * d[i]
-        xi -= np.clip(xi, -h[i], h[i])
+        xi -= clamp(xi, -h[i], h[i])
         xi *= xi
         f += xi
     out = np.sqrt(f)
     touching = np.flatnonzero(f <= _TOUCH2)
     if touching.size:
-        depth = _box_depth(p0[:, touching], d[:, touching], h)
+        depth = _box_depth(p0[:, touching], d[:, touching], h if h.shape[1] == 1 else h[:, touching])
         out[touching] = np.where(depth > 0.0, -depth, out[touching])
     return out
 
@@ -280,7 +295,7 @@ def _box_slope(p0: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> n
     s = np.zeros_like(t)
     for i in range(3):
         x = p0[i] + t * d[i]
-        x -= np.clip(x, -h[i], h[i])
+        x -= clamp(x, -h[i], h[i])
         x *= d[i]
         s += x
     return s
@@ -304,8 +319,8 @@ def _box_depth(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     m = p0.shape[1]
     e = np.abs(d)
     sp = p0 * np.copysign(1.0, d)  # s_i p0_i
-    u = h[:, None] + sp  # increasing lines u_i + e_i t
-    v = h[:, None] - sp  # decreasing lines v_i - e_i t
+    u = h + sp  # increasing lines u_i + e_i t (h: (3, 1) or (3, m))
+    v = h - sp  # decreasing lines v_i - e_i t
     t = np.empty((9, m))
     with np.errstate(divide="ignore", invalid="ignore"):
         for i in range(3):

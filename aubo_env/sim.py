@@ -110,7 +110,9 @@ class BulletScene:
         # The tool's shapes are bodies of their own, placed on the flange by PyBullet's own
         # kinematics at every pose (a URDF link's compound shape keeps Bullet's default
         # margin, which rounds boxes and cylinders).
-        self.tool_bodies: list[tuple[str, np.ndarray]] = []
+        # (name, position, quaternion) of each in the flange frame: placed by
+        # multiplyTransforms, no rotation matrix to convert at each pose.
+        self.tool_bodies: list[tuple[str, list[float], list[float]]] = []
         for i, shape in enumerate(tool.shapes if tool is not None else ()):
             self._add_shape(f"tool{i}", shape, (0.95, 0.55, 0.15, 0.9), obstacle=False)
             local = np.eye(4)
@@ -124,7 +126,7 @@ class BulletScene:
                 local[:3, 3] = shape.center
                 if shape.kind != "sphere":
                     local[:3, :3] = shape.rotation
-            self.tool_bodies.append((f"tool{i}", local))
+            self.tool_bodies.append((f"tool{i}", local[:3, 3].tolist(), _quaternion_of(local[:3, :3])))
 
     # -- scene content -------------------------------------------------------------------
     def _add_static(self, name: str, shape: int, visual: int, position, orientation=(0.0, 0.0, 0.0, 1.0),
@@ -241,11 +243,11 @@ class BulletScene:
         for j in range(NUM_JOINTS):
             self.client.resetJointState(robot, j, float(q[j]))
         if self.tool_bodies:
-            flange = self.link_frames()[NUM_LINKS - 1]
-            for name, local in self.tool_bodies:
-                pose = flange @ local
+            # frame 6 (the flange) is PyBullet's link 5
+            flange = self.client.getLinkState(robot, NUM_LINKS - 2, computeForwardKinematics=True)[4:6]
+            for name, position, orientation in self.tool_bodies:
                 self.client.resetBasePositionAndOrientation(
-                    self.bodies[name], pose[:3, 3].tolist(), _quaternion_of(pose[:3, :3]))
+                    self.bodies[name], *self.client.multiplyTransforms(*flange, position, orientation))
 
     # -- queries -------------------------------------------------------------------------
     def link_origins(self) -> np.ndarray:
@@ -267,11 +269,23 @@ class BulletScene:
                                               max_distance, **kwargs)
         return min((p[8] for p in points), default=np.inf)
 
+    def link_distances(self, body_a: str, body_b: str, max_distance: float = 10.0) -> dict:
+        """Signed distance (m) of every pair of links (PyBullet's indices, -1 = base) of two
+        bodies, ``{(link_a, link_b): distance}``, from one query: PyBullet returns each
+        pair's closest points, the same as the pair's own query (one call instead of one per
+        pair)."""
+        out: dict[tuple[int, int], float] = {}
+        for point in self.client.getClosestPoints(self.bodies[body_a], self.bodies[body_b], max_distance):
+            key = (point[3], point[4])
+            out[key] = min(out.get(key, np.inf), point[8])
+        return out
+
     def _obstacle_distance(self, part: str, name: str) -> float:
         """A part's distance to an obstacle body; against a table the arm stands on
         (:func:`~aubo_env.collision.is_table`), the robot's base link is left out."""
         if part == ROBOT and name in self.tables:
-            return min(self.closest_distance(ROBOT, name, link_a=k) for k in range(NUM_LINKS - 1))
+            links = self.link_distances(ROBOT, name)
+            return min((d for (a, _), d in links.items() if a >= 0), default=np.inf)
         return self.closest_distance(part, name)
 
     def link_frames(self) -> np.ndarray:
@@ -292,15 +306,19 @@ class BulletScene:
         :data:`NON_ADJACENT_LINK_PAIRS`, but those the envelope's capsules overlap at every pose,
         and the tool against links 0..4); 1e6 where there is nothing to measure."""
         # PyBullet numbers links from -1 (base): link k of the model is k - 1.
-        tool = [name for name, _ in self.tool_bodies]
+        tool = [name for name, *_ in self.tool_bodies]
         parts = [ROBOT] + tool
         obstacle = min((self._obstacle_distance(part, name) for name in self.obstacles for part in parts),
                        default=1.0e6)
-        floor = min([self.closest_distance(ROBOT, FLOOR, link_a=k) for k in range(1, NUM_LINKS - 1)]
+        # Each body pair in one query, its link pairs picked from the answer.
+        moving = range(1, NUM_LINKS - 1)  # the links off the base and shoulder
+        floor = min([d for (a, _), d in self.link_distances(ROBOT, FLOOR).items() if a in moving]
                     + [self.closest_distance(name, FLOOR) for name in tool])
-        arm = [self.closest_distance(ROBOT, ROBOT, link_a=i - 1, link_b=j - 1)
+        pairs = self.link_distances(ROBOT, ROBOT)
+        arm = [pairs.get((i - 1, j - 1), np.inf)
                for i, j in NON_ADJACENT_LINK_PAIRS if (i, j) not in self.envelope.overlapping]
-        held = [self.closest_distance(name, ROBOT, link_b=k - 1) for name in tool for k in CHECKED_LINKS]
+        checked = {k - 1 for k in CHECKED_LINKS}
+        held = [d for name in tool for (_, b), d in self.link_distances(name, ROBOT).items() if b in checked]
         own = min(arm + held)
         return np.minimum(np.array([obstacle, floor, own]), 1.0e6)
 

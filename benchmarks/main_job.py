@@ -71,6 +71,44 @@ def stages(quick: bool = False) -> str:
                            "motion time (s)"], table)
 
 
+#: The warm table's tasks: (label, plan() keyword arguments, seeds).
+WARM_TASKS = (("paper (default)", {}, range(10)),
+              ("work cell, gripper, 10 mm margin", {"scenario": str(EXAMPLES / "work_cell.yaml"),
+                                                    "clearance_margin": 0.01}, range(3)))
+
+
+def warm(quick: bool = False) -> str:
+    """Plans in a process that has planned before, as a library user's second and later
+    ``plan()`` calls are (the imports, pycma's among them, paid once): wall and CPU seconds
+    per plan and per stage, medians over the seeds, after one plan of the task that is not
+    counted.  Every plan is re-checked by PyBullet every 1 ms (``plan`` raises otherwise)."""
+    import numpy as np
+
+    from optimizers.planning import plan
+
+    rows = []
+    for label, kwargs, seeds in WARM_TASKS[:1] if quick else WARM_TASKS:
+        seeds = list(seeds)[:2] if quick else list(seeds)
+        plan(**kwargs, seed=seeds[0], progress=False)  # not counted: the first plan's imports
+        walls, cpus, stages, times = [], [], {}, []
+        for seed in seeds:
+            start, cpu = time.perf_counter(), time.process_time()
+            result = plan(**kwargs, seed=seed, progress=False)
+            walls.append(time.perf_counter() - start)
+            cpus.append(time.process_time() - cpu)
+            times.append(result.output.duration)
+            for name, (wall, _) in result.timing.items():
+                stages.setdefault(name, []).append(wall)
+        order = ("branch probes", "search: bka-bumps", "search: cmaes-sines", "search: sqp-polish",
+                 "PyBullet re-check")
+        cells = [f"{np.median(stages[n]):.2f}" if n in stages else "-" for n in order]
+        rows.append([label, len(seeds), f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})",
+                     f"{np.median(cpus):.2f}", *cells, f"{np.median(times):.4f}", f"{max(times):.4f}"])
+    return markdown_table(["task", "seeds", "wall s per plan, median (range)", "CPU s, median", "branch probes",
+                           "bka-bumps", "cmaes-sines", "sqp-polish", "PyBullet re-check",
+                           "motion time, median (s)", "worst (s)"], rows)
+
+
 def run(quick: bool = False) -> str:
     grid = ([(3030, "pipeline", None)] if quick else
             [(3030, "pipeline", None), (1530, "pipeline", None), (30_030, "pipeline", None),
@@ -82,4 +120,6 @@ def run(quick: bool = False) -> str:
     return (markdown_table(["budget", "planner", "via points", "time limit (s)", "wall time (s)",
                             "CPU time (s)", "peak memory (MiB, RSS)", "motion time (s)", "/ bang-bang bound"],
                            rows)
-            + "\n\n### Where the seconds go (wall / CPU s per stage)\n\n" + stages(quick))
+            + "\n\n### Where the seconds go (wall / CPU s per stage)\n\n" + stages(quick)
+            + "\n\n### Plans in a process that has planned before (wall s; stages: medians)\n\n"
+            + warm(quick))

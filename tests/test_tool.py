@@ -1,6 +1,8 @@
 """A tool on the flange: its file form, the TCP in inverse kinematics, its shapes against
 PyBullet's own geometry, the continuous check between samples, and the margins."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -82,7 +84,8 @@ def test_tool_clearances_agree_with_pybullet(shape):
     """Each shape kind on the flange, against every obstacle kind, the floor and the arm,
     at 150 random poses: exact (within 1e-6 m) for spheres, capsules and boxes where
     PyBullet measures a gap; for a cylinder a lower bound within 0.42 of its radius (its
-    capsule and its square prism hold it); never a gap where PyBullet finds contact."""
+    capsule and its square prism hold it); never a gap where PyBullet finds contact.  In
+    one batch and in batches of 5 poses (small batches take other code paths)."""
     tool = Tool.from_dict({"shapes": [shape]})
     scene = BulletScene(0.05, tool)
     q = np.random.default_rng(4).uniform(-LIMITS.position, LIMITS.position, (150, 6))
@@ -90,7 +93,7 @@ def test_tool_clearances_agree_with_pybullet(shape):
     for obstacle in OBSTACLES:
         model = CollisionModel([obstacle], 0.05, tool)
         kinds = [k.name for k in model.kinds]
-        ours = model.clearances(q.T)
+        whole = model.clearances(q.T)
         scene.set_obstacles([obstacle])
         truth = []
         for pose in q:
@@ -99,7 +102,9 @@ def test_tool_clearances_agree_with_pybullet(shape):
                           scene.closest_distance("tool0", "floor"),
                           min(scene.closest_distance("tool0", "robot", link_b=k - 1) for k in range(5))])
         truth = np.array(truth)
-        for column, name in enumerate(("obstacle: tool", "floor: tool", "self: tool")):
+        small = np.concatenate([model.clearances(q[k:k + 5].T) for k in range(0, len(q), 5)], axis=1)
+        kinds_read = enumerate(("obstacle: tool", "floor: tool", "self: tool"))
+        for ours, (column, name) in itertools.product((whole, small), kinds_read):
             value, real = ours[kinds.index(name)], truth[:, column]
             gap = real > 0
             assert gap.any() and np.all(value[gap] <= real[gap] + 1e-6), (obstacle.kind, name)
@@ -216,3 +221,34 @@ def test_a_margin_the_ends_cannot_keep_is_refused_with_the_one_that_would_work()
     assert planner_setup("pipeline", sc, clearance_margin=0.003)[1]["clearance_margin"] == 0.003
     with pytest.raises(ValueError, match="self margin"):
         planner_setup("pipeline", sc, self_margin=0.01)  # the wrist fold rides at 2.5 mm
+
+
+def test_the_scenes_clearances_are_the_least_of_pybullets_link_pair_queries():
+    """``BulletScene.clearances`` reads each body pair's link pairs from one query; here
+    against one PyBullet query per link pair (the pairs it names: obstacles for every part,
+    a table without the base, the floor for the moving links and the tool, the arm's own
+    pairs but those its envelope overlaps everywhere, the tool against links 0..4): the
+    same three minima, bit for bit, at random poses of the fitted arm with a two-box tool."""
+    from aubo_env.sim import NON_ADJACENT_LINK_PAIRS, NUM_LINKS
+    from aubo_env.tool import CHECKED_LINKS
+
+    tool = Tool.from_dict({"shapes": [SHAPES[0], {"type": "box", "center": [0.03, 0, 0.15],
+                                                  "size": [0.012, 0.02, 0.05]}]})
+    scene = BulletScene(None, tool)
+    table = HalfSpace((0, 0, 0), (0, 0, 1))  # the table the arm stands on
+    scene.set_obstacles([OBSTACLES[0], OBSTACLES[1], table])
+    parts, tools = ["robot", "tool0", "tool1"], ["tool0", "tool1"]
+    q = np.random.default_rng(8).uniform(-LIMITS.position, LIMITS.position, (60, 6))
+    for pose in q:
+        scene.set_joint_angles(pose)
+        d = scene.closest_distance
+        obstacle = min([d(p, f"obstacle{i}") for p in parts for i in (0, 1)]
+                       + [d("robot", "obstacle2", link_a=k) for k in range(NUM_LINKS - 1)]
+                       + [d(t, "obstacle2") for t in tools])
+        floor = min([d("robot", "floor", link_a=k) for k in range(1, NUM_LINKS - 1)]
+                    + [d(t, "floor") for t in tools])
+        own = min([d("robot", "robot", link_a=i - 1, link_b=j - 1) for i, j in NON_ADJACENT_LINK_PAIRS
+                   if (i, j) not in scene.envelope.overlapping]
+                  + [d(t, "robot", link_b=k - 1) for t in tools for k in CHECKED_LINKS])
+        np.testing.assert_array_equal(scene.clearances(), [obstacle, floor, own])
+    scene.close()

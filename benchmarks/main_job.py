@@ -104,8 +104,8 @@ def warm(quick: bool = False) -> str:
         cells = [f"{np.median(stages[n]):.2f}" if n in stages else "-" for n in order]
         rows.append([label, len(seeds), f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})",
                      f"{np.median(cpus):.2f}", *cells, f"{np.median(times):.4f}", f"{max(times):.4f}"])
-    return markdown_table(["task", "seeds", "wall s per plan, median (range)", "CPU s, median", "branch probes",
-                           "bka-bumps", "cmaes-sines", "sqp-polish", "PyBullet re-check",
+    return markdown_table(["task", "seeds", "wall s per plan, median (range)", "CPU s, median",
+                           "branch probes", "bka-bumps", "cmaes-sines", "sqp-polish", "PyBullet re-check",
                            "motion time, median (s)", "worst (s)"], rows)
 
 

@@ -1,16 +1,17 @@
-"""The kept random-task policies against the default pipeline, and as the pipeline's warm start.
+"""The kept random-task policies (and the plan library) against the default pipeline, and as
+the pipeline's warm start.
 
-Tasks: the policy's held-out tasks (``random_scenario`` seeds 100000-100029, never drawn in
+Tasks: the policy's held-out tasks (``random_scenario`` seeds 100000-100099, never drawn in
 training; :func:`optimizers.rl.held_out_task`).  Per task:
 
 * the policy's deterministic action, one forward pass: feasible by the env's certified
   check and strict (PyBullet's clearances every 1 ms >= 0);
 * the cold default pipeline at 30,030 episodes, seed 0;
-* where the policy's motion is feasible, the pipeline warm-started from it
-  (``plan(policy=...)``: within the gate, the policy's motion at its 6 via points polished,
-  then refined with the whole budget and polished again; beyond it, the cold pipeline),
-  seed 0: its final time and the episodes it took to come
-  within 1 % of the cold run's final time, beside the cold run's.
+* on the first 30 (100000-100029), where the policy's motion is feasible, the pipeline
+  warm-started from it (``plan(policy=...)``: within the gate, the policy's motion at its
+  6 via points polished, then the cold pipeline's own runs, which stop once one plans the
+  best time so far again; beyond it, the cold pipeline), seed 0: its final time and the
+  episodes it took to come within 1 % of the cold run's final time, beside the cold run's.
 
 The issue's targets: the policy >= 90 % strict with a median <= 1.15 x the pipeline's on
 the same tasks; warm within 1 % of cold in <= 1/3 of the cold run's episodes (median),
@@ -29,14 +30,25 @@ MODELS = RESULTS.parent.parent / "models"
 POLICIES = (("the PPO policy trained on the raw actions (models/ppo_random)",
              MODELS / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip", ""),
             ("the PPO policy cloned from pipeline plans, modes actions (models/ppo_cloned)",
-             MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|"))
-SEEDS = range(100_000, 100_030)
+             MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|"),
+            ("the plan library: the cloned policy's 1,011 training plans, each tried on the task "
+             "(optimizers/library.py; stored plans, not a learned policy)",
+             MODELS / "ppo_cloned" / "expert_plans.jsonl", "library|"))
+#: The one-pass tasks (the policy's action and the cold pipeline on each) ...
+SEEDS = range(100_000, 100_100)
+#: ... and the first 30 of them, where the pipeline is also warm-started from the policy.
+WARM_SEEDS = range(100_000, 100_030)
 BUDGET = 30_030
 
 
 def _reach(history, target: float) -> int | None:
     """Episodes after which the best time first is at most ``target`` (None: never)."""
     return next((int(n) for n, best in history if best <= target), None)
+
+
+def _used(run: dict) -> int:
+    """The episodes a run used (its last history entry's count: the runs may stop early)."""
+    return int(run["history"][-1][0]) if run["history"] else 0
 
 
 def _run(scenario, budget: int, policy=None) -> dict:
@@ -74,7 +86,12 @@ def section(path, prefix: str, quick: bool = False) -> str:
     from optimizers.planner_setup import make_pipeline
     from optimizers.rl import held_out_task
 
-    model = rl.load(path)
+    if path.suffix == ".jsonl":
+        from optimizers.library import PlanLibrary
+
+        model = PlanLibrary.load(path)
+    else:
+        model = rl.load(path)
     log = ResultLog(RESULTS / "warm_start.jsonl")
     budget = 3_030 if quick else BUDGET
     rows, table = [], []
@@ -84,43 +101,50 @@ def section(path, prefix: str, quick: bool = False) -> str:
         policy = log.get(f"{key}|policy") or log.add(f"{key}|policy", _policy_row(model, seed))
         cold = log.get(f"{seed}|cold|{budget}") or log.add(f"{seed}|cold|{budget}", _run(scenario, budget))
         warm = None
-        if policy["feasible"]:
+        if policy["feasible"] and seed in WARM_SEEDS:
             warm = log.get(f"{key}|warm|{budget}") or log.add(f"{key}|warm|{budget}",
                                                                 _run(scenario, budget, model))
         if warm is not None and warm["history"]:  # its first evaluation is the warm start alone
-            warm = {**warm, "refined": make_pipeline(scenario).takes_warm_start(warm["history"][0][1])}
+            warm = {**warm, "taken": make_pipeline(scenario).takes_warm_start(warm["history"][0][1])}
         rows.append((seed, policy, cold, warm))
         if warm is not None and cold["time"] is not None:
             target = 1.01 * cold["time"]
             table.append([seed, f"{policy['time']:.4f}", f"{cold['time']:.4f}",
                           f"{warm['time']:.4f}" if warm["time"] else "none",
                           _reach(cold["history"], target), _reach(warm["history"], target) or "never",
-                          warm["source"]])
+                          _used(cold), _used(warm), warm["source"]])
     strict = [p for _, p, c, _ in rows if p["strict"]]
     ratios = [p["time"] / c["time"] for _, p, c, _ in rows if p["strict"] and c["time"]]
     cold_ok = [c for _, _, c, _ in rows if c["time"]]
     warm_pairs = [(c, w) for _, _, c, w in rows if w is not None and c["time"]]
     worse = sum(1 for c, w in warm_pairs if not w["time"] or w["time"] > c["time"] * (1 + 1e-9))
+    excess = [w["time"] / c["time"] - 1 for c, w in warm_pairs
+              if w["time"] and w["time"] > c["time"] * (1 + 1e-9)]
     fractions = []
     for c, w in warm_pairs:
         target = 1.01 * c["time"]
         n_cold, n_warm = _reach(c["history"], target), _reach(w["history"], target)
         fractions.append(n_warm / n_cold if n_warm is not None and n_cold else np.inf)
     summary = markdown_table(["", "value"], [
-        ["held-out tasks", len(rows)],
+        ["held-out tasks (one pass, and the cold pipeline)", len(rows)],
         ["the policy, one pass: feasible (certified check)", f"{sum(p['feasible'] for _, p, _, _ in rows)}"],
         ["the policy, one pass: strict (PyBullet every 1 ms)",
          f"{len(strict)} ({len(strict) / len(rows):.0%})"],
         ["the policy's time / the cold pipeline's, median over its strict tasks",
          f"{np.median(ratios):.3f}" if ratios else "-"],
         ["the cold pipeline: strict", f"{len(cold_ok)}"],
-        ["warm-started runs (the policy feasible)", f"{len(warm_pairs)}"],
-        [f"of them refined (the warm start within {REFINE_WITHIN:g}x the bang-bang bound), the rest cold",
-         f"{sum(bool(w.get('refined')) for _, w in warm_pairs)}"],
+        [f"warm-started runs (the first {len(WARM_SEEDS)} tasks, where the policy is feasible)",
+         f"{len(warm_pairs)}"],
+        [f"of them taken (within {REFINE_WITHIN:g}x the bang-bang bound: polished first), the rest cold",
+         f"{sum(bool(w.get('taken')) for _, w in warm_pairs)}"],
         ["warm episodes to within 1 % of cold's final / cold's, median",
          f"{np.median(fractions):.2f}" if fractions else "-"],
-        ["warm runs ending slower than cold", f"{worse}"],
+        ["warm runs ending slower than cold (by more than 1e-9 of its time)", f"{worse}"],
+        ["the most slower, relative", f"{max(excess):.1e}" if excess else "-"],
+        ["episodes used, warm / cold, median",
+         f"{np.median([_used(w) / _used(c) for c, w in warm_pairs]):.2f}" if warm_pairs else "-"],
     ])
     detail = markdown_table(["task seed", "policy (s)", "cold pipeline (s)", "warm pipeline (s)",
-                             "cold episodes to 1 %", "warm episodes to 1 %", "warm plan's source"], table)
+                             "cold episodes to 1 %", "warm episodes to 1 %", "cold episodes used",
+                             "warm episodes used", "warm plan's source"], table)
     return summary + "\n\nPer warm-started task:\n\n" + detail

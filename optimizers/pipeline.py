@@ -106,10 +106,11 @@ NUM_VIA_POINTS = 6
 MIN_VIA_POINTS = 1
 #: Clearance margin (m) of the default episode: the optimum touches the obstacle.
 CLEARANCE_MARGIN = 0.001
-#: A warm start within this factor of the bang-bang bound is refined alone (the global
-#: stage skipped).  Our plans of random tasks end 1.02-1.05x the bound, the paper task's
-#: 1.16x; a policy's motion at twice the bound found the slow way round, and refining it
-#: only polished that (benchmarks/results/warm_start.md), so slower ones start cold.
+#: A warm start within this factor of the bang-bang bound is polished before the runs (a
+#: slower one is only scored: polishing a slow way round gives a slow plan, at the polish's
+#: cost in seconds).  Our plans of random tasks end 1.02-1.05x the bound, the paper task's
+#: 1.16x; a policy's motion at twice the bound had found a slow way round
+#: (benchmarks/results/warm_start.md).
 REFINE_WITHIN = 1.5
 
 
@@ -164,7 +165,7 @@ class PlanPipeline(AskTell):
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
                  via_range: float = np.pi / 2, pop: int = 30, refine_below: float = np.inf,
-                 warm_sigma: float = 0.03, polish: Polisher | None = None, restarts: int = 1,
+                 polish: Polisher | None = None, restarts: int = 1,
                  agree: float | None = None, feasible_up_to: float = np.inf) -> None:
         self.start_q = np.asarray(start, dtype=float).copy()
         self.goal_q = np.asarray(goal, dtype=float).copy()
@@ -183,12 +184,10 @@ class PlanPipeline(AskTell):
         if any(kind == "cmaes-sines" for kind, _, _ in self.stages):
             import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
         self.via_range, self.pop = float(via_range), int(pop)
-        #: A warm start ``x0`` scoring at or below this (s) is refined and the global stage
-        #: skipped (below); :func:`~optimizers.planner_setup.make_pipeline` sets it to a feasible plan within
-        #: :data:`REFINE_WITHIN` of the bang-bang bound.
+        #: A warm start ``x0`` scoring at or below this (s) is polished before the runs
+        #: (:meth:`_tell_warm`); :func:`~optimizers.planner_setup.make_pipeline` sets it to a
+        #: feasible plan within :data:`REFINE_WITHIN` of the bang-bang bound.
         self.refine_below = float(refine_below)
-        #: The refinement's step (of its box) from a feasible warm start; 0.3 from a cold one.
-        self.warm_sigma = float(warm_sigma)
         #: The last stage, after the search: a gradient polish of the best (None: none).
         self.polish = polish
         if int(restarts) != restarts or restarts < 1:
@@ -205,7 +204,8 @@ class PlanPipeline(AskTell):
         #: feasible plans.
         self.feasible_up_to = float(feasible_up_to)
         #: Times (s) of plans of this very task already found by another search of this
-        #: pipeline (a branch probe): a run that plans one again ends the search.
+        #: pipeline (a branch probe): a run that plans one again ends the search (so does a
+        #: run that plans a polished warm start's time again).
         self.known_costs: tuple = ()
         if polish is not None and polish.num_via != self.num_via:
             raise ValueError(f"the polish plans {polish.num_via} via points, the pipeline {self.num_via}")
@@ -216,15 +216,14 @@ class PlanPipeline(AskTell):
         return [kind for kind, _, _ in self.stages] + (["sqp-polish"] if self.polish is not None else [])
 
     def takes_warm_start(self, cost: float) -> bool:
-        """Whether a warm start scoring ``cost`` (s) is refined with the global stage
-        skipped: at or below :attr:`refine_below`."""
+        """Whether a warm start scoring ``cost`` (s) is taken (polished before the runs,
+        its time one the runs may plan again to stop): at or below :attr:`refine_below`."""
         return bool(cost <= self.refine_below)
 
     @property
-    def refining_warm_start(self) -> bool:
-        """Whether this run refines its warm start (a good one, :attr:`refine_below`) with
-        the global stage skipped."""
-        return bool(self._warmed)
+    def took_warm_start(self) -> bool:
+        """Whether this search took its warm start (:meth:`takes_warm_start`)."""
+        return bool(self._warm_taken)
 
     # -- the map from stage coordinates to actions ---------------------------------------
     def stage_basis(self, kind: str) -> np.ndarray:
@@ -259,7 +258,8 @@ class PlanPipeline(AskTell):
         self._best_offsets = self._center.copy()
         self._own_best_f = np.inf
         self._z = None
-        self._warm, self._warmed = None, False
+        self._warm, self._warm_taken = None, False
+        self._warm_cost = np.inf  # a taken warm start's time once polished: the runs may plan it again
         self._polish_offsets = None  # what the polish starts from, then its candidate while scored
         self._polish_delta, self._polish_done = POLISH_DELTA, False
         self._polish_first = False  # a refined warm start is polished before its refinement
@@ -322,9 +322,7 @@ class PlanPipeline(AskTell):
     def _make_sub(self, kind: str) -> AskTell:
         if kind == "bka-bumps":
             return BlackWingedKite(pop=self.stage_batch(kind))
-        # From a feasible warm start the refinement searches near it, not the whole box.
-        sigma = self.warm_sigma if self._warmed else 0.3
-        return CMAES(popsize=self.stage_batch(kind), sigma0=sigma)
+        return CMAES(popsize=self.stage_batch(kind), sigma0=0.3)
 
     def _next_stage(self) -> None:
         """Start the next stage that fits its budget, centred on the best so far."""
@@ -359,26 +357,33 @@ class PlanPipeline(AskTell):
         runs needs no keeping here: it is the base class's ``best_x``, over every evaluation
         told."""
         cost = float(self._own_best_f)
-        known = min((c for c in self.known_costs if c <= self.feasible_up_to), default=np.inf)
-        before = min((r["cost"] for r in self.run_record if r["cost"] <= self.feasible_up_to), default=np.inf)
+        feasible = self.feasible_up_to
+        earlier = {"a branch probe": min((c for c in self.known_costs if c <= feasible), default=np.inf),
+                   "the warm start": self._warm_cost if self._warm_cost <= feasible else np.inf,
+                   "an earlier run": min((r["cost"] for r in self.run_record if r["cost"] <= feasible),
+                                         default=np.inf)}
         self.run_record.append({"run": self._run, "cost": cost, "evaluations": int(self.evaluations)})
         self._run += 1
-        best = min(known, before)
+        by = min(earlier, key=earlier.get)  # the first of equals, in the order above
+        best = earlier[by]
         if (self.agree is not None and self._run < len(self._runs) and np.isfinite(best)
                 and abs(cost - best) <= self.agree * best):
-            by = "a branch probe" if known <= before else "an earlier run"
             self.converged = (f"run {self._run} of {len(self._runs)} planned {cost:.4f} s, within "
                               f"{self.agree:g} of {by}'s {best:.4f} s: the runs stopped after "
                               f"{self.evaluations} of {self.budget} evaluations")
             self._run = len(self._runs)
         if self._run < len(self._runs):
-            self._stage = -1
-            self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
-            self._best_offsets, self._own_best_f = self._center.copy(), np.inf
-            self._budgets = self.stage_budgets(self._runs[self._run])
-            self._next_stage()
+            self._start_run()
             return
         self.batch_size = self.budget + 1  # nothing left: minimize stops
+
+    def _start_run(self) -> None:
+        """Run :attr:`_run` from the base motion, with its share of the budget."""
+        self._stage = -1
+        self._center = base_offsets(self.start_q, self.goal_q, self.num_via)
+        self._best_offsets, self._own_best_f = self._center.copy(), np.inf
+        self._budgets = self.stage_budgets(self._runs[self._run])
+        self._next_stage()
 
     def _polish_next(self, offsets: np.ndarray, delta: float) -> None:
         """The next batch is one polish candidate: ``offsets`` (K, 6) rad polished keeping
@@ -406,34 +411,28 @@ class PlanPipeline(AskTell):
         return (self.actions(self._offsets(self._z)) + 1.0) / 2.0
 
     def _tell_warm(self, f: float) -> None:
-        """After the warm start's own score: a good plan (cost at or below
-        :attr:`refine_below`) is where the refinement starts, with the whole budget left:
-        the global stage, whose job is to find a way round, is skipped.  Any other warm start
-        (infeasible, or a slow way round that refining would keep) changes nothing but the
-        one evaluation it took from the last run's share.  A refined warm start is one run
-        with the whole budget (the restarts are for finding ways round), and with a polish
-        stage it is polished first: measured on the held-out tasks of
-        ``benchmarks/results/warm_start.md``, the two refined warm starts then planned the
-        cold run's final time at their second episode, where refining first took 5,489
-        episodes on one and the whole budget on the other."""
+        """After the warm start's own score.  The runs are then the cold pipeline's own
+        (the same seeds and shares; the warm start's episodes come off the last run's), so
+        the warm start can only add a plan to theirs.  A taken one (a feasible plan at or
+        below :attr:`refine_below`) is first polished, on its own way round, and its time
+        joins the times the runs may plan again to stop (:attr:`agree`): a good warm start
+        is at its least time in a few episodes, and the first run that plans it again ends
+        the search.  Measured on the held-out tasks of ``benchmarks/results/warm_start.md``
+        (version 0.3.1 refined the polished warm start with the whole budget instead: the
+        same times but one, 0.008% slower, in three times the episodes)."""
         taken = self.takes_warm_start(f)
-        self._runs = [self.budget - 1] if taken else self.run_budgets(self.budget - 1)
+        self._runs = self.run_budgets(self.budget)
+        spent = 1 + (POLISH_TRIES if taken and self.polish is not None else 0)
+        self._runs[-1] = max(self._runs[-1] - spent, 0)
         self._budgets = self.stage_budgets(self._runs[0])
+        self._warm_taken = taken
         if taken:
-            self._own_best_f, self._best_offsets, self._warmed = float(f), self._warm, True
-            refine = [i for i, (kind, _, _) in enumerate(self.stages) if kind == "cmaes-sines"]
-            if refine:  # every stage before the first refinement gives it its share
-                first = refine[0]
-                self._budgets[first] += sum(self._budgets[:first])
-                self._budgets[:first] = [0] * first
-            if self.polish is not None:
-                # The polish first, on the warm start's own way round: a good plan is then at
-                # its least time in a few episodes, not at the end of the refinement (which
-                # keeps its room for the last polish: these tries come off its share).
-                self._budgets[-1] = max(self._budgets[-1] - POLISH_TRIES, 0)
-                self._warm, self._polish_first = None, True
-                self._polish_next(self._best_offsets, POLISH_DELTA)
-                return
+            self._warm_cost = float(f)
+        if taken and self.polish is not None:
+            self._own_best_f, self._best_offsets = float(f), self._warm
+            self._warm, self._polish_first = None, True
+            self._polish_next(self._best_offsets, POLISH_DELTA)
+            return
         self._warm = None
         self._next_stage()
 
@@ -465,9 +464,10 @@ class PlanPipeline(AskTell):
         elif not self._polish_done and self._run_tries() < POLISH_TRIES:
             self._polish_next(offsets, self.polish_record[-1]["delta_m"] + POLISH_DELTA_STEP)
             return
-        if self._polish_first:  # the warm start's polish: now its refinement, from the best
+        if self._polish_first:  # the warm start's polish: its time is known, now the runs
             self._polish_first, self._polish_done = False, False
-            self._next_stage()
+            self._warm_cost = min(self._warm_cost, self._own_best_f)
+            self._start_run()
             return
         self._end_run()
 

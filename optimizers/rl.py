@@ -231,7 +231,10 @@ def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None,
         env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed,
                        **{**episode_kwargs(model), **(env_kwargs or {})})
         obs, _ = env.reset(seed=int(seed))
-        action, _ = model.predict(obs, deterministic=True)
+        if hasattr(model, "propose"):  # a plan library tries its plans on the task itself
+            action = model.propose(scenario)[0]
+        else:
+            action, _ = model.predict(obs, deterministic=True)
         _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
         rows.append({"scenario_seed": int(seed), "feasible": info["feasible"], "duration_s": info["duration"],
                      "action": np.asarray(action, dtype=np.float32)})

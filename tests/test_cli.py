@@ -240,8 +240,8 @@ def test_policy_warm_starts_bka_from_the_command_line(capsys, tmp_path, tiny_pol
 
 
 def test_policy_warm_starts_the_pipeline_and_says_whether_it_was_taken(capsys, tmp_path, tiny_policy):
-    """The pipeline refines a policy's motion only within 1.5x the paper task's bang-bang
-    bound (by hand: joint 1's 45 deg at 2.5964 rad/s and its acceleration limit); the
+    """The pipeline takes (polishes first) a policy's motion only within 1.5x the paper task's
+    bang-bang bound (by hand: joint 1's 45 deg at 2.5964 rad/s and its acceleration limit); the
     record says which happened, with the warm start's own score."""
     from aubo_env.robot import JointLimits
 
@@ -253,9 +253,10 @@ def test_policy_warm_starts_the_pipeline_and_says_whether_it_was_taken(capsys, t
     v, a, d = 2.5964, float(JointLimits().acceleration[0]), np.deg2rad(45)
     bound = d / v + v / a if d > v * v / a else 2 * np.sqrt(d / a)
     good = record["warm_start_s"] is not None and record["warm_start_s"] <= 1.5 * bound
-    assert record["warm_start_refined"] is good
+    assert record["warm_start_taken"] is good
     assert record["used_as"].startswith("warm start of the pipeline")
-    assert ("was refined" in record["used_as"]) is good and ("ran cold" in record["used_as"]) is not good
+    assert ("was polished first" in record["used_as"]) is good
+    assert ("ran cold" in record["used_as"]) is not good
     assert "warm start of the pipeline" in stdout
 
 

@@ -69,27 +69,48 @@ def test_the_modes_space_holds_the_pipelines_plan():
     assert scores["feasible"][0] and scores["duration"][0] == pytest.approx(result.f, rel=1e-5)
 
 
-def test_a_feasible_warm_start_is_where_the_refinement_starts():
-    """From a plan found with 9,030 episodes, 600 more warm episodes end no slower than it and
-    begin with it; a cold run of 600 is far slower: a pipeline that ignored x0 would be it.
-    The search stages alone (no polish, which would take both runs to the optimum)."""
+def test_the_runs_after_a_warm_start_are_the_cold_pipelines_own():
+    """A warm start adds a plan to the cold pipeline's runs and changes none of them: its
+    first run ends on the same time as the cold one's, the warm start's episodes later (1
+    for its score, and its polish's).  A pipeline whose runs drew their seeds or shares
+    from the warm start would differ (3,009 episodes: a run of 1,003 is the least whose
+    BKA stage has 10 batches, so one episode less would change it)."""
     sc = paper_scenario()
     objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
     good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
-    warm = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 600, 1, progress=False,
-                    x0=good.x)
-    cold = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 600, 1, progress=False)
-    assert warm.history[0] == (1, pytest.approx(good.f, abs=1e-9))  # x0, scored alone first
-    assert warm.f <= good.f + 1e-12 < cold.f - 0.05
-    assert warm.evaluations <= 600
+    line = np.zeros(7 * K + 1)  # through the sphere: not taken
+    cold_pipeline = make_pipeline(sc)
+    minimize(objective, objective.bounds, cold_pipeline, 3009, 1, progress=False)
+    for x0, spent in ((line, 1), (good.x, None)):
+        pipeline = make_pipeline(sc)
+        warm = minimize(objective, objective.bounds, pipeline, 3009, 1, progress=False, x0=x0)
+        first, cold_first = pipeline.run_record[0], cold_pipeline.run_record[0]
+        assert first["cost"] == cold_first["cost"]
+        if spent is None:  # taken: its score and its polish's candidates
+            spent = 1 + sum(r.get("of") == "warm start" for r in pipeline.polish_record)
+            assert spent > 1
+        assert first["evaluations"] == cold_first["evaluations"] + spent
+        assert warm.f <= min(cold_first["cost"], warm.history[0][1])
 
 
-def test_a_slow_way_round_is_not_refined_but_a_good_plan_is():
-    """The gate: a feasible warm start is refined alone only within 1.5x the bang-bang bound
-    (the paper task's, by hand: joint 1 moves 45 deg at 2.5964 rad/s and its acceleration
-    limit, the slowest joint).  A 3,030-episode plan of the search stages (about 1.02 s) is
-    beyond it and leaves the global stage running; a 9,030-episode one (about 0.87 s) is
-    within it."""
+def test_a_taken_warm_start_ends_the_runs_when_one_plans_its_time_again():
+    """The cold pipeline's own plan of the paper task as the warm start: polished, then the
+    first run plans the same time and the search stops there, a third of the budget in."""
+    sc = paper_scenario()
+    objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
+    cold = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
+    pipeline = make_pipeline(sc)
+    warm = minimize(objective, objective.bounds, pipeline, 3030, 1, progress=False, x0=cold.x)
+    assert pipeline.took_warm_start and len(pipeline.run_record) == 1
+    assert "the warm start's" in pipeline.converged
+    assert warm.evaluations <= 1010 + 1 + 3 and warm.f <= cold.f * (1 + 1e-5)
+
+
+def test_a_slow_way_round_is_not_taken_but_a_good_plan_is():
+    """The gate: a feasible warm start is taken (polished first) only within 1.5x the
+    bang-bang bound (the paper task's, by hand: joint 1 moves 45 deg at 2.5964 rad/s and its
+    acceleration limit, the slowest joint).  A 3,030-episode plan of the search stages
+    (about 1.02 s) is beyond it; a 9,030-episode one (about 0.87 s) is within it."""
     from aubo_env.robot import JointLimits
 
     sc = paper_scenario()
@@ -99,10 +120,11 @@ def test_a_slow_way_round_is_not_refined_but_a_good_plan_is():
     slow = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 3030, 0, progress=False)
     good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
     assert good.f < 1.5 * bound < slow.f
-    for x0, refined in ((slow.x, False), (good.x, True)):
+    for x0, taken in ((slow.x, False), (good.x, True)):
         pipeline = make_pipeline(sc)
         minimize(objective, objective.bounds, pipeline, 300, 1, progress=False, x0=x0)
-        assert pipeline.refining_warm_start is refined
+        assert pipeline.took_warm_start is taken
+        assert any(r.get("of") == "warm start" for r in pipeline.polish_record) is taken
 
 
 def test_an_infeasible_warm_start_leaves_the_cold_pipeline():
@@ -163,18 +185,18 @@ def test_a_policy_is_loaded_by_what_its_file_holds(tmp_path):
         rl.algorithm_of(bad)
 
 
-def test_a_refined_warm_start_is_polished_first():
-    """A warm start within the gate is polished before it is refined: from a 9,030-episode
+def test_a_taken_warm_start_is_polished_first():
+    """A warm start within the gate is polished before the runs: from a 9,030-episode
     plan of the search stages (about 0.87 s), the second episode is already the paper
     task's least time as the cold default pipeline plans it (0.7001 s on every seed, a
-    table fact), where refining first reached it only at the end of the budget."""
+    table fact)."""
     sc = paper_scenario()
     objective = EpisodeObjective("AuboTrajectory-v0", sc, **pipeline_env_kwargs())
     good = minimize(objective, objective.bounds, make_pipeline(sc, polish=None), 9030, 0, progress=False)
     cold = minimize(objective, objective.bounds, make_pipeline(sc), 3030, 0, progress=False)
     pipeline = make_pipeline(sc)
     warm = minimize(objective, objective.bounds, pipeline, 600, 1, progress=False, x0=good.x)
-    assert pipeline.refining_warm_start and good.f > 1.2 * cold.f
+    assert pipeline.took_warm_start and good.f > 1.2 * cold.f
     (n, after), *_ = [h for h in warm.history if h[0] > 1]
     assert n == 2 and after <= cold.f * (1 + 1e-4)
     assert [r.get("of") for r in pipeline.polish_record][0] == "warm start"

@@ -243,8 +243,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
         policy_motion = policy_record.pop("trajectory")
         opt = make_optimizer(optimizer)
         if isinstance(opt, PlanPipeline):
-            # The policy's motion sampled at the pipeline's via points: where its refinement
-            # starts when that is a feasible plan (the global stage is then skipped).
+            # The policy's motion sampled at the pipeline's via points: polished first when
+            # it is a good feasible plan, its time one the runs may plan again to stop.
             x0 = pipeline_warm_start(policy_motion, scenario, opt.num_via, opt.via_range)
             policy_record["used_as"] = "warm start of the pipeline"  # what became of it: below
         elif (policy_action.size != objective.dim or policy_kwargs["timing"] != env_kwargs["timing"]

@@ -16,7 +16,9 @@ from .verdict import infeasible_reason
 def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.ndarray, dict, dict]:
     """A policy's deterministic action for ``scenario`` (one forward pass), its episode
     settings and a record of it.  ``policy``: a ``.zip`` path (:func:`optimizers.rl.load`,
-    needs the rl extra) or a loaded model (anything with ``predict`` and the two spaces)."""
+    needs the rl extra), a ``.jsonl`` of stored plans (a
+    :class:`~optimizers.library.PlanLibrary`) or a loaded model (anything with ``predict``
+    and the two spaces)."""
     from aubo_env.envs.trajectory_env import SLOT_SIZES, observe, obstacle_kinds_of
 
     name = None
@@ -25,8 +27,14 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
 
         name = str(policy)
         if not Path(policy).is_file():
-            raise FileNotFoundError(f"{policy}: no such policy file (a Stable-Baselines3 .zip)")
-        policy = rl.load(policy)
+            raise FileNotFoundError(f"{policy}: no such policy file (a Stable-Baselines3 .zip, or the "
+                                    ".jsonl of a plan library)")
+        if Path(policy).suffix == ".jsonl":
+            from ..library import PlanLibrary
+
+            policy = PlanLibrary.load(policy)
+        else:
+            policy = rl.load(policy)
     obs_size = int(np.prod(policy.observation_space.shape))
     act_size = int(np.prod(policy.action_space.shape))
     trained = dict(getattr(policy, "aubo_env_kwargs", None) or {})
@@ -58,7 +66,11 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     if len(scenario.obstacles) > max_obstacles:
         raise ValueError(f"the policy observes at most {max_obstacles} obstacles; the scenario has "
                          f"{len(scenario.obstacles)}")
-    action, _ = policy.predict(observe(scenario, max_obstacles, kinds), deterministic=True)
+    tried = None
+    if hasattr(policy, "propose"):  # a plan library tries its plans on the task itself
+        action, tried = policy.propose(scenario)
+    else:
+        action, _ = policy.predict(observe(scenario, max_obstacles, kinds), deterministic=True)
     action = np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)
     # The policy plans its own episode: its via points, the timing it was trained with
     # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.
@@ -75,6 +87,8 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
               "feasible": feasible, "duration_s": float(scores["duration"][0]) if feasible else None,
               "infeasible_because": None if feasible else infeasible_reason(info, kwargs),
               "min_clearance_m": float(scores["min_clearance"][0]) if scenario.obstacles else None}
+    if tried is not None:
+        record["library"] = tried
     record["trajectory"] = episode.trajectory(scores, 0)  # for a warm start in other coordinates
     return action, kwargs, record
 
@@ -95,18 +109,18 @@ def pipeline_warm_start(trajectory, scenario: Scenario, num_via_points: int,
 def pipeline_warm_start_record(warm_cost: float, pipeline, time_limit: float) -> dict:
     """What became of a policy's warm start of ``pipeline`` (a :class:`PlanPipeline`): its
     score at the pipeline's via points (``warm_cost``, s; above ``time_limit`` when
-    infeasible) and whether the pipeline refined it or ran cold."""
+    infeasible) and whether the pipeline took it (polished it first) or ran cold."""
     feasible = warm_cost <= time_limit
-    refined = pipeline.takes_warm_start(warm_cost)
-    if refined:
+    taken = pipeline.takes_warm_start(warm_cost)
+    if taken:
         used = (f"warm start of the pipeline: its motion at the pipeline's via points ({warm_cost:.4f} s) "
-                "was refined, the global stage skipped")
+                "was polished first, then the runs, which stop once one plans its time again")
     elif feasible:
         used = (f"warm start of the pipeline, not taken: its motion at the pipeline's via points takes "
                 f"{warm_cost:.4f} s, beyond its gate {pipeline.refine_below:.4f} s (1.5x the bang-bang "
-                "bound, at most the time limit), so the pipeline ran cold")
+                "bound, at most the time limit), so the pipeline ran cold (the warm start one candidate)")
     else:
         used = ("warm start of the pipeline, not taken: its motion at the pipeline's via points is "
                 "infeasible, so the pipeline ran cold")
     return {"used_as": used, "warm_start_s": float(warm_cost) if feasible else None,
-            "warm_start_refined": refined}
+            "warm_start_taken": taken}

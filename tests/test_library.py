@@ -1,0 +1,126 @@
+"""The plan library: stored plans of random tasks, each tried on a new task
+(:mod:`optimizers.library`), against the env's own verdicts one episode at a time."""
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from aubo_env.envs.trajectory_env import observe
+from aubo_env.scenario import paper_scenario, random_scenario
+from optimizers.imitation import ENV_KWARGS
+from optimizers.library import PlanLibrary, task_of_observation
+
+PLANS = Path(__file__).resolve().parents[1] / "models" / "ppo_cloned" / "expert_plans.jsonl"
+
+
+def _stored(n: int) -> list[dict]:
+    rows = [json.loads(line) for line in PLANS.read_text().splitlines()]
+    return [r for r in rows if "obs" in r][:n]
+
+
+def _one_episode(scenario, action) -> dict:
+    env = gym.make("AuboTrajectory-v0", scenario=scenario, **ENV_KWARGS)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.asarray(action, np.float32))
+    env.close()
+    return info
+
+
+def test_an_observation_gives_back_its_task():
+    for seed in (3, 100_004):
+        task = random_scenario(np.random.default_rng(seed))
+        back = task_of_observation(observe(task, 3))
+        np.testing.assert_allclose(back.start, task.start, atol=1e-6)
+        np.testing.assert_allclose(back.goal, task.goal, atol=1e-6)
+        assert len(back.obstacles) == len(task.obstacles)
+        for a, b in zip(back.obstacles, task.obstacles, strict=True):
+            np.testing.assert_allclose(a.center, b.center, atol=1e-6)
+            assert a.radius == pytest.approx(b.radius, abs=1e-6)
+        assert back.link_radius == task.link_radius
+        for name in ("position", "velocity", "acceleration"):
+            np.testing.assert_array_equal(getattr(back.limits, name), getattr(task.limits, name))
+
+
+def test_the_proposal_is_the_fastest_stored_plan_the_env_calls_feasible():
+    """On a stored task: every stored plan scored by its own episode; the proposal is the
+    fastest feasible one, no slower than the task's own stored plan (recorded when it was
+    made), and the same on a second call."""
+    rows = _stored(40)
+    library = PlanLibrary.load(PLANS, nearest=40)
+    own = rows[7]
+    task = random_scenario(np.random.default_rng(own["seed"]))
+    action, record = library.propose(task)
+    index = library.candidates(observe(task, 3))
+    assert index[0] == 7  # the nearest stored task is the task itself
+    times = []
+    for i in index:
+        info = _one_episode(task, library.actions[i])
+        times.append(info["duration"] if info["feasible"] else np.inf)
+    assert record["tried"] == 40 and record["feasible"] == int(np.isfinite(times).sum())
+    assert record["duration_s"] == pytest.approx(min(times), rel=1e-12)
+    assert record["duration_s"] <= own["duration_s"] * (1 + 1e-6)  # its actions stored as float32
+    np.testing.assert_array_equal(action, library.actions[index[int(np.argmin(times))]])
+    again, _ = library.propose(task)
+    np.testing.assert_array_equal(again, action)
+
+
+def test_a_left_out_task_is_planned_from_the_others():
+    """The task's own plan excluded, the library still proposes a feasible plan for it
+    (from another task's), as the env sees it."""
+    own = _stored(1)[0]
+    library = PlanLibrary.load(PLANS, exclude=[own["seed"]])
+    task = random_scenario(np.random.default_rng(own["seed"]))
+    action, record = library.propose(task)
+    assert len(library) == sum(1 for _ in _stored(10_000)) - 1
+    assert record["feasible"] > 0
+    info = _one_episode(task, action)
+    assert info["feasible"] and info["duration"] == pytest.approx(record["duration_s"], rel=1e-9)
+
+
+def test_it_acts_as_a_policy_for_the_planner():
+    """``plan(policy=...)`` takes the library as it takes a policy: its proposal is scored
+    on the real task and warm-starts the pipeline."""
+    from optimizers.planning import plan
+
+    own = _stored(1)[0]
+    library = PlanLibrary.load(PLANS, nearest=30)
+    task = random_scenario(np.random.default_rng(own["seed"]))
+    _, record = library.propose(task)
+    p = plan(task, "pipeline", 330, 0, progress=False, policy=library)
+    assert p.policy["feasible"] and p.policy["duration_s"] == pytest.approx(record["duration_s"], rel=1e-6)
+    assert "warm start of the pipeline" in p.policy["used_as"]
+    assert p.info["duration"] <= record["duration_s"] + 1e-9
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: PlanLibrary(np.zeros((2, 26)), np.zeros((2, 36))), "observations must have shape"),
+    (lambda: PlanLibrary(np.zeros((2, 27)), np.zeros((2, 35))), "actions must have shape"),
+    (lambda: PlanLibrary(np.zeros((2, 27)), np.full((2, 36), 1.5)), "in \\[-1, 1\\]"),
+    (lambda: PlanLibrary(np.zeros((2, 27)), np.zeros((2, 36)), nearest=0), "nearest must be"),
+    (lambda: PlanLibrary.load("no/such/plans.jsonl"), "no such plan library"),
+    (lambda: PlanLibrary(np.zeros((2, 27)), np.zeros((2, 36))).candidates(np.full(27, np.nan)), "finite"),
+    (lambda: task_of_observation(np.zeros(28)), "27 numbers"),
+])
+def test_bad_input_is_refused_naming_it(make, message):
+    with pytest.raises((ValueError, FileNotFoundError), match=message):
+        make()
+
+
+def test_the_command_line_takes_a_plan_library_as_its_policy(tmp_path):
+    """``aubo-kite optimize --policy plans.jsonl``: the library's proposal for the paper task
+    is scored and recorded in result.json, without the rl extra."""
+    from optimizers.cli import main
+
+    library = tmp_path / "plans.jsonl"
+    library.write_text("\n".join(json.dumps(r) for r in _stored(60)) + "\n")
+    assert main(["optimize", "--policy", str(library), "--budget", "330", "--out", str(tmp_path / "out"),
+                 "--quiet"]) == 0
+    result = json.loads((tmp_path / "out" / "result.json").read_text())
+    proposal = result["policy"]
+    assert proposal["path"] == str(library) and proposal["library"]["tried"] == 60
+    expected = PlanLibrary.load(library).propose(paper_scenario())[1]
+    assert proposal["library"] == expected
+    assert proposal["feasible"] == (expected["duration_s"] is not None)

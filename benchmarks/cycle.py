@@ -111,6 +111,38 @@ def one_seed(seed: int, budget: int = BUDGET) -> dict:
             "joint_wall_s": joint_wall, "leg_wall_s": leg_wall, "baseline": baseline}
 
 
+def smaller_budget(budget: int, seed: int = 0) -> dict:
+    """The joint cycle alone at a smaller ``budget``: what a stop before the budget would
+    cost, its legs still improving at the end of their shares."""
+    from optimizers.planning.cycle import plan_cycle
+
+    wall = time.perf_counter()
+    joint = plan_cycle(CYCLE, budget=budget, seed=seed, progress=False)
+    return {"kind": "smaller budget", "seed": seed, "joint_s": joint.trajectory.duration,
+            "legs_s": joint.trajectory.leg_durations, "joint_wall_s": time.perf_counter() - wall}
+
+
+def budget_table(log, done: dict, version: str, workers: int) -> str:
+    """Seed 0's joint cycle at the whole budget, half of it and a third (logged, resumable)."""
+    import json
+
+    from aubo_env.files import append_line, read_json_lines
+
+    smaller = (BUDGET // 2, BUDGET // 3)
+    have = {r["budget"]: r for r in read_json_lines(log)
+            if r.get("kind") == "smaller budget" and r.get("version") == version and r["seed"] == 0}
+    todo = [b for b in smaller if b not in have]
+    with ProcessPoolExecutor(workers) as pool:
+        for budget, row in zip(todo, pool.map(smaller_budget, todo), strict=True):
+            have[budget] = {**row, "budget": budget, "version": version}
+            append_line(log, json.dumps(have[budget]))
+    rows = [[f"{BUDGET:,}", f"{done[0]['joint_s']:.4f}", " + ".join(f"{t:.3f}" for t in done[0]["legs_s"]),
+             f"{done[0]['joint_wall_s']:.1f}"]]
+    rows += [[f"{b:,}", f"{have[b]['joint_s']:.4f}", " + ".join(f"{t:.3f}" for t in have[b]["legs_s"]),
+              f"{have[b]['joint_wall_s']:.1f}"] for b in smaller]
+    return markdown_table(["budget (episodes)", "joint cycle (s)", "its legs (s)", "joint wall (s)"], rows)
+
+
 def run(quick: bool = False, workers: int = 2) -> str:
     """The table; each seed's result is logged to ``cycle.jsonl`` as it completes, and a
     rerun takes the logged ones (same budget and package version) instead of planning again."""
@@ -178,6 +210,10 @@ def run(quick: bool = False, workers: int = 2) -> str:
                  f"{lines_s:.3f} s on its lines and {rest_s:.3f} s on the rest of its legs. Its legs' polish "
                  f"(accepted on {med(r['polished_legs'] for r in rows):.0f} of {len(r0['legs_s'])} legs)"
                  f" took {med(r['polish_s'] for r in rows):.1f} s of its wall."]
+    if not quick:
+        text += ["", "The legs are still improving when their shares end: seed 0's joint cycle at a "
+                 "smaller budget (the same pipeline, each leg's share in proportion):", "",
+                 budget_table(log, done, __version__, workers)]
     return "\n".join(text)
 
 

@@ -262,7 +262,7 @@ class PlanPipeline(AskTell):
         self._warm_cost = np.inf  # a taken warm start's time once polished: the runs may plan it again
         self._polish_offsets = None  # what the polish starts from, then its candidate while scored
         self._polish_delta, self._polish_done = POLISH_DELTA, False
-        self._polish_first = False  # a refined warm start is polished before its refinement
+        self._polish_first = False  # a taken warm start is polished before the runs
         #: Each polish try: its clearance at the samples (m), its cost and its work.
         self.polish_record: list[dict] = []
         #: Each run's best time (s; inf: none feasible) and the evaluations when it ended.
@@ -417,9 +417,10 @@ class PlanPipeline(AskTell):
         below :attr:`refine_below`) is first polished, on its own way round, and its time
         joins the times the runs may plan again to stop (:attr:`agree`): a good warm start
         is at its least time in a few episodes, and the first run that plans it again ends
-        the search.  Measured on the held-out tasks of ``benchmarks/results/warm_start.md``
-        (version 0.3.1 refined the polished warm start with the whole budget instead: the
-        same times but one, 0.008% slower, in three times the episodes)."""
+        the search.  Measured on the held-out tasks of ``benchmarks/results/warm_start.md``:
+        the plan library's 26 taken warm starts were within 1% of the cold run's final time
+        at their second episode and ended the search in half the cold runs' episodes
+        (version 0.3.1 refined the polished warm start with the whole budget instead)."""
         taken = self.takes_warm_start(f)
         self._runs = self.run_budgets(self.budget)
         spent = 1 + (POLISH_TRIES if taken and self.polish is not None else 0)

@@ -65,6 +65,9 @@ def test_the_proposal_is_the_fastest_stored_plan_the_env_calls_feasible():
     np.testing.assert_array_equal(action, library.actions[index[int(np.argmin(times))]])
     again, _ = library.propose(task)
     np.testing.assert_array_equal(again, action)
+    # As an SB3 policy: the same proposal from the task read back from its observation.
+    predicted, _ = library.predict(observe(task, 3), deterministic=True)
+    np.testing.assert_array_equal(predicted, action)
 
 
 def test_a_left_out_task_is_planned_from_the_others():

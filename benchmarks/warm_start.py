@@ -86,12 +86,7 @@ def section(path, prefix: str, quick: bool = False) -> str:
     from optimizers.planner_setup import make_pipeline
     from optimizers.rl import held_out_task
 
-    if path.suffix == ".jsonl":
-        from optimizers.library import PlanLibrary
-
-        model = PlanLibrary.load(path)
-    else:
-        model = rl.load(path)
+    model = rl.load_policy(path)
     log = ResultLog(RESULTS / "warm_start.jsonl")
     budget = 3_030 if quick else BUDGET
     rows, table = [], []

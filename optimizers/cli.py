@@ -369,8 +369,9 @@ def build_parser() -> argparse.ArgumentParser:
     opt.add_argument("--policy", type=Path, default=None, metavar="PATH.zip|PATH.jsonl",
                      help="a trained policy (aubo-kite train; needs the rl extra), or a plan library (the "
                      ".jsonl of stored plans, e.g. models/ppo_cloned/expert_plans.jsonl): its action "
-                     "warm-starts the pipeline (refined when within 1.5x the bang-bang bound) or BKA, or is "
-                     "evaluated beside the other optimisers; the faster feasible trajectory is the plan")
+                     "warm-starts the pipeline (polished first when within 1.5x the bang-bang bound) or "
+                     "BKA, or is evaluated beside the other optimisers; the faster feasible trajectory is "
+                     "the plan")
     opt.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     start = opt.add_mutually_exclusive_group()
     start.add_argument("--resume", action="store_true",

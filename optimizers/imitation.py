@@ -90,6 +90,13 @@ def expert_plans(seeds: Iterable[int], budget: int = EXPERT_BUDGET, log: str | P
     rows = [done[(s, int(budget))] for s in seeds if "obs" in done[(s, int(budget))]]
     if not rows:
         raise ValueError(f"no expert plan among the {len(seeds)} tasks")
+    return training_pairs(rows)
+
+
+def training_pairs(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+    """Observations (N, 27) float32 and actions (N, 36) float32 in [-1, 1] (the mode
+    coefficients over :data:`MODES_RANGE`, clipped) of logged expert plans (each with
+    ``obs`` and ``modes``)."""
     obs = np.array([r["obs"] for r in rows], np.float32)
     actions = np.clip(np.array([r["modes"] for r in rows]) / MODES_RANGE, -1.0, 1.0).astype(np.float32)
     return obs, actions

@@ -27,7 +27,7 @@ import numpy as np
 
 from aubo_env.files import read_json_lines
 
-from .imitation import ENV_KWARGS, MODES_RANGE
+from .imitation import ENV_KWARGS, training_pairs
 
 
 class PlanLibrary:
@@ -70,8 +70,7 @@ class PlanLibrary:
         rows = [r for r in read_json_lines(path) if "obs" in r and int(r["seed"]) not in left_out]
         if not rows:
             raise ValueError(f"{path}: no plan in the file")
-        actions = np.clip(np.array([r["modes"] for r in rows]) / MODES_RANGE, -1.0, 1.0)
-        return cls([r["obs"] for r in rows], actions, nearest)
+        return cls(*training_pairs(rows), nearest)
 
     def __len__(self) -> int:
         return len(self.observations)

@@ -195,6 +195,27 @@ def load(path: str | Path):
     return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[algo].load(path, device="cpu")
 
 
+def load_policy(path: str | Path):
+    """What ``--policy`` names: a plan library's ``.jsonl`` of stored plans
+    (:class:`~optimizers.library.PlanLibrary`, no torch needed), else a Stable-Baselines3
+    zip (:func:`load`)."""
+    if Path(path).suffix == ".jsonl":
+        from .library import PlanLibrary
+
+        return PlanLibrary.load(path)
+    return load(path)
+
+
+def deterministic_action(model, scenario, observation) -> tuple[np.ndarray, dict | None]:
+    """A policy's deterministic action for ``scenario`` (observed as ``observation``), and
+    what a plan library tried for it (None for a policy): a library tries its plans on the
+    task itself, a policy acts on the observation."""
+    if hasattr(model, "propose"):
+        return model.propose(scenario)
+    action, _ = model.predict(observation, deterministic=True)
+    return action, None
+
+
 def episode_kwargs(model) -> dict:
     """The env settings a policy was trained with (``aubo_env_kwargs`` in its zip; {} for
     a model saved before they were kept: the env's defaults, the raw via-point actions)."""
@@ -231,10 +252,7 @@ def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None,
         env = gym.make("AuboTrajectory-v0", scenario=scenario, **observed,
                        **{**episode_kwargs(model), **(env_kwargs or {})})
         obs, _ = env.reset(seed=int(seed))
-        if hasattr(model, "propose"):  # a plan library tries its plans on the task itself
-            action = model.propose(scenario)[0]
-        else:
-            action, _ = model.predict(obs, deterministic=True)
+        action, _ = deterministic_action(model, scenario, obs)
         _, _, _, _, info = env.step(np.asarray(action, dtype=np.float32))
         rows.append({"scenario_seed": int(seed), "feasible": info["feasible"], "duration_s": info["duration"],
                      "action": np.asarray(action, dtype=np.float32)})

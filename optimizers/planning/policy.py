@@ -29,12 +29,7 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
         if not Path(policy).is_file():
             raise FileNotFoundError(f"{policy}: no such policy file (a Stable-Baselines3 .zip, or the "
                                     ".jsonl of a plan library)")
-        if Path(policy).suffix == ".jsonl":
-            from ..library import PlanLibrary
-
-            policy = PlanLibrary.load(policy)
-        else:
-            policy = rl.load(policy)
+        policy = rl.load_policy(policy)
     obs_size = int(np.prod(policy.observation_space.shape))
     act_size = int(np.prod(policy.action_space.shape))
     trained = dict(getattr(policy, "aubo_env_kwargs", None) or {})
@@ -66,11 +61,9 @@ def policy_proposal(policy, scenario: Scenario, env_kwargs: dict) -> tuple[np.nd
     if len(scenario.obstacles) > max_obstacles:
         raise ValueError(f"the policy observes at most {max_obstacles} obstacles; the scenario has "
                          f"{len(scenario.obstacles)}")
-    tried = None
-    if hasattr(policy, "propose"):  # a plan library tries its plans on the task itself
-        action, tried = policy.propose(scenario)
-    else:
-        action, _ = policy.predict(observe(scenario, max_obstacles, kinds), deterministic=True)
+    from ..rl import deterministic_action
+
+    action, tried = deterministic_action(policy, scenario, observe(scenario, max_obstacles, kinds))
     action = np.clip(np.asarray(action, dtype=np.float32).reshape(-1), -1.0, 1.0)
     # The policy plans its own episode: its via points, the timing it was trained with
     # (aubo-kite train: min_feasible) and this plan's margin, so the verdicts compare.

@@ -274,6 +274,19 @@ MUTATIONS = [
     Mutation("the polish's velocity peaks at the segments' starts", "optimizers/polish.py",
              "        t = np.clip(t, 0.0, self.h[:, None])[:, :, None]  # (S, 6, 1)\n",
              "        t = 0.0 * np.clip(t, 0.0, self.h[:, None])[:, :, None]  # (S, 6, 1)\n", ("tests/test_polish.py",)),
+    # The plan selector (optimizers/selector.py, aubo_env/envs/wrappers.py).
+    Mutation("a stored plan's index steps the env with the first plan", "aubo_env/envs/wrappers.py",
+             "        return self.plans[int(index[0])]\n",
+             "        return self.plans[0]\n", ("tests/test_selector.py",)),
+    Mutation("the selector fitted to the infeasible plans", "optimizers/selector.py",
+             "    return feasible.astype(np.float32), feasible.any(axis=1)\n",
+             "    return (~feasible).astype(np.float32), feasible.any(axis=1)\n", ("tests/test_selector.py",)),
+    Mutation("a kept chunk of scores scored again", "optimizers/selector.py",
+             "    todo = [c for c in chunks if not (folder / f\"tasks_{c[0]:07d}.npz\").is_file()]\n",
+             "    todo = list(chunks)\n", ("tests/test_selector.py",)),
+    Mutation("a selector's zip loaded as a plain policy", "optimizers/rl.py",
+             "    if getattr(model, \"aubo_stored_plans\", None) is not None:  # a selector over stored plans\n",
+             "    if False:\n", ("tests/test_selector.py",)),
 ]
 
 

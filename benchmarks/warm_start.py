@@ -26,6 +26,8 @@ import numpy as np
 from common import RESULTS, ResultLog, markdown_table
 
 MODELS = RESULTS.parent.parent / "models"
+#: The stored plans the checked plan selector scores on each task.
+CHECKED = 32
 #: (title, model file, log key prefix) of each kept random-task policy.
 POLICIES = (("the PPO policy trained on the raw actions (models/ppo_random)",
              MODELS / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip", ""),
@@ -33,7 +35,13 @@ POLICIES = (("the PPO policy trained on the raw actions (models/ppo_random)",
              MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|"),
             ("the plan library: the cloned policy's 1,011 training plans, each tried on the task "
              "(optimizers/library.py; stored plans, not a learned policy)",
-             MODELS / "ppo_cloned" / "expert_plans.jsonl", "library|"))
+             MODELS / "ppo_cloned" / "expert_plans.jsonl", "library|"),
+            ("the plan selector: PPO's categorical policy over those 1,011 stored plans, fitted to which "
+             "are feasible on 16,000 scored random tasks (models/plan_selector; one forward pass)",
+             MODELS / "plan_selector" / "ppo_selector.zip", "selector|"),
+            (f"the plan selector's {CHECKED} most likely plans, checked on the task in one batch of episodes "
+             "(the fastest feasible of them)", MODELS / "plan_selector" / "ppo_selector.zip",
+             f"selector{CHECKED}|"))
 #: The one-pass tasks (the policy's action and the cold pipeline on each) ...
 SEEDS = range(100_000, 100_100)
 #: ... and the first 30 of them, where the pipeline is also warm-started from the policy.
@@ -87,6 +95,8 @@ def section(path, prefix: str, quick: bool = False) -> str:
     from optimizers.rl import held_out_task
 
     model = rl.load_policy(path)
+    if prefix == f"selector{CHECKED}|":
+        model = model.checking(CHECKED)
     log = ResultLog(RESULTS / "warm_start.jsonl")
     budget = 3_030 if quick else BUDGET
     rows, table = [], []

@@ -206,6 +206,8 @@ def _train(args: argparse.Namespace) -> int:
 
     from . import rl
 
+    if args.select_from is not None:
+        return _train_selector(args)
     clone, env_kwargs, steps = None, None, args.steps
     if args.clone_tasks:
         from concurrent.futures import ProcessPoolExecutor
@@ -272,6 +274,45 @@ def _train(args: argparse.Namespace) -> int:
             "expert": f"the default pipeline, {args.clone_budget} episodes a task, seed 0",
             "tasks": f"random_scenario seeds 0-{args.clone_tasks - 1}", "pairs": int(len(clone[0])),
             "data": "expert_plans.jsonl"}
+    atomic_write_text(args.out / "config.yml", yaml.safe_dump(config, sort_keys=False))
+    return 0
+
+
+def _train_selector(args: argparse.Namespace) -> int:
+    import json
+
+    import yaml
+
+    from aubo_env.files import atomic_write_text
+
+    from . import rl, selector
+
+    done = selector.train_from_library(args.select_from, args.score_tasks, args.out, args.workers, args.seed,
+                                       progress=not args.quiet)
+    print(f"a plan selector over {done['plans']} stored plans, fitted on {done['tasks']:,} scored tasks "
+          f"({done['score_s']:.0f} s scoring, {done['fit_s']:.0f} s fitting); "
+          f"saved {done['model']}")
+    record = {"command": "aubo-kite " + " ".join(args.argv), "seed": args.seed,
+              **{k: (str(v) if k == "model" else v) for k, v in done.items()}}
+    if args.eval_tasks:
+        rows = rl.evaluate_policy(rl.load_policy(done["model"]), range(100_000, 100_000 + args.eval_tasks))
+        feasible = [r["duration_s"] for r in rows if r["feasible"]]
+        record["held_out"] = {"tasks": len(rows), "policy_feasible_rate": len(feasible) / len(rows),
+                              "policy_median_s": rl._median(feasible)}
+        print(f"held-out tasks ({len(rows)}): one forward pass feasible {len(feasible) / len(rows):.0%}, "
+              f"median {_seconds(rl._median(feasible))}")
+    atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
+    config = {"AuboTrajectoryRandom-v0": {"policy": "MlpPolicy", "policy_kwargs": {
+                  "net_arch": {"pi": list(selector.NET_ARCH), "vf": [64]},
+                  "features_extractor_class": "optimizers.task_features.TaskFeatures"},
+                  "fit": "binary cross-entropy of the logits on which stored plans are feasible",
+                  "epochs": selector.EPOCHS, "batch_size": 256, "learning_rate": 1e-3},
+              "run": {"command": record["command"], "seed": args.seed, "steps": 0,
+                      "wall_s": round(done["score_s"] + done["fit_s"], 1),
+                      "env_kwargs": rl.load_policy(done["model"]).aubo_env_kwargs,
+                      "plan_selector": {"plans": f"{args.select_from} ({done['plans']} stored plans)",
+                                        "tasks": f"random_scenario seeds 0-{done['tasks'] - 1}",
+                                        "scores": "scores/ (not kept in git: the command makes them)"}}}
     atomic_write_text(args.out / "config.yml", yaml.safe_dump(config, sort_keys=False))
     return 0
 
@@ -412,8 +453,16 @@ def build_parser() -> argparse.ArgumentParser:
                             "defaults to 0 (the cloned policy as it is). 0: no cloning")
     train.add_argument("--clone-budget", type=_whole(1), default=6_030,
                        help="the pipeline's episodes per expert plan")
+    train.add_argument("--select-from", type=Path, default=None, metavar="PLANS.jsonl",
+                       help="train a plan selector instead (PPO's categorical policy over a plan library's "
+                            "stored plans, fitted to which are feasible on --score-tasks random tasks; "
+                            "optimizers/selector.py); --algo, --env, --steps and the cloning options "
+                            "do not apply")
+    train.add_argument("--score-tasks", type=_whole(1), default=16_000,
+                       help="with --select-from: the random tasks (seeds 0..N-1) to score the stored "
+                            "plans on")
     train.add_argument("--workers", type=_whole(1), default=1,
-                       help="processes planning the expert tasks in parallel")
+                       help="processes planning the expert tasks (or scoring the stored plans) in parallel")
     train.add_argument("--quiet", action="store_true", help="no progress bars")
     train.set_defaults(run=_train)
 

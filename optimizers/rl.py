@@ -198,12 +198,18 @@ def load(path: str | Path):
 def load_policy(path: str | Path):
     """What ``--policy`` names: a plan library's ``.jsonl`` of stored plans
     (:class:`~optimizers.library.PlanLibrary`, no torch needed), else a Stable-Baselines3
-    zip (:func:`load`)."""
+    zip (:func:`load`); a zip that keeps stored plans is a plan selector's, wrapped to act
+    in their action space (:class:`~optimizers.selector.PlanSelector`)."""
     if Path(path).suffix == ".jsonl":
         from .library import PlanLibrary
 
         return PlanLibrary.load(path)
-    return load(path)
+    model = load(path)
+    if getattr(model, "aubo_stored_plans", None) is not None:  # a selector over stored plans
+        from .selector import PlanSelector
+
+        return PlanSelector(model)
+    return model
 
 
 def deterministic_action(model, scenario, observation) -> tuple[np.ndarray, dict | None]:

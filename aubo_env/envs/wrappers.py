@@ -1,0 +1,39 @@
+"""StoredPlanActions: an action space of stored plans, for a policy that picks one.
+
+The wrapped env's action (a ``Box``, e.g. ``action="modes"``'s 6K sine-mode coefficients)
+becomes ``Discrete(N)``: the index of one of N stored actions, the plans of other tasks
+(:class:`optimizers.library.PlanLibrary`'s).  The observation, reward and info are the
+wrapped env's.  A policy with a categorical head over it (:mod:`optimizers.selector`)
+picks a plan in one forward pass.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+
+class StoredPlanActions(gym.ActionWrapper):
+    """``Discrete(len(plans))`` over ``plans`` (N, action size), each a valid action of
+    ``env`` (within its ``Box``)."""
+
+    def __init__(self, env: gym.Env, plans) -> None:
+        super().__init__(env)
+        box = env.action_space
+        plans = np.asarray(plans, dtype=np.float32)
+        if not isinstance(box, gym.spaces.Box) or plans.ndim != 2 or plans.shape[1:] != box.shape:
+            raise ValueError(f"plans must have shape (N, {getattr(box, 'shape', '?')}) for the env's Box "
+                             f"actions, got {plans.shape}")
+        if len(plans) == 0 or not np.all(np.isfinite(plans)) or not all(box.contains(p) for p in plans):
+            raise ValueError(f"plans must be N >= 1 finite actions within the env's bounds "
+                             f"[{box.low.min()}, {box.high.max()}]")
+        self.plans = plans
+        self.action_space = gym.spaces.Discrete(len(plans))
+
+    def action(self, action) -> np.ndarray:
+        index = np.asarray(action).reshape(-1)
+        whole = index.size == 1 and np.issubdtype(index.dtype, np.integer)
+        if not whole or not 0 <= index[0] < len(self.plans):
+            raise ValueError(f"the action must be one whole number in [0, {len(self.plans) - 1}] (a stored "
+                             f"plan's index), got {action!r}")
+        return self.plans[int(index[0])]

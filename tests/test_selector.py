@@ -1,0 +1,196 @@
+"""The plan selector (:mod:`optimizers.selector`): stored plans as a discrete action space,
+their scores on tasks against the env one episode at a time, and a fitted policy that picks
+the plan the scores call feasible, in one forward pass."""
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from aubo_env.envs.wrappers import StoredPlanActions
+from aubo_env.scenario import random_scenario
+from optimizers import selector
+from optimizers.imitation import ENV_KWARGS
+from optimizers.library import PlanLibrary
+
+PLANS = Path(__file__).resolve().parents[1] / "models" / "ppo_cloned" / "expert_plans.jsonl"
+
+pytest.importorskip("stable_baselines3")
+
+
+def _plans(n: int) -> np.ndarray:
+    return PlanLibrary.load(PLANS).actions[:n]
+
+
+def _one_episode(scenario, action) -> dict:
+    env = gym.make("AuboTrajectory-v0", scenario=scenario, **ENV_KWARGS)
+    env.reset(seed=0)
+    info = env.step(np.asarray(action, np.float32))[4]
+    env.close()
+    return info
+
+
+def test_a_stored_plans_index_steps_the_env_with_that_plan():
+    plans = _plans(3)
+    wrapped = StoredPlanActions(gym.make("AuboTrajectoryRandom-v0", **ENV_KWARGS), plans)
+    plain = gym.make("AuboTrajectoryRandom-v0", **ENV_KWARGS)
+    assert wrapped.action_space == gym.spaces.Discrete(3)
+    obs_w, _ = wrapped.reset(seed=11)
+    obs_p, _ = plain.reset(seed=11)
+    np.testing.assert_array_equal(obs_w, obs_p)
+    _, reward_w, _, _, info_w = wrapped.step(np.int64(2))
+    _, reward_p, _, _, info_p = plain.step(plans[2])
+    assert reward_w == reward_p and info_w["duration"] == info_p["duration"]
+    other = StoredPlanActions(plain, plans)
+    other.reset(seed=11)
+    assert other.step(0)[1] != reward_w  # another index is another plan
+    for bad in (3, -1, 1.5, np.nan, np.array([0, 1])):
+        with pytest.raises(ValueError, match="one whole number in \\[0, 2\\]"):
+            wrapped.step(bad)
+    with pytest.raises(ValueError, match="within the env's bounds"):
+        StoredPlanActions(plain, np.full((2, 36), 1.5, np.float32))
+    with pytest.raises(ValueError, match="shape \\(N, \\(36,\\)\\)"):
+        StoredPlanActions(plain, np.zeros((2, 35), np.float32))
+
+
+def test_the_feasible_targets_mark_the_feasible_plans():
+    times = np.array([[1.0, np.inf, 1.2], [np.inf, np.inf, np.inf]])
+    targets, usable = selector.feasible_targets(times)
+    np.testing.assert_array_equal(targets, [[1, 0, 1], [0, 0, 0]])
+    np.testing.assert_array_equal(usable, [True, False])
+    with pytest.raises(ValueError, match="tasks, plans"):
+        selector.feasible_targets(np.ones(3))
+
+
+def test_the_scores_are_the_envs_verdicts_and_a_rerun_reads_them_back(tmp_path, monkeypatch):
+    plans = _plans(6)
+    seeds = [3, 4, 100]  # two chunks: 3-4 cannot be a chunk of 100 with 100 in it
+    monkeypatch.setattr(selector, "CHUNK", 2)
+    obs, times = selector.score_tasks(seeds, plans, ENV_KWARGS, tmp_path, progress=False)
+    assert obs.shape == (3, 27) and times.shape == (3, 6)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tasks_0000003.npz", "tasks_0000100.npz"]
+    for row, seed in enumerate(seeds):
+        task = random_scenario(np.random.default_rng(seed))
+        for j, plan in enumerate(plans):
+            info = _one_episode(task, plan)
+            assert times[row, j] == (info["duration"] if info["feasible"] else np.inf)
+    assert np.isfinite(times).any() and not np.isfinite(times).all()  # both verdicts are tested
+
+    def unscored(*_):
+        raise AssertionError("a kept chunk was scored again")
+
+    monkeypatch.setattr(selector, "task_scores", unscored)
+    obs_again, times_again = selector.score_tasks(seeds, plans, ENV_KWARGS, tmp_path, progress=False)
+    np.testing.assert_array_equal(obs_again, obs)
+    np.testing.assert_array_equal(times_again, times)
+    with pytest.raises(ValueError, match="other tasks or other plans"):
+        selector.score_tasks(seeds, plans[:5], ENV_KWARGS, tmp_path, progress=False)
+
+
+def _synthetic(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Tasks where plan 0 is feasible when the first joint starts above 0, plan 1 when it
+    starts below, and plan 2 never: the right choice is known."""
+    obs = rng.uniform(-1, 1, (n, 27)).astype(np.float32)
+    times = np.full((n, 3), np.inf)
+    times[obs[:, 0] > 0, 0] = 1.0
+    times[obs[:, 0] <= 0, 1] = 1.0
+    return obs, times
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    """A selector fitted on 2,000 synthetic tasks (:func:`_synthetic`), saved."""
+    obs, times = _synthetic(2000, np.random.default_rng(0))
+    return selector.train_selector(_plans(3), obs, times, ENV_KWARGS, tmp_path_factory.mktemp("selector"),
+                                   epochs=15, net_arch=(64, 64), progress=False)
+
+
+def test_a_fitted_selector_picks_the_plan_the_scores_call_feasible(fitted):
+    from optimizers import rl
+
+    policy = rl.load_policy(fitted)  # by content: a zip that keeps stored plans
+    assert isinstance(policy, selector.PlanSelector) and len(policy) == 3
+    assert policy.aubo_env_kwargs == ENV_KWARGS
+    fresh, fresh_times = _synthetic(300, np.random.default_rng(1))
+    chosen = policy.index(fresh)
+    assert np.isfinite(fresh_times[np.arange(300), chosen]).mean() >= 0.95
+    action, _ = policy.predict(fresh[0])
+    np.testing.assert_array_equal(action, _plans(3)[chosen[0]])
+    with pytest.raises(ValueError, match="27 finite numbers"):
+        policy.index(np.full(27, np.nan))
+
+
+def test_the_selector_plans_in_one_forward_pass_without_an_episode(fitted, monkeypatch):
+    """The planner takes a selector as a policy: its choice is the stored plan, scored once
+    by the planner; choosing runs no episode (a library's would)."""
+    from aubo_env.envs.trajectory_env import observe
+    from aubo_env.episode import Episode
+    from optimizers import rl
+    from optimizers.planning import plan
+
+    path = fitted
+    policy = rl.load_policy(path)
+    task = random_scenario(np.random.default_rng(5))
+    evaluate = Episode.evaluate
+    monkeypatch.setattr(Episode, "evaluate", lambda *a, **k: pytest.fail("an episode ran to choose"))
+    choice = policy.index(observe(task, 3))
+    monkeypatch.setattr(Episode, "evaluate", evaluate)
+    p = plan(task, "pipeline", 330, 0, progress=False, policy=path)
+    np.testing.assert_array_equal(np.asarray(p.policy["action"], np.float32), _plans(3)[choice])
+    info = _one_episode(task, _plans(3)[choice])
+    assert p.policy["feasible"] == info["feasible"] and "library" not in p.policy
+
+
+def test_a_checked_selector_proposes_the_fastest_feasible_of_its_most_likely_plans(fitted):
+    """The two most likely of the three plans, each scored by its own episode: the proposal
+    is the fastest feasible of them, and the least likely plan is never tried."""
+    from aubo_env.envs.trajectory_env import observe
+    from optimizers import rl
+
+    policy = rl.load_policy(fitted)
+    checked = policy.checking(2)
+    for seed in (5, 6, 7):
+        task = random_scenario(np.random.default_rng(seed))
+        ranked = policy.ranked(observe(task, 3))
+        assert sorted(ranked) == [0, 1, 2] and ranked[0] == policy.index(observe(task, 3))
+        infos = [_one_episode(task, _plans(3)[i]) for i in ranked[:2]]
+        times = [i["duration"] if i["feasible"] else np.inf for i in infos]
+        action, record = checked.propose(task)
+        assert record["tried"] == 2 and record["feasible"] == int(np.isfinite(times).sum())
+        expected = ranked[int(np.argmin(times))] if np.isfinite(times).any() else ranked[0]
+        assert record["stored_index"] == expected
+        np.testing.assert_array_equal(action, _plans(3)[expected])
+        if np.isfinite(times).any():
+            assert record["duration_s"] == pytest.approx(min(times), rel=1e-12)
+        np.testing.assert_array_equal(checked.predict(observe(task, 3))[0], action)
+    with pytest.raises(ValueError, match="checked must be a whole number in 1..3"):
+        policy.checking(4)
+
+
+def test_the_command_line_trains_a_selector_and_records_how(tmp_path):
+    """``aubo-kite train --select-from``: the stored plans scored on the tasks, a selector over
+    them saved and loadable as one, its command and settings recorded."""
+    import json
+
+    import yaml
+
+    from optimizers import rl
+    from optimizers.cli import main
+
+    plans = tmp_path / "plans.jsonl"
+    rows = [line for line in PLANS.read_text().splitlines() if '"obs"' in line][:20]
+    plans.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "selector"
+    assert main(["train", "--select-from", str(plans), "--score-tasks", "3", "--out", str(out),
+                 "--eval-tasks", "2", "--quiet"]) == 0
+    policy = rl.load_policy(out / "ppo_selector.zip")
+    assert isinstance(policy, selector.PlanSelector) and len(policy) == 20
+    np.testing.assert_array_equal(policy.plans, PlanLibrary.load(plans).actions)
+    obs, times = selector.score_tasks(range(3), policy.plans, ENV_KWARGS, out / "scores", progress=False)
+    record = json.loads((out / "evaluation.json").read_text())
+    assert record["tasks"] == 3 and record["plans"] == 20 and record["held_out"]["tasks"] == 2
+    assert record["tasks_with_a_feasible_plan"] == int(np.isfinite(times).any(axis=1).sum())
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["run"]["command"].startswith("aubo-kite train --select-from")
+    assert config["run"]["env_kwargs"] == ENV_KWARGS

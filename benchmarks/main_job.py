@@ -81,32 +81,51 @@ def warm(quick: bool = False) -> str:
     """Plans in a process that has planned before, as a library user's second and later
     ``plan()`` calls are (the imports, pycma's among them, paid once): wall and CPU seconds
     per plan and per stage, medians over the seeds, after one plan of the task that is not
-    counted.  Every plan is re-checked by PyBullet every 1 ms (``plan`` raises otherwise)."""
+    counted.  Every plan is re-checked by PyBullet every 1 ms (``plan`` raises otherwise).
+    Each seed is planned twice, in turns: with the default CMA-ES and with pycma bounding
+    one solution at a time (0.4.0's, ``CMAES.batched_bounds = False``), the same plans."""
     import numpy as np
 
+    from optimizers.peers import CMAES
     from optimizers.planning import plan
 
-    rows = []
+    order = ("branch probes", "search: bka-bumps", "search: cmaes-sines", "search: sqp-polish",
+             "PyBullet re-check")
+    rows, ratios = [], []
     for label, kwargs, seeds in WARM_TASKS[:1] if quick else WARM_TASKS:
         seeds = list(seeds)[:2] if quick else list(seeds)
         plan(**kwargs, seed=seeds[0], progress=False)  # not counted: the first plan's imports
-        walls, cpus, stages, times = [], [], {}, []
-        for seed in seeds:
-            start, cpu = time.perf_counter(), time.process_time()
-            result = plan(**kwargs, seed=seed, progress=False)
-            walls.append(time.perf_counter() - start)
-            cpus.append(time.process_time() - cpu)
-            times.append(result.output.duration)
-            for name, (wall, _) in result.timing.items():
-                stages.setdefault(name, []).append(wall)
-        order = ("branch probes", "search: bka-bumps", "search: cmaes-sines", "search: sqp-polish",
-                 "PyBullet re-check")
-        cells = [f"{np.median(stages[n]):.2f}" if n in stages else "-" for n in order]
-        rows.append([label, len(seeds), f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})",
-                     f"{np.median(cpus):.2f}", *cells, f"{np.median(times):.4f}", f"{max(times):.4f}"])
+        runs = {True: ([], [], {}, []), False: ([], [], {}, [])}
+        for turn, seed in enumerate(seeds):
+            for batched in (True, False) if turn % 2 == 0 else (False, True):
+                walls, cpus, stages, times = runs[batched]
+                CMAES.batched_bounds = batched
+                try:
+                    start, cpu = time.perf_counter(), time.process_time()
+                    result = plan(**kwargs, seed=seed, progress=False)
+                    walls.append(time.perf_counter() - start)
+                    cpus.append(time.process_time() - cpu)
+                finally:
+                    CMAES.batched_bounds = True
+                times.append(result.output.duration)
+                for name, (wall, _) in result.timing.items():
+                    stages.setdefault(name, []).append(wall)
+        for batched in (True, False):
+            walls, cpus, stages, times = runs[batched]
+            cells = [f"{np.median(stages[n]):.2f}" if n in stages else "-" for n in order]
+            rows.append([label if batched else f"{label}, pycma bounding one solution at a time (0.4.0)",
+                         len(seeds), f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})",
+                         f"{np.median(cpus):.2f}", *cells, f"{np.median(times):.4f}", f"{max(times):.4f}"])
+        same = runs[True][3] == runs[False][3]
+        plan_ratio = np.median(np.array(runs[True][0]) / np.array(runs[False][0]))
+        cma = "search: cmaes-sines"
+        cma_ratio = np.median(np.array(runs[True][2][cma]) / np.array(runs[False][2][cma]))
+        ratios.append(f"* {label}: the same motion times on every seed: {'yes' if same else 'NO'}; "
+                      f"wall per plan {plan_ratio:.2f} x, the CMA-ES stage {cma_ratio:.2f} x the 0.4.0 "
+                      "way's (medians over the seeds of each seed's ratio)")
     return markdown_table(["task", "seeds", "wall s per plan, median (range)", "CPU s, median",
                            "branch probes", "bka-bumps", "cmaes-sines", "sqp-polish", "PyBullet re-check",
-                           "motion time, median (s)", "worst (s)"], rows)
+                           "motion time, median (s)", "worst (s)"], rows) + "\n\n" + "\n".join(ratios)
 
 
 def run(quick: bool = False) -> str:

@@ -287,6 +287,13 @@ MUTATIONS = [
     Mutation("a selector's zip loaded as a plain policy", "optimizers/rl.py",
              "    if getattr(model, \"aubo_stored_plans\", None) is not None:  # a selector over stored plans\n",
              "    if False:\n", ("tests/test_selector.py",)),
+    Mutation("the CMA-ES box transformation without its quadratic margin at 0", "optimizers/peers.py",
+             "    y[idx] = lb + (y[idx] - (lb - al)) ** 2 / 4 / al\n",
+             "    y[idx] = np.maximum(y[idx], lb)\n", ("tests/test_optimizers.py",)),
+    Mutation("CMA-ES without the maximal step its bounds set", "optimizers/peers.py",
+             "        options.update({\"maxstd\": MAXSTD_BOUNDRANGE} if self._batched else {\"bounds\": [0.0, 1.0]})\n",
+             "        options.update({} if self._batched else {\"bounds\": [0.0, 1.0]})\n",
+             ("tests/test_optimizers.py",)),
 ]
 
 

@@ -1,7 +1,8 @@
 """Baselines behind the same ask/tell interface, wrapped from well-kept libraries.
 
 * ``cmaes``: CMA-ES from ``cma`` (pycma), started at the box centre with sigma0 = 0.3 of
-  the box, bounded by its own boundary handler.
+  the box, bounded by pycma's box transformation applied to the whole population at once
+  (:func:`unit_box_transform`; the same numbers as pycma's own, one solution at a time).
 * ``de`` and ``pso``: differential evolution (``TwoPointsDE``) and particle swarm
   (``RealSpacePSO``: its plain ``PSO`` stalls on bounded arrays, 1.5e3 on a 5-D sphere where
   this one reaches 1e-14) from Nevergrad, asked a population at a time.
@@ -19,6 +20,10 @@ from .base import AskTell
 
 class CMAES(AskTell):
     name = "cmaes"
+    #: True: the box [0, 1] by :func:`unit_box_transform` on the whole population; False:
+    #: by pycma's own BoundTransform, one solution at a time.  The same numbers bit for bit
+    #: (tested); False is the slower way, kept as the speed benchmark's baseline.
+    batched_bounds = True
 
     def __init__(self, popsize: int | None = None, sigma0: float = 0.3) -> None:
         self.popsize, self.sigma0 = popsize, float(sigma0)
@@ -26,8 +31,12 @@ class CMAES(AskTell):
     def _setup(self) -> None:
         import cma
 
-        options = {"bounds": [0.0, 1.0], "seed": self.seed + 1, "verbose": -9,
-                   "maxfevals": self.budget}
+        # The box [0, 1] is pycma's BoundTransform, applied here to the whole population at
+        # once (unit_box_transform); pycma, told no bounds, gets the maximal step its bounds
+        # would have set (maxstd_boundrange of the box's width) and so searches as with them.
+        options = {"seed": self.seed + 1, "verbose": -9, "maxfevals": self.budget}
+        self._batched = bool(self.batched_bounds)
+        options.update({"maxstd": MAXSTD_BOUNDRANGE} if self._batched else {"bounds": [0.0, 1.0]})
         if self.popsize is not None:
             options["popsize"] = int(self.popsize)
         with warnings.catch_warnings():
@@ -38,10 +47,41 @@ class CMAES(AskTell):
 
     def _ask_unit(self) -> np.ndarray:
         self._asked = self.es.ask()
-        return np.array(self._asked)
+        return unit_box_transform(np.array(self._asked)) if self._batched else np.array(self._asked)
 
     def _tell_unit(self, unit: np.ndarray, f: np.ndarray) -> None:
         self.es.tell(self._asked, list(f))
+
+
+#: pycma's default ``maxstd_boundrange``: with bounds, its largest step is this times
+#: their width (here 1).
+MAXSTD_BOUNDRANGE = 1 / 3
+#: The margin of pycma's BoxConstraintsLinQuadTransformation at the bounds 0 and 1
+#: (``margin_width2``: max(1, |bound|) / 20).
+_MARGIN = 0.05
+
+
+def unit_box_transform(x: np.ndarray) -> np.ndarray:
+    """pycma's ``BoxConstraintsLinQuadTransformation`` for the box [0, 1], on an array of
+    any shape: the identity inside [0.05, 0.95], quadratic to the bounds, then mirrored and
+    periodic, so every value lands in [0, 1].  The same operations, element by element,
+    as pycma's per-solution code, so the same numbers bit for bit (tested against it)."""
+    lb, ub, al, au = 0.0, 1.0, _MARGIN, _MARGIN
+    y = np.array(x, dtype=float)
+    far = (y < lb - 2 * al - (ub - lb) / 2.0) | (y > ub + 2 * au + (ub - lb) / 2.0)
+    if far.any():
+        period = 2 * (ub - lb + al + au)
+        start = lb - 2 * al - (ub - lb) / 2.0
+        y[far] -= period * ((y[far] - start) // period)
+    idx = y > ub + au
+    y[idx] -= 2 * (y[idx] - ub - au)
+    idx = y < lb - al
+    y[idx] += 2 * (lb - al - y[idx])
+    idx = y < lb + al
+    y[idx] = lb + (y[idx] - (lb - al)) ** 2 / 4 / al
+    idx = y > ub - au
+    y[idx] = ub - (y[idx] - (ub + au)) ** 2 / 4 / au
+    return y
 
 
 class _Nevergrad(AskTell):

@@ -18,11 +18,14 @@ experience", 2013.
 2. :func:`fit_selector` fits the policy's logits to which plans were feasible
    (:func:`feasible_targets`; binary cross-entropy, Adam on minibatches; the value network
    untouched), on the observation and the sines and cosines of its joint angles
-   (:class:`~optimizers.task_features.TaskFeatures`).
+   (:class:`~optimizers.task_features.TaskFeatures`);
+3. :class:`PlanSelector` acts with it (its most likely plan); :meth:`PlanSelector.checking`
+   gives a selector that scores its k most likely plans on the task in one batch of
+   episodes and proposes the fastest feasible one (a library ordered by the policy).
 
 It learns feasibility, not speed: among the plans it rates most likely feasible it does
-not prefer the fast ones (a time-weighted target traded feasibility for time on the
-validation tasks; the README gives the numbers).  Needs the ``rl`` extra (torch) for 2.
+not prefer the fast ones (a target weighted by motion time traded feasibility for time on
+the validation tasks, seeds 50000-50499).  Needs the ``rl`` extra (torch) for 2.
 """
 
 from __future__ import annotations

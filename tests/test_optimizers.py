@@ -222,3 +222,42 @@ def test_bka_warm_start_puts_x0_in_the_initial_population(name):
     cold = minimize(sphere(SHIFT), BOUNDS, name, 600, seed=1, progress=False)
     assert warm.history[0] == (30, 0.0)
     assert cold.history[0][0] == 30 and cold.history[0][1] > 1.0
+
+
+def test_cmaes_searches_as_pycma_with_its_own_bounds():
+    """The CMA-ES wrapper applies pycma's box transformation to the whole population itself;
+    pycma told the box [0, 1] itself (BoundTransform, one solution at a time) asks the same
+    points and reaches the same state, bit for bit, on a function whose optimum is outside
+    the box (so the search presses against the bounds and beyond)."""
+    import warnings
+
+    import cma
+
+    from optimizers.peers import CMAES, unit_box_transform
+
+    def f(x):
+        return np.sum((x - 1.3) ** 2 * np.arange(1, x.shape[-1] + 1), axis=-1)
+
+    ours = CMAES().start([[0.0, 1.0]] * 5, seed=4, budget=300)  # pycma seeds NumPy's global
+    ours_asked = []                                                # generator: one run, then the other
+    for _ in range(25):
+        ours_asked.append(ours.ask())
+        ours.tell(ours_asked[-1], f(ours_asked[-1]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        theirs = cma.CMAEvolutionStrategy(np.full(5, 0.5), 0.3, {"bounds": [0.0, 1.0], "seed": 5,
+                                                                    "verbose": -9, "maxfevals": 300})
+    for unit in ours_asked:
+        asked = theirs.ask()
+        np.testing.assert_array_equal(unit, np.array(asked))
+        theirs.tell(asked, list(f(np.array(asked))))
+    np.testing.assert_array_equal(ours.es.mean, theirs.mean)
+    assert ours.es.sigma == theirs.sigma
+    last = ours_asked[-1]
+    assert (last >= 0).all() and (last <= 1).all() and (last > 0.95).any()  # pressed against the bound
+    # The transformation alone, far outside the box too, against pycma's.
+    from cma.transformations import BoxConstraintsLinQuadTransformation
+
+    box = BoxConstraintsLinQuadTransformation([[0.0, 1.0]] * 4)
+    x = np.random.default_rng(0).normal(0.5, 20.0, (500, 4))
+    np.testing.assert_array_equal(unit_box_transform(x), [box(row.copy()) for row in x])

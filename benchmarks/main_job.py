@@ -99,14 +99,14 @@ def warm(quick: bool = False) -> str:
         for turn, seed in enumerate(seeds):
             for batched in (True, False) if turn % 2 == 0 else (False, True):
                 walls, cpus, stages, times = runs[batched]
-                CMAES.batched_bounds = batched
+                default, CMAES.batched_bounds = CMAES.batched_bounds, batched
                 try:
                     start, cpu = time.perf_counter(), time.process_time()
                     result = plan(**kwargs, seed=seed, progress=False)
                     walls.append(time.perf_counter() - start)
                     cpus.append(time.process_time() - cpu)
                 finally:
-                    CMAES.batched_bounds = True
+                    CMAES.batched_bounds = default
                 times.append(result.output.duration)
                 for name, (wall, _) in result.timing.items():
                     stages.setdefault(name, []).append(wall)

@@ -53,20 +53,21 @@ class CMAES(AskTell):
         self.es.tell(self._asked, list(f))
 
 
-#: pycma's default ``maxstd_boundrange``: with bounds, its largest step is this times
-#: their width (here 1).
+#: pycma's default ``maxstd_boundrange`` (pycma 4): with bounds, its largest step is this
+#: times their width (here 1).  A test runs the wrapper against pycma with its own bounds.
 MAXSTD_BOUNDRANGE = 1 / 3
-#: The margin of pycma's BoxConstraintsLinQuadTransformation at the bounds 0 and 1
-#: (``margin_width2``: max(1, |bound|) / 20).
-_MARGIN = 0.05
 
 
 def unit_box_transform(x: np.ndarray) -> np.ndarray:
     """pycma's ``BoxConstraintsLinQuadTransformation`` for the box [0, 1], on an array of
-    any shape: the identity inside [0.05, 0.95], quadratic to the bounds, then mirrored and
-    periodic, so every value lands in [0, 1].  The same operations, element by element,
-    as pycma's per-solution code, so the same numbers bit for bit (tested against it)."""
-    lb, ub, al, au = 0.0, 1.0, _MARGIN, _MARGIN
+    any shape: the identity inside [al, 1 - au], quadratic to the bounds, then mirrored and
+    periodic, so every value lands in [0, 1]; the margins are pycma's own
+    (``linquad_margin_width`` of each bound: 0.05 in pycma 4).  The same operations, element
+    by element, as pycma's per-solution code, so the same numbers bit for bit (tested)."""
+    from cma.transformations import linquad_margin_width
+
+    lb, ub = 0.0, 1.0
+    al, au = min((ub - lb) / 2, linquad_margin_width(lb)), min((ub - lb) / 2, linquad_margin_width(ub))
     y = np.array(x, dtype=float)
     far = (y < lb - 2 * al - (ub - lb) / 2.0) | (y > ub + 2 * au + (ub - lb) / 2.0)
     if far.any():

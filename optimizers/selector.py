@@ -61,15 +61,42 @@ def task_scores(seed: int, actions: np.ndarray, env_kwargs: dict) -> tuple[np.nd
     return observe(scenario, 3), times
 
 
-def _chunk(first: int, seeds: list[int], actions: np.ndarray, env_kwargs: dict, folder: Path) -> Path:
+def fingerprint(actions: np.ndarray, env_kwargs: dict) -> str:
+    """What a chunk of scores depends on besides its seeds: the plans (float32) and the
+    episode settings, as one SHA-256 hex digest."""
+    import hashlib
+    import json
+
+    digest = hashlib.sha256(np.ascontiguousarray(actions, np.float32).tobytes())
+    digest.update(json.dumps(env_kwargs, sort_keys=True, default=str).encode())
+    return digest.hexdigest()
+
+
+def _chunk_path(folder: Path, chunk: list[int]) -> Path:
+    return folder / f"tasks_{chunk[0]:07d}.npz"
+
+
+def _kept(folder: Path, chunk: list[int], mark: str) -> bool:
+    """Whether the chunk's file holds exactly these tasks, scored with these plans and
+    settings (a partial chunk of an earlier, shorter run, or other plans, is not)."""
+    path = _chunk_path(folder, chunk)
+    if not path.is_file():
+        return False
+    with np.load(path) as data:
+        return ("fingerprint" in data.files and str(data["fingerprint"]) == mark
+                and data["seeds"].tolist() == chunk)
+
+
+def _chunk(seeds: list[int], actions: np.ndarray, env_kwargs: dict, folder: Path) -> Path:
     import io
 
     rows = [task_scores(s, actions, env_kwargs) for s in seeds]
     buffer = io.BytesIO()
     np.savez_compressed(buffer, seeds=np.array(seeds, np.int64),
                         obs=np.array([r[0] for r in rows], np.float32),
-                        times=np.array([r[1] for r in rows], np.float64))
-    path = folder / f"tasks_{first:07d}.npz"
+                        times=np.array([r[1] for r in rows], np.float64),
+                        fingerprint=np.array(fingerprint(actions, env_kwargs)))
+    path = _chunk_path(folder, seeds)
     atomic_write_bytes(path, buffer.getvalue())
     return path
 
@@ -78,28 +105,26 @@ def score_tasks(seeds: Iterable[int], actions: np.ndarray, env_kwargs: dict, fol
                 executor: Executor | None = None, progress: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Observations (T, 27) float32 and the stored plans' times (T, N) of the tasks
     ``seeds`` (see :func:`task_scores`), computed in chunks of :data:`CHUNK` tasks, each
-    written to ``folder`` in one step; a chunk already there is read back, not scored
-    again (a chunk holds the tasks it was made for: change the plans, change the folder)."""
+    written to ``folder`` in one step.  A chunk already there with these tasks, plans and
+    settings (:func:`fingerprint`) is read back, not scored again; any other is scored
+    anew and replaced."""
     from tqdm.auto import tqdm
 
     seeds = [int(s) for s in seeds]
     actions = np.asarray(actions, np.float32)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    mark = fingerprint(actions, env_kwargs)
     chunks = [seeds[i:i + CHUNK] for i in range(0, len(seeds), CHUNK)]
-    todo = [c for c in chunks if not (folder / f"tasks_{c[0]:07d}.npz").is_file()]
+    todo = [c for c in chunks if not _kept(folder, c, mark)]
     mapper = executor.map if executor is not None else map
-    done = mapper(_chunk, [c[0] for c in todo], todo, [actions] * len(todo), [env_kwargs] * len(todo),
-                  [folder] * len(todo))
+    done = mapper(_chunk, todo, [actions] * len(todo), [env_kwargs] * len(todo), [folder] * len(todo))
     for _ in tqdm(done, total=len(todo), desc=f"scoring {len(actions)} plans on tasks, chunks of {CHUNK}",
                   disable=None if progress else True):
         pass
     obs, times = [], []
     for chunk in chunks:
-        with np.load(folder / f"tasks_{chunk[0]:07d}.npz") as data:
-            if data["seeds"].tolist() != chunk or data["times"].shape[1] != len(actions):
-                raise ValueError(f"{folder}: tasks_{chunk[0]:07d}.npz holds other tasks or other plans "
-                                 f"({data['times'].shape[1]} plans, seeds {data['seeds'][0]}-...)")
+        with np.load(_chunk_path(folder, chunk)) as data:
             obs.append(data["obs"])
             times.append(data["times"])
     return np.concatenate(obs), np.concatenate(times)
@@ -129,8 +154,9 @@ class PlanSelector:
 
         plans = getattr(model, "aubo_stored_plans", None)
         if plans is None or not hasattr(model.action_space, "n") or len(plans) != model.action_space.n:
-            raise ValueError("a plan selector is a model over Discrete(N) that keeps its N stored plans "
-                             "(aubo_stored_plans); this one does not")
+            raise ValueError(f"a plan selector is a model over Discrete(N) that keeps its N stored plans "
+                             f"(aubo_stored_plans); this one acts in {model.action_space} and keeps "
+                             f"{'no' if plans is None else len(plans)} plans")
         self.model = model
         self.plans = np.asarray(plans, np.float32)
         self.observation_space = model.observation_space
@@ -146,8 +172,12 @@ class PlanSelector:
         if obs.shape[-1:] != self.observation_space.shape or obs.ndim > 2 or not np.all(np.isfinite(obs)):
             raise ValueError(f"observation must be {self.observation_space.shape[0]} finite numbers (or a "
                              f"batch of them), got shape {obs.shape}")
-        choice, _ = self.model.predict(obs, deterministic=True)
-        return int(choice) if obs.ndim == 1 else np.asarray(choice, int)
+        import torch
+
+        with torch.no_grad():
+            logits = raw_logits(self.model.policy, torch.as_tensor(obs.reshape(-1, obs.shape[-1])))
+        choice = np.argmax(logits.numpy(), axis=1)  # SB3's deterministic action, but for exact ties
+        return int(choice[0]) if obs.ndim == 1 else choice.astype(int)
 
     def predict(self, observation, deterministic: bool = True, **_) -> tuple[np.ndarray, None]:
         """As an SB3 policy's ``predict``, in the plans' action space: the most likely
@@ -159,11 +189,12 @@ class PlanSelector:
         (ties in the order stored)."""
         import torch
 
-        self.index(observation)  # validates it
-        policy = self.model.policy
+        obs = np.asarray(observation, np.float32)
+        if obs.shape != self.observation_space.shape or not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be {self.observation_space.shape[0]} finite numbers, got "
+                             f"shape {obs.shape}")
         with torch.no_grad():
-            obs = torch.as_tensor(np.asarray(observation, np.float32).reshape(1, -1))
-            logits = raw_logits(policy, obs).numpy()[0]
+            logits = raw_logits(self.model.policy, torch.as_tensor(obs[None])).numpy()[0]
         return np.argsort(-logits, kind="stable")
 
     def checking(self, plans: int) -> CheckedPlanSelector:

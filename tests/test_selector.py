@@ -48,9 +48,9 @@ def test_a_stored_plans_index_steps_the_env_with_that_plan():
     for bad in (3, -1, 1.5, np.nan, np.array([0, 1])):
         with pytest.raises(ValueError, match="one whole number in \\[0, 2\\]"):
             wrapped.step(bad)
-    with pytest.raises(ValueError, match="within the env's bounds"):
+    with pytest.raises(ValueError, match="within the env's bounds .*: plan 0 is not \\(values 1.5 to 1.5\\)"):
         StoredPlanActions(plain, np.full((2, 36), 1.5, np.float32))
-    with pytest.raises(ValueError, match="shape \\(N, \\(36,\\)\\)"):
+    with pytest.raises(ValueError, match="shape \\(N, 36\\)"):
         StoredPlanActions(plain, np.zeros((2, 35), np.float32))
 
 
@@ -84,8 +84,16 @@ def test_the_scores_are_the_envs_verdicts_and_a_rerun_reads_them_back(tmp_path, 
     obs_again, times_again = selector.score_tasks(seeds, plans, ENV_KWARGS, tmp_path, progress=False)
     np.testing.assert_array_equal(obs_again, obs)
     np.testing.assert_array_equal(times_again, times)
-    with pytest.raises(ValueError, match="other tasks or other plans"):
-        selector.score_tasks(seeds, plans[:5], ENV_KWARGS, tmp_path, progress=False)
+    # Other plans of the same count, or a chunk that was partial, are scored anew.
+    rescored = []
+    monkeypatch.setattr(selector, "task_scores", lambda seed, actions, kwargs: rescored.append(seed) or (
+        np.zeros(27, np.float32), np.full(len(actions), 9.0)))
+    _, other = selector.score_tasks(seeds, plans[::-1], ENV_KWARGS, tmp_path, progress=False)
+    assert rescored == seeds and (other == 9.0).all()
+    rescored.clear()
+    selector.score_tasks([3], plans, ENV_KWARGS, tmp_path / "grow", progress=False)
+    selector.score_tasks([3, 4], plans, ENV_KWARGS, tmp_path / "grow", progress=False)
+    assert rescored == [3, 3, 4]  # the chunk of [3] is not the chunk of [3, 4]
 
 
 def _synthetic(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
@@ -187,7 +195,7 @@ def test_the_command_line_trains_a_selector_and_records_how(tmp_path):
     policy = rl.load_policy(out / "ppo_selector.zip")
     assert isinstance(policy, selector.PlanSelector) and len(policy) == 20
     np.testing.assert_array_equal(policy.plans, PlanLibrary.load(plans).actions)
-    obs, times = selector.score_tasks(range(3), policy.plans, ENV_KWARGS, out / "scores", progress=False)
+    times = np.array([selector.task_scores(seed, policy.plans, ENV_KWARGS)[1] for seed in range(3)])
     record = json.loads((out / "evaluation.json").read_text())
     assert record["tasks"] == 3 and record["plans"] == 20 and record["held_out"]["tasks"] == 2
     assert record["tasks_with_a_feasible_plan"] == int(np.isfinite(times).any(axis=1).sum())

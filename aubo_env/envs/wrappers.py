@@ -22,11 +22,17 @@ class StoredPlanActions(gym.ActionWrapper):
         box = env.action_space
         plans = np.asarray(plans, dtype=np.float32)
         if not isinstance(box, gym.spaces.Box) or plans.ndim != 2 or plans.shape[1:] != box.shape:
-            raise ValueError(f"plans must have shape (N, {getattr(box, 'shape', '?')}) for the env's Box "
-                             f"actions, got {plans.shape}")
-        if len(plans) == 0 or not np.all(np.isfinite(plans)) or not all(box.contains(p) for p in plans):
-            raise ValueError(f"plans must be N >= 1 finite actions within the env's bounds "
-                             f"[{box.low.min()}, {box.high.max()}]")
+            size = box.shape[0] if isinstance(box, gym.spaces.Box) else "?"
+            raise ValueError(f"plans must have shape (N, {size}) for the env's Box actions, got "
+                             f"{plans.shape}")
+        if len(plans) == 0:
+            raise ValueError("plans must hold at least one plan")
+        outside = [i for i, p in enumerate(plans) if not (np.all(np.isfinite(p)) and box.contains(p))]
+        if outside:
+            i = outside[0]
+            raise ValueError(f"plans must be finite actions within the env's bounds [{box.low.min()}, "
+                             f"{box.high.max()}]: plan {i} is not (values {plans[i].min()} to "
+                             f"{plans[i].max()})")
         self.plans = plans
         self.action_space = gym.spaces.Discrete(len(plans))
 

@@ -294,8 +294,9 @@ def _train_selector(args: argparse.Namespace) -> int:
           f"saved {done['model']}")
     record = {"command": "aubo-kite " + " ".join(args.argv), "seed": args.seed,
               **{k: (str(v) if k == "model" else v) for k, v in done.items()}}
+    policy = rl.load_policy(done["model"])
     if args.eval_tasks:
-        rows = rl.evaluate_policy(rl.load_policy(done["model"]), range(100_000, 100_000 + args.eval_tasks))
+        rows = rl.evaluate_policy(policy, range(100_000, 100_000 + args.eval_tasks))
         feasible = [r["duration_s"] for r in rows if r["feasible"]]
         record["held_out"] = {"tasks": len(rows), "policy_feasible_rate": len(feasible) / len(rows),
                               "policy_median_s": rl._median(feasible)}
@@ -309,7 +310,7 @@ def _train_selector(args: argparse.Namespace) -> int:
                   "epochs": selector.EPOCHS, "batch_size": 256, "learning_rate": 1e-3},
               "run": {"command": record["command"], "seed": args.seed, "steps": 0,
                       "wall_s": round(done["score_s"] + done["fit_s"], 1),
-                      "env_kwargs": rl.load_policy(done["model"]).aubo_env_kwargs,
+                      "env_kwargs": policy.aubo_env_kwargs,
                       "plan_selector": {"plans": f"{args.select_from} ({done['plans']} stored plans)",
                                         "tasks": f"random_scenario seeds 0-{done['tasks'] - 1}",
                                         "scores": "scores/ (not kept in git: the command makes them)"}}}

@@ -89,23 +89,40 @@ class PlanLibrary:
         """The fastest of the nearest stored plans that is feasible on ``scenario`` (the
         nearest one's when none is), and what was tried: ``{"tried", "feasible",
         "stored_index", "duration_s"}`` (s; None when infeasible)."""
-        from aubo_env.envs.trajectory_env import episode_config, observe
-        from aubo_env.episode import Episode
+        from aubo_env.envs.trajectory_env import observe
 
         index = self.candidates(observe(scenario, 3))
-        info = Episode(scenario, episode_config(**self.aubo_env_kwargs)).evaluate(self.actions[index])
-        feasible = np.asarray(info["feasible"], bool)
-        times = np.where(feasible, np.asarray(info["duration"], float), np.inf)
-        best = int(np.argmin(times)) if feasible.any() else 0
-        return self.actions[index[best]].copy(), {
-            "tried": len(index), "feasible": int(feasible.sum()), "stored_index": int(index[best]),
-            "duration_s": float(times[best]) if feasible.any() else None}
+        return fastest_feasible(scenario, self.aubo_env_kwargs, self.actions, index)
 
     def predict(self, observation, deterministic: bool = True, **_) -> tuple[np.ndarray, None]:
         """As an SB3 policy's ``predict``: the proposal for the random-env task that
         ``observation`` describes (its start, goal and spheres, read back from the
         float32 observation: within about 1e-7 of the task's own numbers)."""
         return self.propose(task_of_observation(observation))[0], None
+
+
+def plan_times(scenario, env_kwargs: dict, actions: np.ndarray) -> np.ndarray:
+    """Each of ``actions`` (N, action size) scored on ``scenario`` in one batch of episodes
+    (``env_kwargs``' settings): its motion time (s, (N,)), ``inf`` where the env's certified
+    check finds it infeasible."""
+    from aubo_env.envs.trajectory_env import episode_config
+    from aubo_env.episode import Episode
+
+    info = Episode(scenario, episode_config(**env_kwargs)).evaluate(actions)
+    return np.where(np.asarray(info["feasible"], bool), np.asarray(info["duration"], float), np.inf)
+
+
+def fastest_feasible(scenario, env_kwargs: dict, actions: np.ndarray,
+                     index: np.ndarray) -> tuple[np.ndarray, dict]:
+    """The fastest of the stored ``actions[index]`` that is feasible on ``scenario`` (the
+    first of ``index`` when none is), and what was tried: ``{"tried", "feasible",
+    "stored_index", "duration_s"}`` (s; None when infeasible)."""
+    times = plan_times(scenario, env_kwargs, actions[index])
+    feasible = np.isfinite(times)
+    best = int(np.argmin(times)) if feasible.any() else 0
+    return actions[index[best]].copy(), {
+        "tried": len(index), "feasible": int(feasible.sum()), "stored_index": int(index[best]),
+        "duration_s": float(times[best]) if feasible.any() else None}
 
 
 def task_of_observation(observation):

@@ -52,13 +52,12 @@ EPOCHS = 40
 def task_scores(seed: int, actions: np.ndarray, env_kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
     """The observation (27,) of ``random_scenario(seed)`` and each stored plan's motion time
     on it (s, (N,) float64; ``inf`` where infeasible by the env's certified check)."""
-    from aubo_env.envs.trajectory_env import episode_config, observe
-    from aubo_env.episode import Episode
+    from aubo_env.envs.trajectory_env import observe
+
+    from .library import plan_times
 
     scenario = random_scenario(np.random.default_rng(int(seed)))
-    info = Episode(scenario, episode_config(**env_kwargs)).evaluate(actions)
-    times = np.where(np.asarray(info["feasible"], bool), np.asarray(info["duration"], float), np.inf)
-    return observe(scenario, 3), times
+    return observe(scenario, 3), plan_times(scenario, env_kwargs, actions)
 
 
 def fingerprint(actions: np.ndarray, env_kwargs: dict) -> str:
@@ -166,18 +165,22 @@ class PlanSelector:
     def __len__(self) -> int:
         return len(self.plans)
 
-    def index(self, observation) -> np.ndarray | int:
-        """The most likely stored plan's index for ``observation`` (one, or a batch (B, obs))."""
-        obs = np.asarray(observation, np.float32)
-        if obs.shape[-1:] != self.observation_space.shape or obs.ndim > 2 or not np.all(np.isfinite(obs)):
-            raise ValueError(f"observation must be {self.observation_space.shape[0]} finite numbers (or a "
-                             f"batch of them), got shape {obs.shape}")
+    def _logits(self, observation, batch: bool) -> np.ndarray:
+        """The raw logits (B, N) of one observation (B = 1) or, with ``batch``, of (B, obs)."""
         import torch
 
+        obs = np.asarray(observation, np.float32)
+        if (obs.shape[-1:] != self.observation_space.shape or obs.ndim > (2 if batch else 1)
+                or not np.all(np.isfinite(obs))):
+            raise ValueError(f"observation must be {self.observation_space.shape[0]} finite numbers"
+                             f"{' (or a batch of them)' if batch else ''}, got shape {obs.shape}")
         with torch.no_grad():
-            logits = raw_logits(self.model.policy, torch.as_tensor(obs.reshape(-1, obs.shape[-1])))
-        choice = np.argmax(logits.numpy(), axis=1)  # SB3's deterministic action, but for exact ties
-        return int(choice[0]) if obs.ndim == 1 else choice.astype(int)
+            return raw_logits(self.model.policy, torch.as_tensor(obs.reshape(-1, obs.shape[-1]))).numpy()
+
+    def index(self, observation) -> np.ndarray | int:
+        """The most likely stored plan's index for ``observation`` (one, or a batch (B, obs))."""
+        choice = np.argmax(self._logits(observation, batch=True), axis=1)  # SB3's, but for exact ties
+        return int(choice[0]) if np.ndim(observation) == 1 else choice.astype(int)
 
     def predict(self, observation, deterministic: bool = True, **_) -> tuple[np.ndarray, None]:
         """As an SB3 policy's ``predict``, in the plans' action space: the most likely
@@ -187,15 +190,7 @@ class PlanSelector:
     def ranked(self, observation) -> np.ndarray:
         """Every stored plan's index for one ``observation``, the most likely feasible first
         (ties in the order stored)."""
-        import torch
-
-        obs = np.asarray(observation, np.float32)
-        if obs.shape != self.observation_space.shape or not np.all(np.isfinite(obs)):
-            raise ValueError(f"observation must be {self.observation_space.shape[0]} finite numbers, got "
-                             f"shape {obs.shape}")
-        with torch.no_grad():
-            logits = raw_logits(self.model.policy, torch.as_tensor(obs[None])).numpy()[0]
-        return np.argsort(-logits, kind="stable")
+        return np.argsort(-self._logits(observation, batch=False)[0], kind="stable")
 
     def checking(self, plans: int) -> CheckedPlanSelector:
         """This selector with its ``plans`` most likely plans checked on the task."""
@@ -224,16 +219,12 @@ class CheckedPlanSelector(PlanSelector):
     def propose(self, scenario) -> tuple[np.ndarray, dict]:
         """As :meth:`optimizers.library.PlanLibrary.propose`: the action and ``{"tried",
         "feasible", "stored_index", "duration_s"}`` (s; None when infeasible)."""
-        from aubo_env.envs.trajectory_env import episode_config, observe
-        from aubo_env.episode import Episode
+        from aubo_env.envs.trajectory_env import observe
 
-        index = self.ranked(observe(scenario, 3))[: self.checked]
-        info = Episode(scenario, episode_config(**self.aubo_env_kwargs)).evaluate(self.plans[index])
-        times = np.where(np.asarray(info["feasible"], bool), np.asarray(info["duration"], float), np.inf)
-        best = int(np.argmin(times)) if np.isfinite(times).any() else 0
-        return self.plans[index[best]].copy(), {
-            "tried": len(index), "feasible": int(np.isfinite(times).sum()), "stored_index": int(index[best]),
-            "duration_s": float(times[best]) if np.isfinite(times[best]) else None}
+        from .library import fastest_feasible
+
+        return fastest_feasible(scenario, self.aubo_env_kwargs, self.plans,
+                                self.ranked(observe(scenario, 3))[: self.checked])
 
 
 def fit_selector(model, obs: np.ndarray, targets: np.ndarray, epochs: int = EPOCHS, batch_size: int = 256,

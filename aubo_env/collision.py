@@ -47,14 +47,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cell_shapes import BATCHED_POSES, CULL_SLACK, SEPARATION_SLACK, Solids
 from .distances import (
     ball_clearances,
     box_point,
     box_segments,
-    box_solid,
     point_segment_distance,
     segment_segment_distance,
-    separating_gap,
 )
 from .envelope import (
     MAX_LINK_RADIUS,
@@ -70,17 +69,10 @@ from .obstacles import HalfSpace, Sphere
 from .robot import DH_D, NUM_JOINTS, SEGMENT_LENGTHS, frames_columns
 from .tool import CHECKED_LINKS, Tool
 
-__all__ = ["CLEARANCE_KINDS", "MAX_LINK_RADIUS", "MODELS", "CollisionModel", "Sphere",
-           "configuration_clearances", "point_segment_distance", "segment_segment_distance"]
+__all__ = ["CLEARANCE_KINDS", "CULL_SLACK", "MAX_LINK_RADIUS", "MODELS", "SEPARATION_SLACK", "CollisionModel",
+           "Sphere", "configuration_clearances", "point_segment_distance", "segment_segment_distance"]
 
 CLEARANCE_KINDS = ("obstacle", "floor", "self")
-#: In the continuous check (:mod:`aubo_env.continuous`), which passes ``cull`` = its
-#: threshold + CULL_SLACK: a box or cylinder more than CULL_SLACK beyond the threshold may
-#: stand in by its bounding ball or capsule, and against a tool's box, more than
-#: SEPARATION_SLACK beyond it, by the separating-axis gap (within 1% of the truth mostly);
-#: all three are lower bounds, and every value nearer the threshold is exact.
-CULL_SLACK = 0.1
-SEPARATION_SLACK = 0.02
 MODELS = ("capsules", "joint_points")
 _FAR = 1.0e6  # clearance reported where a kind has nothing to check
 #: The shoulder joint, where the moving links begin: nothing nearer the base moves in height.
@@ -97,27 +89,6 @@ class Kind:
     lever_arms: np.ndarray
 
 
-class _Hull:
-    """A box's or cylinder's bounding ball (centre (3,), radius) and bounding capsule (axis
-    ends (3,), radius), all lower-bound stand-ins of the solid's distance."""
-
-    def __init__(self, shape) -> None:
-        if shape.kind == "cylinder":
-            axis, half, radius = shape.rotation[:, 2], 0.5 * shape.length, shape.radius
-        else:
-            half_sizes = 0.5 * np.asarray(shape.size)
-            k = int(np.argmax(half_sizes))
-            axis, half = shape.rotation[:, k], half_sizes[k]
-            radius = float(np.linalg.norm(np.delete(half_sizes, k)))
-        center = np.asarray(shape.center)
-        self.center, self.ball = center, float(shape.bounding_radius)
-        self.p, self.q, self.radius = center - half * axis, center + half * axis, float(radius)
-        # A box holding it (itself, or a cylinder's square prism): centre, rotation, half sizes.
-        halves = (np.asarray(shape.size) / 2 if shape.kind == "box"
-                  else np.array([shape.radius, shape.radius, 0.5 * shape.length]))
-        self.box = (center, shape.rotation, halves)
-
-
 class CollisionModel:
     """The arm's envelope, its tool and the obstacles, laid out for batched checks.
 
@@ -126,6 +97,10 @@ class CollisionModel:
     or None (the bare flange); ``model="joint_points"`` swaps a uniform radius for the
     seed's joint-point balls.
     """
+
+    #: Many pairs of parts a numpy call (True), or one pair a call (False: version 0.5.0's
+    #: way, kept as the benchmark's same-process baseline; the same values to rounding).
+    batched_pairs: bool = True
 
     def __init__(self, obstacles=(), envelope: Envelope | float | None = None, tool: Tool | None = None,
                  model: str = "capsules") -> None:
@@ -155,12 +130,8 @@ class CollisionModel:
         centers = np.array([s.center for s in self.spheres], dtype=float).reshape(-1, 3).T
         self._centers = centers[:, :, None, None]  # (3, O, 1, 1): against (3, 1, C, M) capsules
         self._sphere_r = np.array([s.radius for s in self.spheres], dtype=float)[:, None, None]
-        self._hulls = [None if s.kind == "plane" else _Hull(s) for s in self.shapes]
-        solid = [h for h in self._hulls if h is not None]
-        self._solid = [(s, h) for s, h in zip(self.shapes, self._hulls, strict=True) if h is not None]
-        self._balls = None if not solid else (np.array([h.center for h in solid]).T[:, :, None, None],
-                                              np.array([h.ball for h in solid])[:, None, None])
-        self._has_planes = len(solid) < len(self.shapes)
+        self._solids = Solids(self.shapes)
+        self._has_planes = len(self._solids) < len(self.shapes)
         self._build_kinds()
 
     # -- layout ----------------------------------------------------------------------------
@@ -386,53 +357,20 @@ class CollisionModel:
         bounding capsule is farther than ``cull`` reports that distance (a lower bound above
         ``cull``); the half-spaces are exact and cheap."""
         rr = radii[:, None]
-        if cull is None or self._balls is None:
-            return self._shape_loop(a, b, rr, None, planes=None)
-        centers, balls = self._balls
-        per_shape = ball_clearances(centers, balls, a, b, radii, lengths, cull, exact=False)  # (B, m')
-        for n, (shape, hull) in enumerate(self._solid):
-            near = np.flatnonzero(per_shape[n] < cull)  # only where this shape's ball is near
-            if near.size:
-                per_shape[n, near] = self._stand_in(shape, hull, a[:, :, near], b[:, :, near], rr, cull)
-        value = per_shape.min(axis=0)
+        if cull is None or not self._solids:
+            return self._shape_loop(a, b, rr)
+        value = self._solids.capsules(a, b, radii, lengths, cull, self.batched_pairs).min(axis=0)
         if self._has_planes:
-            value = np.minimum(value, self._shape_loop(a, b, rr, None, planes=True))
+            value = np.minimum(value, self._shape_loop(a, b, rr, planes=True))
         return value
 
-    @staticmethod
-    def _stand_in(shape, hull, a, b, rr, cull) -> np.ndarray:
-        """A box's or cylinder's clearance (m') to capsules a-b (3, C, m'): its bounding
-        capsule where that is farther than ``cull``, else the exact distance."""
-        rn = np.broadcast_to(rr, a.shape[1:])
-        tighter = segment_segment_distance(a, b, hull.p[:, None, None], hull.q[:, None, None])
-        tighter -= hull.radius + rn
-        exact = tighter < cull
-        if exact.any():
-            tighter[exact] = shape.segment_distance(a[:, exact], b[:, exact]) - rn[exact]
-        return tighter.min(axis=0)
-
-    def _shape_loop(self, a, b, rr, cull, planes) -> np.ndarray:
-        """The shapes one by one (``planes``: True the half-spaces only, False the others
-        only, None all); with ``cull``, a ball, then the capsule, then the shape itself."""
+    def _shape_loop(self, a, b, rr, planes: bool | None = None) -> np.ndarray:
+        """The shapes one by one, exactly (``planes``: True the half-spaces only, None all)."""
         nearest = np.full(a.shape[2], _FAR)
-        for shape, hull in zip(self.shapes, self._hulls, strict=True):
-            if planes is not None and planes != (hull is None):
+        for shape in self.shapes:
+            if planes and shape.kind != "plane":
                 continue
-            if cull is None or hull is None:
-                distance = shape.segment_distance(a, b) - rr
-            else:
-                distance = point_segment_distance(hull.center[:, None, None], a, b) - hull.ball - rr
-                near = distance < cull
-                if near.any():
-                    an, bn = a[:, near], b[:, near]
-                    rn = np.broadcast_to(rr, distance.shape)[near]
-                    tighter = segment_segment_distance(an, bn, hull.p[:, None], hull.q[:, None])
-                    tighter -= hull.radius + rn
-                    exact = tighter < cull
-                    if exact.any():
-                        tighter[exact] = shape.segment_distance(an[:, exact], bn[:, exact]) - rn[exact]
-                    distance[near] = tighter
-            nearest = np.minimum(nearest, distance.min(axis=0))
+            nearest = np.minimum(nearest, (shape.segment_distance(a, b) - rr).min(axis=0))
         return nearest
 
     def _self(self, pairs, capsule_ends, cols) -> np.ndarray:
@@ -479,7 +417,7 @@ class CollisionModel:
             lengths = np.linalg.norm(np.array([p[2] - p[1] for p in self._tool_caps]), axis=1)
             for p in range(a.shape[1]):
                 caps.append(self._obstacle(a[:, p:p + 1], b[:, p:p + 1], r[p:p + 1], lengths[p:p + 1], cull))
-        boxes = [self._box_obstacles(c, r, h, cull) for c, r, h in self._tool_box_frames(rot, org)]
+        boxes = self._boxes_obstacles(self._tool_box_frames(rot, org), cull) if self._tool_boxes else []
         return self._per_shape(caps, boxes)
 
     def _tool_floor(self, rot, org) -> np.ndarray:
@@ -499,36 +437,40 @@ class CollisionModel:
                 d = segment_segment_distance(a[:, p:p + 1], b[:, p:p + 1], arm_a, arm_b)
                 caps.append((d - r[p] - arm_r[:, None]).min(axis=0))
         boxes = []
-        for c, r, h in self._tool_box_frames(rot, org):
-            d = box_segments(c, r, h, arm_a, arm_b) - arm_r[:, None]
-            boxes.append(d.min(axis=0))
+        frames = self._tool_box_frames(rot, org)
+        if not self.batched_pairs or rot.shape[-1] > BATCHED_POSES:
+            for c, r, h in frames:
+                boxes.append((box_segments(c, r, h, arm_a, arm_b) - arm_r[:, None]).min(axis=0))
+        elif frames:  # every box at every pose side by side: one call
+            m = rot.shape[-1]
+            center = np.concatenate([c for c, _, _ in frames], axis=1)  # (3, P m')
+            rotation = np.concatenate([r for _, r, _ in frames], axis=2)
+            half = np.concatenate([np.broadcast_to(h[:, None], (3, m)) for _, _, h in frames], axis=1)
+            tiles = (1, 1, len(frames))
+            d = box_segments(center, rotation, half[:, None], np.tile(arm_a, tiles), np.tile(arm_b, tiles))
+            boxes = list((d - arm_r[:, None]).min(axis=0).reshape(len(frames), m))
         return self._per_shape(caps, boxes)
 
-    def _box_obstacles(self, center, rotation, half, cull) -> np.ndarray:
-        """Smallest clearance (m') of a moving box (centre (3, m'), rotation (3, 3, m'),
-        half sizes (3,)) to every obstacle."""
-        nearest = np.full(center.shape[1], _FAR)
-        if self.spheres:
-            offsets = self._centers[:, :, 0, 0][:, :, None] - center[:, None]  # (3, O, m')
-            local = np.einsum("jim,jom->iom", rotation, offsets)
-            nearest = (box_point(local, half) - self._sphere_r[:, :, 0]).min(axis=0)
-        ball = float(np.linalg.norm(half))
-        for shape, hull in zip(self.shapes, self._hulls, strict=True):
-            if isinstance(shape, HalfSpace):
-                n = np.asarray(shape.normal)
-                reach = np.abs(np.einsum("i,ijm->jm", n, rotation)).T @ half  # the box's extent along n
-                value = n @ center - float(n @ np.asarray(shape.point)) - reach
-            else:  # the balls first, then the separating axes, then the exact distance
-                value = np.linalg.norm(center - hull.center[:, None], axis=0) - ball - hull.ball
-                limit = np.inf if cull is None else cull
-                near = np.flatnonzero(value < limit)
-                if near.size and cull is not None:
-                    value[near] = separating_gap(center[:, near], rotation[:, :, near], half, hull.box)
-                    near = near[value[near] < limit - (CULL_SLACK - SEPARATION_SLACK)]
-                if near.size:
-                    value[near] = box_solid(center[:, near], rotation[:, :, near], half, shape)
-            nearest = np.minimum(nearest, value)
-        return nearest
+    def _boxes_obstacles(self, frames, cull) -> list[np.ndarray]:
+        """Smallest clearance (m') of each moving box (``frames``: centre (3, m'), rotation
+        (3, 3, m'), half sizes (3,)) to every obstacle."""
+        out = []
+        for center, rotation, half in frames:
+            nearest = np.full(center.shape[1], _FAR)
+            if self.spheres:
+                offsets = self._centers[:, :, 0, 0][:, :, None] - center[:, None]  # (3, O, m')
+                local = np.einsum("jim,jom->iom", rotation, offsets)
+                nearest = (box_point(local, half) - self._sphere_r[:, :, 0]).min(axis=0)
+            for shape in self.shapes:
+                if isinstance(shape, HalfSpace):
+                    n = np.asarray(shape.normal)
+                    reach = np.abs(np.einsum("i,ijm->jm", n, rotation)).T @ half  # the box's extent along n
+                    nearest = np.minimum(nearest, n @ center - float(n @ np.asarray(shape.point)) - reach)
+            out.append(nearest)
+        if self._solids:
+            solids = self._solids.boxes(frames, cull, self.batched_pairs)
+            out = [np.minimum(o, v) for o, v in zip(out, solids, strict=True)]
+        return out
 
 
 def is_table(obstacle) -> bool:

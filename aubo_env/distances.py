@@ -14,8 +14,9 @@ import numpy as np
 
 from .obstacles import Box, Cylinder, _box_segment, clamp
 
-__all__ = ["ball_clearances", "box_point", "box_segments", "box_solid", "dot", "point_segment_distance",
-           "segment_segment_distance", "separating_gap"]
+__all__ = ["ball_clearances", "box_box_distances", "box_cylinder_distances", "box_point", "box_segments",
+           "box_solid", "dot", "point_segment_distance", "segment_segment_distance", "separating_gap",
+           "separating_gaps"]
 
 
 def dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -123,15 +124,14 @@ def separating_gap(center, rotation, half, box) -> np.ndarray:
     return np.maximum(gap, cross.max(axis=(0, 1)))
 
 
-def _turned_back(rotation, v, i: int) -> np.ndarray:
-    """Component i of R^T v for rotations (3, 3, m') and vectors (3, C, m')."""
-    return rotation[0, i] * v[0] + rotation[1, i] * v[1] + rotation[2, i] * v[2]
-
-
 def box_segments(center, rotation, half, a, b) -> np.ndarray:
     """Signed distance (C, m') of segments a-b (3, C, m', world) to moving boxes (centre
-    (3, m'), rotation (3, 3, m'))."""
+    (3, m'), rotation (3, 3, m'), half sizes (3,), or an array that broadcasts to a's
+    shape: a box of its own at each pose)."""
     p0, dl = _in_box_frames(center, rotation, a, b)
+    half = np.asarray(half)
+    if half.ndim > 1:
+        half = np.broadcast_to(half, a.shape).reshape(3, -1)
     return _box_segment(p0, dl, half).reshape(a.shape[1:])
 
 
@@ -139,9 +139,8 @@ def _in_box_frames(center, rotation, a, b) -> tuple[np.ndarray, np.ndarray]:
     """Segments a-b (3, C, m', world) in the frames of moving boxes (centre (3, m'),
     rotation (3, 3, m')) as ``p0 + t d``: p0 and d (3, C * m')."""
     rel, d = a - center[:, None], b - a
-    # R^T v, written out (einsum is slow on these shapes).
-    p0 = np.stack([_turned_back(rotation, rel, i) for i in range(3)])
-    dl = np.stack([_turned_back(rotation, d, i) for i in range(3)])
+    p0 = np.einsum("kim,kcm->icm", rotation, rel)  # R^T v
+    dl = np.einsum("kim,kcm->icm", rotation, d)
     return p0.reshape(3, -1), dl.reshape(3, -1)
 
 
@@ -185,3 +184,64 @@ def box_solid(center, rotation, half, shape) -> np.ndarray:
         mine, theirs = both[:n], both[n:]
     edges = (len(i),) + center.shape[1:]
     return np.minimum(mine.reshape(edges).min(axis=0), theirs.reshape(edges).min(axis=0))
+
+
+# -- many pairs of boxes at once -------------------------------------------------------------
+# The same measures for a batch of (moving box, fixed box) pairs, each column a pair of its
+# own (centres (3, n), rotations (3, 3, n), half sizes (3, n)): the tool's boxes against
+# every box and cylinder of a cell in one call each, where a call a pair cost more in numpy's
+# fixed overhead (a few poses each) than in arithmetic.
+
+def _rotate(rotation, v) -> np.ndarray:
+    """R v for rotations (3, 3, n) and vectors (3, ..., n)."""
+    extra = (slice(None),) + (None,) * (v.ndim - 2) + (slice(None),)
+    return sum(rotation[:, j][extra] * v[j] for j in range(3))
+
+
+def separating_gaps(center, rotation, half, b_center, b_rotation, b_half) -> np.ndarray:
+    """:func:`separating_gap` of n pairs of boxes, each column a moving box (centre, rotation,
+    half sizes) and a fixed one of its own: a lower bound (n,) of their distance."""
+    d = b_center - center
+    r = np.einsum("kim,kjm->ijm", rotation, b_rotation)  # r[i, j] = A_i . B_j
+    ar = np.abs(r)
+    ta = np.einsum("kim,km->im", rotation, d)  # d along A's axes (3, n)
+    tb = np.einsum("kjm,km->jm", b_rotation, d)
+    gap = (np.abs(ta) - half - np.einsum("ijm,jm->im", ar, b_half)).max(axis=0)
+    gap = np.maximum(gap, (np.abs(tb) - b_half - np.einsum("ijm,im->jm", ar, half)).max(axis=0))
+    one, two = _NEXT, _AFTER_NEXT
+    along = np.abs(ta[two][:, None] * r[one] - ta[one][:, None] * r[two])
+    reach = ((half[one][:, None] * ar[two] + half[two][:, None] * ar[one])
+             + (b_half[one][None] * ar[:, two] + b_half[two][None] * ar[:, one]))
+    length = np.sqrt(np.maximum(1.0 - r * r, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = np.where(length > 1e-6, (along - reach) / length, -np.inf)
+    return np.maximum(gap, cross.max(axis=(0, 1)))
+
+
+def box_box_distances(center, rotation, half, b_center, b_rotation, b_half) -> np.ndarray:
+    """Signed distance (n,) of n pairs of boxes, each column a pair (as
+    :func:`separating_gaps`): the smallest signed distance of either's edges to the other
+    (their closest points lie on an edge of one), all 24 edges of every pair in one call."""
+    n = center.shape[1]
+    i, j = (np.array(e) for e in zip(*_EDGES, strict=True))
+
+    def corners(c, rot, h):  # (3, 8, n)
+        return c[:, None] + _rotate(rot, _CORNER_SIGNS.T[:, :, None] * h[:, None])
+
+    mine, theirs = corners(center, rotation, half), corners(b_center, b_rotation, b_half)
+    mine_p0, mine_d = _in_box_frames(b_center, b_rotation, mine[:, i], mine[:, j])  # in the fixed frames
+    theirs_p0, theirs_d = _in_box_frames(center, rotation, theirs[:, i], theirs[:, j])
+    edges = len(i)
+    sizes = np.concatenate([np.broadcast_to(b_half[:, None], (3, edges, n)).reshape(3, -1),
+                            np.broadcast_to(half[:, None], (3, edges, n)).reshape(3, -1)], axis=1)
+    both = _box_segment(np.concatenate([mine_p0, theirs_p0], axis=1),
+                        np.concatenate([mine_d, theirs_d], axis=1), sizes)
+    return both.reshape(2 * edges, n).min(axis=0)
+
+
+def box_cylinder_distances(center, rotation, half, prism, axis_a, axis_b, radius) -> np.ndarray:
+    """Clearance (n,) of n moving boxes to cylinders of their own: the larger of two lower
+    bounds, as :func:`box_solid`: the box against the axis capsule (axis ends (3, n), radii
+    (n,)) and against the square prism (``prism``: centres, rotations, half sizes)."""
+    to_axis = box_segments(center, rotation, half[:, None], axis_a[:, None], axis_b[:, None])[0] - radius
+    return np.maximum(to_axis, box_box_distances(center, rotation, half, *prism))

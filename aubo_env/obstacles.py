@@ -217,8 +217,11 @@ class Box:
         """Segments a-b ((3, ...) each, world) in the box's frame as ``p0 + t d``: p0 and d
         (3, N), and the leading shape (...)."""
         a, b, shape = _columns(a, b)
-        rt = self._rotation.T
-        return rt @ (a - np.array(self.center)[:, None]), rt @ (b - a), shape
+        r = self._rotation
+        rel, d = a - np.array(self.center)[:, None], b - a
+        # R^T v by einsum, as the batched kernels of many boxes turn theirs (bit for bit the
+        # same products and sums, where a matrix product may round otherwise).
+        return np.einsum("ki,kn->in", r, rel), np.einsum("ki,kn->in", r, d), shape
 
 
 def clamp(x, low, high) -> np.ndarray:

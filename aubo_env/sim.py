@@ -280,13 +280,13 @@ class BulletScene:
             out[key] = min(out.get(key, np.inf), point[8])
         return out
 
-    def _obstacle_distance(self, part: str, name: str) -> float:
+    def _obstacle_distance(self, part: str, name: str, reach: float) -> float:
         """A part's distance to an obstacle body; against a table the arm stands on
         (:func:`~aubo_env.collision.is_table`), the robot's base link is left out."""
         if part == ROBOT and name in self.tables:
-            links = self.link_distances(ROBOT, name)
+            links = self.link_distances(ROBOT, name, reach)
             return min((d for (a, _), d in links.items() if a >= 0), default=np.inf)
-        return self.closest_distance(part, name)
+        return self.closest_distance(part, name, max_distance=reach)
 
     def link_frames(self) -> np.ndarray:
         """World poses (7, 4, 4) of frames 0..6 from PyBullet's own kinematics."""
@@ -300,25 +300,28 @@ class BulletScene:
             out[k, :3, 3] = p
         return out
 
-    def clearances(self) -> np.ndarray:
+    def clearances(self, reach: float = 10.0) -> np.ndarray:
         """Obstacle, floor and self clearance (m) of the current pose, as in
         :mod:`aubo_env.collision` (self: every non-adjacent pair of links,
         :data:`NON_ADJACENT_LINK_PAIRS`, but those the envelope's capsules overlap at every pose,
-        and the tool against links 0..4); 1e6 where there is nothing to measure."""
+        and the tool against links 0..4); 1e6 where there is nothing to measure, or nothing
+        within ``reach`` (m: PyBullet's ``distance`` of its closest-points query; pairs
+        farther apart than it are not measured)."""
         # PyBullet numbers links from -1 (base): link k of the model is k - 1.
         tool = [name for name, *_ in self.tool_bodies]
         parts = [ROBOT] + tool
-        obstacle = min((self._obstacle_distance(part, name) for name in self.obstacles for part in parts),
-                       default=1.0e6)
+        obstacle = min((self._obstacle_distance(part, name, reach)
+                        for name in self.obstacles for part in parts), default=1.0e6)
         # Each body pair in one query, its link pairs picked from the answer.
         moving = range(1, NUM_LINKS - 1)  # the links off the base and shoulder
-        floor = min([d for (a, _), d in self.link_distances(ROBOT, FLOOR).items() if a in moving]
-                    + [self.closest_distance(name, FLOOR) for name in tool])
-        pairs = self.link_distances(ROBOT, ROBOT)
+        floor = min([d for (a, _), d in self.link_distances(ROBOT, FLOOR, reach).items() if a in moving]
+                    + [self.closest_distance(name, FLOOR, max_distance=reach) for name in tool])
+        pairs = self.link_distances(ROBOT, ROBOT, reach)
         arm = [pairs.get((i - 1, j - 1), np.inf)
                for i, j in NON_ADJACENT_LINK_PAIRS if (i, j) not in self.envelope.overlapping]
         checked = {k - 1 for k in CHECKED_LINKS}
-        held = [d for name in tool for (_, b), d in self.link_distances(name, ROBOT).items() if b in checked]
+        held = [d for name in tool for (_, b), d in self.link_distances(name, ROBOT, reach).items()
+                if b in checked]
         own = min(arm + held)
         return np.minimum(np.array([obstacle, floor, own]), 1.0e6)
 

@@ -74,7 +74,31 @@ def stages(quick: bool = False) -> str:
 #: The warm table's tasks: (label, plan() keyword arguments, seeds).
 WARM_TASKS = (("paper (default)", {}, range(10)),
               ("work cell, gripper, 10 mm margin", {"scenario": str(EXAMPLES / "work_cell.yaml"),
-                                                    "clearance_margin": 0.01}, range(3)))
+                                                    "clearance_margin": 0.01}, range(3)),
+              ("shelf, gripper horizontal", {"scenario": str(EXAMPLES / "shelf.yaml")}, range(1)))
+#: The forms each seed is planned with, in turns: (label suffix, settings).  The default;
+#: 0.5.0's check (the cell's pairs of parts one numpy call each, PyBullet asked for every
+#: pair at any distance); and 0.4.0's (that, and pycma bounding one solution at a time).
+WARM_FORMS = (("", {}),
+              (", 0.5.0's check (one pair of parts a call)", {"batched_pairs": False, "reach": 10.0}),
+              (", 0.4.0's (also pycma bounding one solution at a time)",
+               {"batched_pairs": False, "reach": 10.0, "batched_bounds": False}))
+
+
+def _form(settings: dict):
+    """Apply a form's settings; returns the function that restores the defaults."""
+    import aubo_env.envs.trajectory_env as trajectory_env
+    from aubo_env.collision import CollisionModel
+    from optimizers.peers import CMAES
+
+    saved = (CollisionModel.batched_pairs, trajectory_env.RECHECK_REACH, CMAES.batched_bounds)
+    CollisionModel.batched_pairs = settings.get("batched_pairs", saved[0])
+    trajectory_env.RECHECK_REACH = settings.get("reach", saved[1])
+    CMAES.batched_bounds = settings.get("batched_bounds", saved[2])
+
+    def restore():
+        CollisionModel.batched_pairs, trajectory_env.RECHECK_REACH, CMAES.batched_bounds = saved
+    return restore
 
 
 def warm(quick: bool = False) -> str:
@@ -82,11 +106,11 @@ def warm(quick: bool = False) -> str:
     ``plan()`` calls are (the imports, pycma's among them, paid once): wall and CPU seconds
     per plan and per stage, medians over the seeds, after one plan of the task that is not
     counted.  Every plan is re-checked by PyBullet every 1 ms (``plan`` raises otherwise).
-    Each seed is planned twice, in turns: with the default CMA-ES and with pycma bounding
-    one solution at a time (0.4.0's, ``CMAES.batched_bounds = False``), the same plans."""
+    Each seed is planned in every form of :data:`WARM_FORMS`, in turns (the first form
+    first on even seeds, last on odd ones): earlier versions' ways of doing the same work,
+    whose plans are the same."""
     import numpy as np
 
-    from optimizers.peers import CMAES
     from optimizers.planning import plan
 
     order = ("branch probes", "search: bka-bumps", "search: cmaes-sines", "search: sqp-polish",
@@ -95,34 +119,38 @@ def warm(quick: bool = False) -> str:
     for label, kwargs, seeds in WARM_TASKS[:1] if quick else WARM_TASKS:
         seeds = list(seeds)[:2] if quick else list(seeds)
         plan(**kwargs, seed=seeds[0], progress=False)  # not counted: the first plan's imports
-        runs = {True: ([], [], {}, []), False: ([], [], {}, [])}
+        runs = [([], [], {}, []) for _ in WARM_FORMS]
         for turn, seed in enumerate(seeds):
-            for batched in (True, False) if turn % 2 == 0 else (False, True):
-                walls, cpus, stages, times = runs[batched]
-                default, CMAES.batched_bounds = CMAES.batched_bounds, batched
+            forms = list(range(len(WARM_FORMS)))
+            for form in forms if turn % 2 == 0 else forms[::-1]:
+                walls, cpus, stages, times = runs[form]
+                restore = _form(WARM_FORMS[form][1])
                 try:
                     start, cpu = time.perf_counter(), time.process_time()
                     result = plan(**kwargs, seed=seed, progress=False)
                     walls.append(time.perf_counter() - start)
                     cpus.append(time.process_time() - cpu)
                 finally:
-                    CMAES.batched_bounds = default
+                    restore()
                 times.append(result.output.duration)
                 for name, (wall, _) in result.timing.items():
                     stages.setdefault(name, []).append(wall)
-        for batched in (True, False):
-            walls, cpus, stages, times = runs[batched]
+        for (suffix, _), (walls, cpus, stages, times) in zip(WARM_FORMS, runs, strict=True):
             cells = [f"{np.median(stages[n]):.2f}" if n in stages else "-" for n in order]
-            rows.append([label if batched else f"{label}, pycma bounding one solution at a time (0.4.0)",
-                         len(seeds), f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})",
-                         f"{np.median(cpus):.2f}", *cells, f"{np.median(times):.4f}", f"{max(times):.4f}"])
-        same = runs[True][3] == runs[False][3]
-        plan_ratio = np.median(np.array(runs[True][0]) / np.array(runs[False][0]))
-        cma = "search: cmaes-sines"
-        cma_ratio = np.median(np.array(runs[True][2][cma]) / np.array(runs[False][2][cma]))
-        ratios.append(f"* {label}: the same motion times on every seed: {'yes' if same else 'NO'}; "
-                      f"wall per plan {plan_ratio:.2f} x, the CMA-ES stage {cma_ratio:.2f} x the 0.4.0 "
-                      "way's (medians over the seeds of each seed's ratio)")
+            spread = f"{np.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f})"
+            rows.append([label + suffix, len(seeds), spread, f"{np.median(cpus):.2f}", *cells,
+                         f"{np.median(times):.4f}", f"{max(times):.4f}"])
+        default = runs[0]
+        for (suffix, _), other in list(zip(WARM_FORMS, runs, strict=True))[1:]:
+            same = default[3] == other[3]
+            per_seed = {"wall per plan": np.median(np.array(default[0]) / np.array(other[0]))}
+            for stage in order:
+                if stage in default[2] and stage in other[2]:
+                    per_seed[stage] = np.median(np.array(default[2][stage]) / np.array(other[2][stage]))
+            figures = ", ".join(f"{name} {value:.2f} x" for name, value in per_seed.items())
+            ratios.append(f"* {label}, against {suffix.lstrip(', ')}: the same motion times on every seed: "
+                          f"{'yes' if same else 'NO'}; the default's {figures} (medians over the seeds of "
+                          "each seed's ratio)")
     return markdown_table(["task", "seeds", "wall s per plan, median (range)", "CPU s, median",
                            "branch probes", "bka-bumps", "cmaes-sines", "sqp-polish", "PyBullet re-check",
                            "motion time, median (s)", "worst (s)"], rows) + "\n\n" + "\n".join(ratios)

@@ -321,14 +321,15 @@ def _train_selector(args: argparse.Namespace) -> int:
 def _compare(args: argparse.Namespace) -> int:
     from . import compare
 
-    every = compare.OPTIMIZER_METHODS + compare.RL_METHODS
-    methods = tuple(m for m in args.methods.split(",") if m) if args.methods else every
+    every = compare.OPTIMIZER_METHODS + compare.RL_METHODS + compare.POLICY_METHODS
+    default = compare.OPTIMIZER_METHODS + compare.RL_METHODS
+    methods = tuple(m for m in args.methods.split(",") if m) if args.methods else default
     unknown = set(methods) - set(every)
     if unknown or not methods:
         raise ValueError(f"--methods: unknown methods {sorted(unknown)}; choose from {', '.join(every)}"
                          if unknown else f"--methods: name at least one of {', '.join(every)}")
     result = compare.run(args.out, args.budget, args.seeds, args.rl_seeds, args.rl_tasks, args.tasks,
-                         methods, progress=not args.quiet, scenarios=args.scenario or [])
+                         methods, progress=not args.quiet, scenarios=args.scenario or [], policy=args.policy)
     print(compare.table(result["summary"], args.budget))
     print(f"wrote {args.out}/table.md, compare.json, convergence.png")
     return 0
@@ -476,7 +477,13 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--rl-tasks", type=_whole(0), default=1, help="how many tasks RL runs on (paper first)")
     cmp.add_argument("--tasks", type=_whole(0), default=None,
                      help=f"how many suite tasks beside the paper's (default: all {len(SUITE)} of them)")
-    cmp.add_argument("--methods", default=None, help="comma-separated subset (default: every method)")
+    cmp.add_argument("--methods", default=None,
+                     help="comma-separated methods (default: every optimiser and RL method; policy, the "
+                          "policy's one forward pass, and policy-warm, the pipeline warm-started from it, "
+                          "are added by name)")
+    cmp.add_argument("--policy", type=Path, default=None, metavar="ZIP",
+                     help="the policy rows' policy: a Stable-Baselines3 zip or a plan library's .jsonl "
+                          "(default: models/plan_selector/ppo_selector.zip)")
     cmp.add_argument("--scenario", type=Path, action="append", default=None, metavar="FILE",
                      help="a task of your own after the suite's, under its name (the file's name key, "
                           "else its stem; repeatable)")

@@ -2,9 +2,11 @@
 
 Methods: BKA (both variants), CMA-ES, differential evolution, particle swarm, random
 search, and SAC and PPO used as optimisers (every training episode is one trajectory
-tried).  Everyone gets the same budget of episodes.  Each run is appended to a JSON-lines
-log as it finishes, so a killed comparison resumes where it stopped, and RL, which costs
-minutes a run here, can be given fewer seeds and scenarios (the table says how many).
+tried); by name, a trained policy's rows (:data:`POLICY_METHODS`: its one forward pass, and
+the pipeline warm-started from it).  Everyone gets the same budget of episodes.  Each run
+is appended to a JSON-lines log as it finishes, so a killed comparison resumes where it
+stopped, and RL, which costs minutes a run here, can be given fewer seeds and scenarios
+(the table says how many).
 
 The suite: the paper scenario plus :data:`SUITE`.  ``hard-02`` is one of the team's hard
 development tasks (three spheres placed on the forearm and wrist of the direct motion of a
@@ -45,6 +47,13 @@ HARD_02 = {"name": "hard-02", "start_deg": [33.325, 36.846, 70.127, 41.264, -70.
 SUITE = {"hard-02 (3 spheres)": HARD_02, "random 2012 (+24%)": 2012}
 OPTIMIZER_METHODS = ("pipeline", "bka", "bka-corrected", "cmaes", "de", "pso", "random")
 RL_METHODS = ("sac", "ppo")
+#: A trained policy on each task (``policy=``: the plan selector of ``models/plan_selector``,
+#: any ``--policy`` zip or plan library): its one deterministic forward pass, scored by the
+#: env (deterministic: one run a task), and the default pipeline warm-started from it
+#: (``plan(policy=...)``, with its PyBullet re-check; seeds as the optimisers').
+POLICY_METHODS = ("policy", "policy-warm")
+#: The policy rows' policy when none is given: the committed plan selector.
+DEFAULT_POLICY = Path(__file__).resolve().parents[1] / "models" / "plan_selector" / "ppo_selector.zip"
 CURVE_POINTS = 200
 #: The best known strict time (s) of each suite task and where it comes from (a committed
 #: result): "within 5% of best known" is measured against it, or against this run's best
@@ -83,14 +92,18 @@ def _curve(history: list[tuple[int, float]], budget: int, limit: float) -> list[
     return out
 
 
-def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) -> dict:
+def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int, policy=None) -> dict:
     """One run; each optimiser on its default episode (:func:`~optimizers.planner_setup.planner_setup`:
-    the pipeline on 6 via points with a 1 mm margin, the others and RL on the env's default)."""
-    optimizer, env_kwargs = planner_setup(method if method not in RL_METHODS else "rl", scenario)
+    the pipeline on 6 via points with a 1 mm margin, the others and RL on the env's default);
+    ``policy`` (a path or a loaded policy) for :data:`POLICY_METHODS`."""
+    setup = {"policy-warm": "pipeline", "policy": "pipeline"}.get(method, method)
+    optimizer, env_kwargs = planner_setup(setup if method not in RL_METHODS else "rl", scenario)
     objective = EpisodeObjective(scenario=scenario, **env_kwargs)
     limit = objective.episode.config.time_limit
     start = time.perf_counter()
-    if method in RL_METHODS:
+    if method in POLICY_METHODS:
+        best, history, evaluations = _policy_run(method, scenario, seed, budget, policy, env_kwargs)
+    elif method in RL_METHODS:
         from . import rl
 
         with tempfile.TemporaryDirectory() as out:
@@ -108,16 +121,37 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int) 
             "curve": _curve(history, budget, limit)}
 
 
+def _policy_run(method: str, scenario: Scenario, seed: int, budget: int, policy, env_kwargs: dict):
+    """A policy row's best time (s, inf when infeasible), history and episodes: its one pass
+    (scored in one episode), or the pipeline warm-started from it."""
+    if method == "policy":
+        from .planning.policy import policy_proposal
+
+        _, _, record = policy_proposal(policy, scenario, env_kwargs)
+        best = record["duration_s"] if record["feasible"] else np.inf
+        return best, [(1, best)], 1
+    from .planning import PlanningError, plan
+
+    try:
+        result = plan(scenario, "pipeline", budget, seed, policy=policy, progress=False).result
+    except PlanningError:
+        return np.inf, [], budget
+    limit = EpisodeObjective(scenario=scenario, **env_kwargs).episode.config.time_limit
+    return (result.f if result.f <= limit else np.inf,
+            [(e, f if f <= limit else np.inf) for e, f in result.history], result.evaluations)
+
+
 def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 5, rl_seeds: int = 2,
         rl_tasks: int = 1, tasks: int | None = None, methods=OPTIMIZER_METHODS + RL_METHODS,
-        progress: bool = True, scenarios=()) -> dict:
+        progress: bool = True, scenarios=(), policy=None) -> dict:
     """Run what is missing from ``out/runs.jsonl``, then write ``table.md``, ``compare.json``
     and ``convergence.png`` there.  ``scenarios``: tasks of your own (files, mappings or
     :class:`Scenario` objects, any obstacle kinds, poses as ends) after the suite's, each
     under its name (its ``name`` key, else the file's stem): the log keys runs by task
     name, so give a changed task a new name.  Ends given as poses take the scenario's
     branch (the least bang-bang bound, or ``ik_branch``) for every method alike, without
-    the main job's probes."""
+    the main job's probes.  ``policy``: the policy rows' (:data:`POLICY_METHODS`; default
+    :data:`DEFAULT_POLICY`), loaded once; a logged policy run of another path is run anew."""
     from tqdm.auto import tqdm
 
     from aubo_env.files import append_line, read_json_lines
@@ -130,7 +164,7 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
                               or not 0 <= tasks <= len(SUITE)):
         raise ValueError(f"tasks must be a whole number from 0 to {len(SUITE)} (the suite has {len(SUITE)} "
                          f"tasks beside the paper's), got {tasks!r}")
-    known = OPTIMIZER_METHODS + RL_METHODS
+    known = OPTIMIZER_METHODS + RL_METHODS + POLICY_METHODS
     unknown = [m for m in methods if m not in known]
     if unknown or not methods:
         raise ValueError(f"unknown methods {unknown}; choose from {', '.join(known)}" if unknown
@@ -145,18 +179,28 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
         if sc.name in scenarios:
             raise ValueError(f"task name {sc.name!r} is taken; give your scenario another name")
         scenarios[sc.name] = sc
+    loaded = None
+    if any(m in POLICY_METHODS for m in methods):
+        from .rl import load_policy
+
+        policy = Path(DEFAULT_POLICY if policy is None else policy)
+        loaded = load_policy(policy)
     jobs = []
     for t_index, (task, scenario) in enumerate(scenarios.items()):
         for method in methods:
             is_rl = method in RL_METHODS
             if is_rl and t_index >= rl_tasks:
                 continue
-            for seed in range(rl_seeds if is_rl else seeds):
+            for seed in range(rl_seeds if is_rl else 1 if method == "policy" else seeds):
                 jobs.append((method, task, scenario, seed))
     for method, task, scenario, seed in tqdm(jobs, desc="compare", disable=None if progress else True):
         key = (method, task, seed, budget)
+        if key in done and method in POLICY_METHODS and done[key].get("policy") != str(policy):
+            del done[key]  # another policy's run: this one is run anew
         if key not in done:
-            done[key] = run_one(method, task, scenario, seed, budget)
+            done[key] = run_one(method, task, scenario, seed, budget, loaded)
+            if method in POLICY_METHODS:
+                done[key]["policy"] = str(policy)
             append_line(log_path, json.dumps(done[key]))
     rows = [done[(m, t, s, budget)] for m, t, _, s in jobs]
     summary = summarise(rows, budget)

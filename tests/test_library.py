@@ -127,3 +127,34 @@ def test_the_command_line_takes_a_plan_library_as_its_policy(tmp_path):
     expected = PlanLibrary.load(library).propose(paper_scenario())[1]
     assert proposal["library"] == expected
     assert proposal["feasible"] == (expected["duration_s"] is not None)
+
+
+def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path, monkeypatch):
+    """``compare`` with the policy rows (the plan library as the policy: no torch): the one
+    pass takes one episode and the time the env gives the library's proposal in one step;
+    the pipeline warm-started from it ends no slower than it; a second run reads both back,
+    and another policy's are run anew."""
+    from optimizers import compare
+
+    out = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy", "policy-warm"),
+                      progress=False, policy=PLANS)
+    rows = {r["method"]: r for r in out["runs"]}
+    library = PlanLibrary.load(PLANS)
+    action, _ = library.propose(paper_scenario())
+    info = _one_episode(paper_scenario(), action)
+    assert info["feasible"] and rows["policy"]["evaluations"] == 1
+    assert rows["policy"]["best_s"] == pytest.approx(info["duration"], abs=1e-12)
+    assert rows["policy-warm"]["best_s"] <= rows["policy"]["best_s"] + 1e-9
+    assert {s["method"] for s in out["summary"]} == {"policy", "policy-warm"}
+
+    def never(*_, **__):
+        raise AssertionError("a logged run was run again")
+
+    monkeypatch.setattr(compare, "run_one", never)
+    again = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy", "policy-warm"),
+                        progress=False, policy=PLANS)
+    assert [r["best_s"] for r in again["runs"]] == [r["best_s"] for r in out["runs"]]
+    other = tmp_path / "other.jsonl"
+    other.write_text(PLANS.read_text())
+    with pytest.raises(AssertionError, match="run again"):
+        compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)

@@ -3,7 +3,9 @@
 Points and segments (:func:`point_segment_distance`, :func:`segment_segment_distance`), balls
 against capsules with a cheap midpoint bound first (:func:`ball_clearances`), and boxes that
 move with the arm (a tool's) against segments, balls, boxes and cylinders
-(:func:`box_segments`, :func:`box_point`, :func:`box_solid`, :func:`separating_gap`).  Arrays
+(:func:`box_segments`, :func:`box_point`, :func:`box_solid`, :func:`separating_gap`), and many
+pairs of boxes at once, a pair a column (:func:`separating_gaps`, :func:`box_box_distances`,
+:func:`box_cylinder_distances`).  Arrays
 carry their 3 coordinates on the first axis.  :mod:`aubo_env.collision` decides what is
 measured against what; this module only measures.
 """

@@ -219,8 +219,9 @@ class Box:
         a, b, shape = _columns(a, b)
         r = self._rotation
         rel, d = a - np.array(self.center)[:, None], b - a
-        # R^T v by einsum, as the batched kernels of many boxes turn theirs (bit for bit the
-        # same products and sums, where a matrix product may round otherwise).
+        # R^T v by einsum, as distances._in_box_frames turns segments into many boxes' frames:
+        # the same products and sums bit for bit (a matrix product may round otherwise), so
+        # the arm's culled and exact checks agree bit for bit.
         return np.einsum("ki,kn->in", r, rel), np.einsum("ki,kn->in", r, d), shape
 
 

@@ -101,8 +101,9 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int, 
     objective = EpisodeObjective(scenario=scenario, **env_kwargs)
     limit = objective.episode.config.time_limit
     start = time.perf_counter()
+    why = None
     if method in POLICY_METHODS:
-        best, history, evaluations = _policy_run(method, scenario, seed, budget, policy, env_kwargs)
+        best, history, evaluations, why = _policy_run(method, scenario, seed, budget, policy, env_kwargs)
     elif method in RL_METHODS:
         from . import rl
 
@@ -116,29 +117,41 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int, 
         best = result.f if result.f <= limit else np.inf
         history = [(e, f if f <= limit else np.inf) for e, f in result.history]
         evaluations = result.evaluations
-    return {"method": method, "task": task, "seed": seed, "budget": budget, "evaluations": evaluations,
-            "best_s": float(best) if np.isfinite(best) else None, "seconds": time.perf_counter() - start,
-            "curve": _curve(history, budget, limit)}
+    row = {"method": method, "task": task, "seed": seed, "budget": budget, "evaluations": evaluations,
+           "best_s": float(best) if np.isfinite(best) else None, "seconds": time.perf_counter() - start,
+           "curve": _curve(history, budget, limit)}
+    if why is not None:
+        row["not_run"] = why
+    return row
 
 
 def _policy_run(method: str, scenario: Scenario, seed: int, budget: int, policy, env_kwargs: dict):
-    """A policy row's best time (s, inf when infeasible), history and episodes: its one pass
-    (scored in one episode), or the pipeline warm-started from it."""
-    if method == "policy":
-        from .planning.policy import policy_proposal
+    """A policy row's best time (s, inf when infeasible), history, episodes and, when the
+    policy cannot act on the task, why: its one pass (one episode, or a plan library's
+    tried plans), or the pipeline warm-started from it (``plan()``'s plan: the search's
+    best, the policy's own motion or the direct cubic, whichever it chose; a pose end's
+    branch probes included)."""
+    if policy is None:
+        raise ValueError(f"the {method!r} rows need a policy: give run() or run_one() one (--policy)")
+    from .planning.policy import policy_proposal
 
+    try:
         _, _, record = policy_proposal(policy, scenario, env_kwargs)
+    except ValueError as error:  # the policy cannot observe this task: no row to run
+        return np.inf, [], 0, str(error)
+    episodes = 1 + int((record.get("library") or {}).get("tried", 0))
+    if method == "policy":
         best = record["duration_s"] if record["feasible"] else np.inf
-        return best, [(1, best)], 1
+        return best, [(episodes, best)], episodes, None
     from .planning import PlanningError, plan
 
     try:
-        result = plan(scenario, "pipeline", budget, seed, policy=policy, progress=False).result
+        planned = plan(scenario, "pipeline", budget, seed, policy=policy, progress=False)
     except PlanningError:
-        return np.inf, [], budget
+        return np.inf, [], budget + episodes, None
     limit = EpisodeObjective(scenario=scenario, **env_kwargs).episode.config.time_limit
-    return (result.f if result.f <= limit else np.inf,
-            [(e, f if f <= limit else np.inf) for e, f in result.history], result.evaluations)
+    history = [(e + episodes, f if f <= limit else np.inf) for e, f in planned.result.history]
+    return planned.output.duration, history, planned.evaluations + episodes, None
 
 
 def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 5, rl_seeds: int = 2,

@@ -140,9 +140,9 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
                       progress=False, policy=PLANS)
     rows = {r["method"]: r for r in out["runs"]}
     library = PlanLibrary.load(PLANS)
-    action, _ = library.propose(paper_scenario())
+    action, tried = library.propose(paper_scenario())
     info = _one_episode(paper_scenario(), action)
-    assert info["feasible"] and rows["policy"]["evaluations"] == 1
+    assert info["feasible"] and rows["policy"]["evaluations"] == 1 + tried["tried"]  # its tries count
     assert rows["policy"]["best_s"] == pytest.approx(info["duration"], abs=1e-12)
     assert rows["policy-warm"]["best_s"] <= rows["policy"]["best_s"] + 1e-9
     assert {s["method"] for s in out["summary"]} == {"policy", "policy-warm"}
@@ -154,6 +154,17 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
     again = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy", "policy-warm"),
                         progress=False, policy=PLANS)
     assert [r["best_s"] for r in again["runs"]] == [r["best_s"] for r in out["runs"]]
+    # A task the policy cannot observe (a box; it sees spheres only) is a row not run, named why.
+    from aubo_env.obstacles import Box
+
+    cell = paper_scenario()
+    cell = type(cell)(cell.start, cell.goal, (*cell.obstacles, Box((0.5, -0.4, 0.3), (0.1, 0.1, 0.1))))
+    monkeypatch.undo()
+    skipped = compare.run_one("policy", "cell", cell, 0, 600, library)
+    assert skipped["best_s"] is None and "spheres" in skipped["not_run"]
+    with pytest.raises(ValueError, match="need a policy"):
+        compare.run_one("policy", "paper", paper_scenario(), 0, 600, None)
+    monkeypatch.setattr(compare, "run_one", never)
     other = tmp_path / "other.jsonl"
     other.write_text(PLANS.read_text())
     with pytest.raises(AssertionError, match="run again"):

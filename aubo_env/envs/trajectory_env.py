@@ -344,8 +344,9 @@ class AuboTrajectoryEnv(gym.Env):
 
 #: PyBullet's re-check measures pairs of bodies within this (m) of each other first
 #: (``getClosestPoints``' distance): a pair farther apart costs a full query for nothing
-#: (0.6 of the re-check's time on the work cell's plan, the minima the same bit for bit),
-#: and a kind whose minimum lies beyond it is measured again within UNLIMITED_REACH.
+#: (with the batched check, the work cell's re-check took 0.76 x 0.5.0's in
+#: ``benchmarks/results/main_job.md``; the minima are the same bit for bit), and a kind
+#: whose minimum lies beyond it is measured again within UNLIMITED_REACH.
 RECHECK_REACH = 0.3
 UNLIMITED_REACH = 10.0
 

@@ -88,6 +88,11 @@ def _quaternion_z_to(direction) -> tuple[float, float, float, float]:
     return tuple(float(c) for c in q / np.linalg.norm(q))
 
 
+#: PyBullet's closest-points distance (m) beyond which a pair is not measured, when none
+#: is asked for: far beyond any two points of the arm's cell.
+UNLIMITED_REACH = 10.0
+
+
 class BulletScene:
     """A PyBullet world holding the AUBO-i5 (its envelope: an Envelope, a uniform radius in
     m, or None for the fitted one) with its tool, a floor plane and named obstacles
@@ -258,7 +263,7 @@ class BulletScene:
         return np.array([base] + [s[4] for s in states])
 
     def closest_distance(self, body_a: str, body_b: str, link_a: int | None = None,
-                         link_b: int | None = None, max_distance: float = 10.0) -> float:
+                         link_b: int | None = None, max_distance: float = UNLIMITED_REACH) -> float:
         """Signed distance (m, negative = penetration) between two bodies or links (-1 = base)."""
         kwargs = {}
         if link_a is not None:
@@ -269,7 +274,7 @@ class BulletScene:
                                               max_distance, **kwargs)
         return min((p[8] for p in points), default=np.inf)
 
-    def link_distances(self, body_a: str, body_b: str, max_distance: float = 10.0) -> dict:
+    def link_distances(self, body_a: str, body_b: str, max_distance: float = UNLIMITED_REACH) -> dict:
         """Signed distance (m) of every pair of links (PyBullet's indices, -1 = base) of two
         bodies, ``{(link_a, link_b): distance}``, from one query: PyBullet returns each
         pair's closest points, the same as the pair's own query (one call instead of one per
@@ -300,7 +305,7 @@ class BulletScene:
             out[k, :3, 3] = p
         return out
 
-    def clearances(self, reach: float = 10.0) -> np.ndarray:
+    def clearances(self, reach: float = UNLIMITED_REACH) -> np.ndarray:
         """Obstacle, floor and self clearance (m) of the current pose, as in
         :mod:`aubo_env.collision` (self: every non-adjacent pair of links,
         :data:`NON_ADJACENT_LINK_PAIRS`, but those the envelope's capsules overlap at every pose,

@@ -16,6 +16,8 @@ from pathlib import Path
 
 from common import markdown_table
 
+from aubo_env.sim import UNLIMITED_REACH
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 #: (label, extra arguments) of the stage table's tasks.
 STAGE_TASKS = (("paper (default)", []),
@@ -80,9 +82,10 @@ WARM_TASKS = (("paper (default)", {}, range(10)),
 #: 0.5.0's check (the cell's pairs of parts one numpy call each, PyBullet asked for every
 #: pair at any distance); and 0.4.0's (that, and pycma bounding one solution at a time).
 WARM_FORMS = (("", {}),
-              (", 0.5.0's check (one pair of parts a call)", {"batched_pairs": False, "reach": 10.0}),
+              (", 0.5.0's check (one pair of parts a call)",
+               {"batched_pairs": False, "reach": UNLIMITED_REACH}),
               (", 0.4.0's (also pycma bounding one solution at a time)",
-               {"batched_pairs": False, "reach": 10.0, "batched_bounds": False}))
+               {"batched_pairs": False, "reach": UNLIMITED_REACH, "batched_bounds": False}))
 
 
 def _form(settings: dict):

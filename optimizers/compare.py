@@ -96,14 +96,15 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int, 
     """One run; each optimiser on its default episode (:func:`~optimizers.planner_setup.planner_setup`:
     the pipeline on 6 via points with a 1 mm margin, the others and RL on the env's default);
     ``policy`` (a path or a loaded policy) for :data:`POLICY_METHODS`."""
-    setup = {"policy-warm": "pipeline", "policy": "pipeline"}.get(method, method)
-    optimizer, env_kwargs = planner_setup(setup if method not in RL_METHODS else "rl", scenario)
+    setup = "pipeline" if method in POLICY_METHODS else "rl" if method in RL_METHODS else method
+    optimizer, env_kwargs = planner_setup(setup, scenario)
     objective = EpisodeObjective(scenario=scenario, **env_kwargs)
     limit = objective.episode.config.time_limit
     start = time.perf_counter()
     why = None
     if method in POLICY_METHODS:
-        best, history, evaluations, why = _policy_run(method, scenario, seed, budget, policy, env_kwargs)
+        best, history, evaluations, why = _policy_run(method, scenario, seed, budget, policy, env_kwargs,
+                                                      limit)
     elif method in RL_METHODS:
         from . import rl
 
@@ -125,12 +126,14 @@ def run_one(method: str, task: str, scenario: Scenario, seed: int, budget: int, 
     return row
 
 
-def _policy_run(method: str, scenario: Scenario, seed: int, budget: int, policy, env_kwargs: dict):
+def _policy_run(method: str, scenario: Scenario, seed: int, budget: int, policy, env_kwargs: dict,
+                limit: float):
     """A policy row's best time (s, inf when infeasible), history, episodes and, when the
     policy cannot act on the task, why: its one pass (one episode, or a plan library's
     tried plans), or the pipeline warm-started from it (``plan()``'s plan: the search's
     best, the policy's own motion or the direct cubic, whichever it chose; a pose end's
-    branch probes included)."""
+    branch probes included).  ``limit``: the episode's time limit (s), above which a cost
+    is infeasible."""
     if policy is None:
         raise ValueError(f"the {method!r} rows need a policy: give run() or run_one() one (--policy)")
     from .planning.policy import policy_proposal
@@ -149,7 +152,6 @@ def _policy_run(method: str, scenario: Scenario, seed: int, budget: int, policy,
         planned = plan(scenario, "pipeline", budget, seed, policy=policy, progress=False)
     except PlanningError:
         return np.inf, [], budget + episodes, None
-    limit = EpisodeObjective(scenario=scenario, **env_kwargs).episode.config.time_limit
     history = [(e + episodes, f if f <= limit else np.inf) for e, f in planned.result.history]
     return planned.output.duration, history, planned.evaluations + episodes, None
 

@@ -78,7 +78,7 @@ from gymnasium import spaces
 from ..continuous import ClearanceCheck
 from ..episode import Episode, EpisodeConfig
 from ..scenario import Scenario, as_scenario, random_scenario
-from ..sim import BulletScene
+from ..sim import UNLIMITED_REACH, BulletScene
 from ..trajectory import CubicTrajectory
 
 CENTER_SCALE = 2.0
@@ -346,9 +346,8 @@ class AuboTrajectoryEnv(gym.Env):
 #: (``getClosestPoints``' distance): a pair farther apart costs a full query for nothing
 #: (with the batched check, the work cell's re-check took 0.76 x 0.5.0's in
 #: ``benchmarks/results/main_job.md``; the minima are the same bit for bit), and a kind
-#: whose minimum lies beyond it is measured again within UNLIMITED_REACH.
+#: whose minimum lies beyond it is measured again within :data:`~aubo_env.sim.UNLIMITED_REACH`.
 RECHECK_REACH = 0.3
-UNLIMITED_REACH = 10.0
 
 #: The per-episode figures an env reports in ``info`` (the vector env batches them).
 INFO_KEYS = ("duration", "collision", "min_clearance", "floor_clearance", "self_clearance",

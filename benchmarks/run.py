@@ -15,6 +15,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per c
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bka_quality  # noqa: E402
+import cell_library  # noqa: E402
 import cycle  # noqa: E402
 import gap  # noqa: E402
 import league  # noqa: E402
@@ -33,12 +34,19 @@ def write(name: str, text: str) -> None:
     atomic_write_text(RESULTS / f"{name}.md", text + "\n")
 
 
+def emit(name: str, text: str, quick: bool) -> None:
+    """Print a benchmark's tables; write them to ``results/<name>.md`` unless a smoke run."""
+    print(text, flush=True)
+    if not quick:
+        write(name, text)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
-                                           "cycle"),
+                                           "cycle", "cells"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -55,44 +63,30 @@ def main(argv: list[str] | None = None) -> int:
         text = ("## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
                 + "\n\n### Scaling\n\n" + throughput.scaling(60 if args.quick else 1000,
                                                            0.05 if args.quick else 2.0))
-        print(text, flush=True)
-        if not args.quick:
-            write("throughput", text)
+        emit("throughput", text, args.quick)
     if args.only in (None, "plans"):
         text = ("## Plan quality: time, strictness, reliability per task and planner\n\n"
                 + plan_quality.run(args.quick)
                 + "\n\n### The same tasks with the real arm's envelope (the default pipeline)\n\n"
                 + plan_quality.run_fitted(args.quick))
-        print(text, flush=True)
-        if not args.quick:
-            write("plan_quality", text)
+        emit("plan_quality", text, args.quick)
     if args.only in (None, "main"):
         text = ("## The main job: wall time, CPU time and memory (paper scenario), and its stages\n\n"
                 + main_job.run(args.quick))
-        print(text, flush=True)
-        if not args.quick:
-            write("main_job", text)
+        emit("main_job", text, args.quick)
     if args.only in (None, "cycle"):
         text = ("## Whole cycles: fly-by points against a stop at every point\n\n" + cycle.run(args.quick))
-        print(text, flush=True)
-        if not args.quick:
-            write("cycle", text)
+        emit("cycle", text, args.quick)
     if args.only in (None, "gap"):
         text = "## The gap to the limit\n\n" + gap.run(args.quick)
-        print(text, flush=True)
-        if not args.quick:
-            write("gap", text)
+        emit("gap", text, args.quick)
     if args.only in (None, "league"):
         mode = "quick" if args.quick else "full" if args.full else "reduced"
         text = "## The optimiser league: CEC-2022\n\n" + league.run(mode)
-        print(text, flush=True)
-        if not args.quick:
-            write(f"league_{mode}", text)
+        emit(f"league_{mode}", text, args.quick)
     if args.only in (None, "quality"):
         text = bka_quality.run(quick=args.quick)
-        print(text, flush=True)
-        if not args.quick:
-            write("quality", text)
+        emit("quality", text, args.quick)
     if args.only in (None, "warm"):
         import importlib.util
 
@@ -101,9 +95,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             text = ("## The kept random-task policies, one pass and as the pipeline's warm start\n\n"
                     + warm_start.run(args.quick))
-            print(text, flush=True)
-            if not args.quick:
-                write("warm_start", text)
+            emit("warm_start", text, args.quick)
+    if args.only in (None, "cells"):
+        text = ("## A plan library for random work cells, one pass and as the pipeline's warm start\n\n"
+                + cell_library.run(args.quick))
+        emit("cell_library", text, args.quick)
     return 0
 
 

@@ -86,7 +86,14 @@ def run(quick: bool = False) -> str:
                         for title, path, prefix in POLICIES if path.is_file())
 
 
-def section(path, prefix: str, quick: bool = False) -> str:
+def section(path, prefix: str, quick: bool = False, seeds=SEEDS, warm_seeds=WARM_SEEDS,
+            log=None, cold_prefix: str = "", checked: int | None = None) -> str:
+    """The table of the policy (or library) at ``path`` on the held-out tasks ``seeds``
+    (:func:`~optimizers.rl.held_out_task`: random cells for a cell policy), warm-started on
+    ``warm_seeds``; runs logged to ``log`` (default ``results/warm_start.jsonl``) under
+    ``prefix`` (the policy's) and ``cold_prefix`` (the cold pipeline's, shared by the
+    policies of one kind of task).  ``checked``: a selector's most likely plans checked on
+    the task (:meth:`~optimizers.selector.PlanSelector.checking`)."""
     from tqdm.auto import tqdm
 
     from optimizers import rl
@@ -96,17 +103,20 @@ def section(path, prefix: str, quick: bool = False) -> str:
 
     model = rl.load_policy(path)
     if prefix == f"selector{CHECKED}|":
-        model = model.checking(CHECKED)
-    log = ResultLog(RESULTS / "warm_start.jsonl")
+        checked = CHECKED
+    if checked is not None:
+        model = model.checking(checked)
+    log = ResultLog(RESULTS / "warm_start.jsonl" if log is None else log)
     budget = 3_030 if quick else BUDGET
     rows, table = [], []
-    for seed in tqdm(SEEDS[:2] if quick else SEEDS, desc="held-out tasks"):
+    for seed in tqdm(seeds[:2] if quick else seeds, desc="held-out tasks"):
         scenario = held_out_task(seed, model)[0]
         key = f"{prefix}{seed}"
         policy = log.get(f"{key}|policy") or log.add(f"{key}|policy", _policy_row(model, seed))
-        cold = log.get(f"{seed}|cold|{budget}") or log.add(f"{seed}|cold|{budget}", _run(scenario, budget))
+        cold_key = f"{cold_prefix}{seed}|cold|{budget}"
+        cold = log.get(cold_key) or log.add(cold_key, _run(scenario, budget))
         warm = None
-        if policy["feasible"] and seed in WARM_SEEDS:
+        if policy["feasible"] and seed in warm_seeds:
             warm = log.get(f"{key}|warm|{budget}") or log.add(f"{key}|warm|{budget}",
                                                                 _run(scenario, budget, model))
         if warm is not None and warm["history"]:  # its first evaluation is the warm start alone
@@ -138,7 +148,7 @@ def section(path, prefix: str, quick: bool = False) -> str:
         ["the policy's time / the cold pipeline's, median over its strict tasks",
          f"{np.median(ratios):.3f}" if ratios else "-"],
         ["the cold pipeline: strict", f"{len(cold_ok)}"],
-        [f"warm-started runs (the first {len(WARM_SEEDS)} tasks, where the policy is feasible)",
+        [f"warm-started runs (the first {len(warm_seeds)} tasks, where the policy is feasible)",
          f"{len(warm_pairs)}"],
         [f"of them taken (within {REFINE_WITHIN:g}x the bang-bang bound: polished first), the rest cold",
          f"{sum(bool(w.get('taken')) for _, w in warm_pairs)}"],

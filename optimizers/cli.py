@@ -303,7 +303,9 @@ def _train_selector(args: argparse.Namespace) -> int:
         print(f"held-out tasks ({len(rows)}): one forward pass feasible {len(feasible) / len(rows):.0%}, "
               f"median {_seconds(rl._median(feasible))}")
     atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
-    config = {"AuboTrajectoryRandom-v0": {"policy": "MlpPolicy", "policy_kwargs": {
+    env_id = "AuboTrajectoryRandomCell-v0" if done["cells"] else "AuboTrajectoryRandom-v0"
+    tasks = "random_scenario(seed, 6, cell=True)" if done["cells"] else "random_scenario"
+    config = {env_id: {"policy": "MlpPolicy", "policy_kwargs": {
                   "net_arch": {"pi": list(selector.NET_ARCH), "vf": [64]},
                   "features_extractor_class": "optimizers.task_features.TaskFeatures"},
                   "fit": "binary cross-entropy of the logits on which stored plans are feasible",
@@ -312,7 +314,7 @@ def _train_selector(args: argparse.Namespace) -> int:
                       "wall_s": round(done["score_s"] + done["fit_s"], 1),
                       "env_kwargs": policy.aubo_env_kwargs,
                       "plan_selector": {"plans": f"{args.select_from} ({done['plans']} stored plans)",
-                                        "tasks": f"random_scenario seeds 0-{done['tasks'] - 1}",
+                                        "tasks": f"{tasks} seeds 0-{done['tasks'] - 1}",
                                         "scores": "scores/ (not kept in git: the command makes them)"}}}
     atomic_write_text(args.out / "config.yml", yaml.safe_dump(config, sort_keys=False))
     return 0

@@ -200,6 +200,7 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
 
         policy = Path(DEFAULT_POLICY if policy is None else policy)
         loaded = load_policy(policy)
+        policy = policy_identity(policy)
     jobs = []
     for t_index, (task, scenario) in enumerate(scenarios.items()):
         for method in methods:
@@ -210,12 +211,12 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
                 jobs.append((method, task, scenario, seed))
     for method, task, scenario, seed in tqdm(jobs, desc="compare", disable=None if progress else True):
         key = (method, task, seed, budget)
-        if key in done and method in POLICY_METHODS and done[key].get("policy") != str(policy):
-            del done[key]  # another policy's run: this one is run anew
+        if key in done and method in POLICY_METHODS and done[key].get("policy") != policy:
+            del done[key]  # another policy's run (or this path's before retraining): run anew
         if key not in done:
             done[key] = run_one(method, task, scenario, seed, budget, loaded)
             if method in POLICY_METHODS:
-                done[key]["policy"] = str(policy)
+                done[key]["policy"] = policy
             append_line(log_path, json.dumps(done[key]))
     rows = [done[(m, t, s, budget)] for m, t, _, s in jobs]
     summary = summarise(rows, budget)
@@ -224,6 +225,18 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     atomic_write_text(out / "table.md", table(summary, budget) + "\n")
     plot(rows, budget, out / "convergence.png")
     return {"summary": summary, "runs": rows}
+
+
+def policy_identity(path: Path) -> str:
+    """``path`` and the SHA-256 of its bytes (of every file under it, for a directory): a
+    logged policy row belongs to this policy, not to whatever a later training wrote there."""
+    import hashlib
+
+    path = Path(path)
+    digest = hashlib.sha256()
+    for file in sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]:
+        digest.update(file.read_bytes())
+    return f"{path} sha256:{digest.hexdigest()[:16]}"
 
 
 def references(rows: list[dict], records: dict | None = None) -> dict[str, tuple[float | None, str]]:

@@ -57,7 +57,7 @@ from aubo_env.modes import bump_basis, sine_basis
 from .base import AskTell
 from .bka import BlackWingedKite
 from .cycle_polish import LegPolisher
-from .peers import CMAES
+from .peers import CMAES, import_cma
 from .pipeline import POLISH_DELTA, POLISH_DELTA_STEP, POLISH_TRIES
 from .polish import polish_tries
 
@@ -93,7 +93,7 @@ class CyclePipeline(AskTell):
         self.modes_range, self.sigma0 = float(modes_range), float(sigma0)
         #: Each leg's last stage (None: none): :class:`~optimizers.cycle_polish.LegPolisher`.
         self.polish = polish
-        import cma  # noqa: F401  (its import is paid here, not mid-search)
+        import_cma()  # its import is paid here, not mid-search
 
     @classmethod
     def for_episode(cls, episode, polish: bool = True, **kwargs) -> CyclePipeline:

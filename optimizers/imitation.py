@@ -28,6 +28,8 @@ import numpy as np
 from aubo_env.files import append_line, read_json_lines
 from aubo_env.scenario import random_scenario
 
+from .rl import CELL_SLOTS
+
 #: Radians per action unit of the cloned policy's mode coefficients: the pipeline's plans
 #: reach about 2.3 rad (its BKA stage's detours become large low modes), beyond the env's
 #: default of 1.
@@ -39,55 +41,74 @@ ENV_KWARGS = {"action": "modes", "num_via_points": 6, "modes_range": MODES_RANGE
 EXPERT_BUDGET = 6_030
 
 
-def expert_plan(seed: int, budget: int = EXPERT_BUDGET) -> dict:
-    """The default pipeline's plan of ``random_scenario(seed)`` as a training pair: the
-    observation (the random env's, 3 sphere slots), the plan's sine-mode coefficients (rad,
-    (36,)) and its motion time (s); ``skipped`` where there is no such plan (nothing
-    feasible, or the direct cubic won: no modes to learn)."""
+def expert_task(seed: int, cell: bool = False):
+    """The random task of ``seed`` and its observation: ``random_scenario(seed)`` as the
+    random env observes it (3 sphere slots), or with ``cell`` a random work cell as the
+    random-cell env does (:data:`CELL_SLOTS` slots of any kind)."""
     from aubo_env.envs.trajectory_env import observe
+
+    rng = np.random.default_rng(seed)
+    if cell:
+        scenario = random_scenario(rng, CELL_SLOTS, cell=True)
+        return scenario, observe(scenario, CELL_SLOTS, "all")
+    scenario = random_scenario(rng)
+    return scenario, observe(scenario, 3)
+
+
+def expert_plan(seed: int, budget: int = EXPERT_BUDGET, cell: bool = False) -> dict:
+    """The default pipeline's plan of the random task ``seed`` (:func:`expert_task`; a
+    random cell with ``cell``) as a training pair: the observation, the plan's sine-mode
+    coefficients (rad, (36,)) and its motion time (s); ``skipped`` where there is no such
+    plan (nothing feasible, or the direct cubic won: no modes to learn)."""
     from aubo_env.modes import modes_of_offsets
 
     from .planner_setup import make_pipeline
     from .planning import PlanningError, plan
 
-    scenario = random_scenario(np.random.default_rng(seed))
+    scenario, observation = expert_task(seed, cell)
+    head = {"seed": int(seed), "budget": int(budget), **({"cell": True} if cell else {})}
     start = time.perf_counter()
     try:
         p = plan(scenario, "pipeline", budget, 0, progress=False)
     except PlanningError as error:
-        return {"seed": int(seed), "budget": int(budget), "skipped": str(error)}
+        return {**head, "skipped": str(error)}
     if p.source != "optimizer":
-        return {"seed": int(seed), "budget": int(budget), "skipped": f"the plan is the {p.source}'s"}
+        return {**head, "skipped": f"the plan is the {p.source}'s"}
     pipeline = make_pipeline(scenario)
     unit = np.asarray(p.result.x, float)[: 6 * pipeline.num_via]
     offsets = unit.reshape(1, pipeline.num_via, 6) * pipeline.via_range
     modes = modes_of_offsets(scenario.start, scenario.goal, offsets)[0]
-    return {"seed": int(seed), "budget": int(budget), "obs": observe(scenario, 3).tolist(),
-            "modes": modes.reshape(-1).tolist(), "duration_s": float(p.info["duration"]),
-            "wall_s": time.perf_counter() - start}
+    return {**head, "obs": observation.tolist(), "modes": modes.reshape(-1).tolist(),
+            "duration_s": float(p.info["duration"]), "wall_s": time.perf_counter() - start}
+
+
+def _key(row: dict) -> tuple:
+    return int(row["seed"]), int(row["budget"]), bool(row.get("cell", False))
 
 
 def expert_plans(seeds: Iterable[int], budget: int = EXPERT_BUDGET, log: str | Path | None = None,
-                 executor: Executor | None = None, progress: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Training pairs from the pipeline's plans of the tasks ``seeds``: observations
-    (N, 27) float32 and actions (N, 36) float32 in [-1, 1] (the coefficients over
-    :data:`MODES_RANGE`, clipped).  Each task's result is appended to ``log`` as it comes
-    (JSON lines) and a rerun reads it back instead of planning again; ``executor`` (any
-    ``concurrent.futures.Executor``) plans tasks in parallel."""
+                 executor: Executor | None = None, progress: bool = True, cell: bool = False
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Training pairs from the pipeline's plans of the tasks ``seeds`` (random cells with
+    ``cell``): observations (N, 27) float32 (cells: (N, 108)) and actions (N, 36) float32
+    in [-1, 1] (the coefficients over :data:`MODES_RANGE`, clipped).  Each task's result
+    is appended to ``log`` as it comes (JSON lines) and a rerun reads it back instead of
+    planning again; ``executor`` (any ``concurrent.futures.Executor``) plans tasks in
+    parallel."""
     from tqdm.auto import tqdm
 
     seeds = [int(s) for s in seeds]
     done = {}
     if log is not None:
-        done = {(r["seed"], r["budget"]): r for r in read_json_lines(Path(log))}
-    todo = [s for s in seeds if (s, int(budget)) not in done]
+        done = {_key(r): r for r in read_json_lines(Path(log))}
+    todo = [s for s in seeds if (s, int(budget), cell) not in done]
     mapper = executor.map if executor is not None else map
-    results = mapper(expert_plan, todo, [int(budget)] * len(todo))
+    results = mapper(expert_plan, todo, [int(budget)] * len(todo), [cell] * len(todo))
     for row in tqdm(results, total=len(todo), desc="expert plans", disable=None if progress else True):
-        done[(row["seed"], row["budget"])] = row
+        done[_key(row)] = row
         if log is not None:
             append_line(Path(log), json.dumps(row))
-    rows = [done[(s, int(budget))] for s in seeds if "obs" in done[(s, int(budget))]]
+    rows = [done[(s, int(budget), cell)] for s in seeds if "obs" in done[(s, int(budget), cell)]]
     if not rows:
         raise ValueError(f"no expert plan among the {len(seeds)} tasks")
     return training_pairs(rows)

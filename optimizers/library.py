@@ -28,23 +28,29 @@ import numpy as np
 from aubo_env.files import read_json_lines
 
 from .imitation import ENV_KWARGS, training_pairs
+from .rl import CELL_SLOTS
+
+#: The observation layouts a library's tasks may have: (slots, kinds) by width.
+LAYOUTS = {27: (3, "spheres"), 108: (CELL_SLOTS, "all")}
 
 
 class PlanLibrary:
-    """Stored plans of random tasks: ``observations`` (N, 27), as the random-task env
-    observes them (3 sphere slots), and ``actions`` (N, 36) in [-1, 1], each a plan's
-    sine-mode coefficients over :data:`~optimizers.imitation.MODES_RANGE`."""
+    """Stored plans of random tasks: ``observations`` (N, 27) as the random-task env
+    observes them (3 sphere slots), or (N, 108) as the random-cell env does (6 slots of any
+    kind), and ``actions`` (N, 36) in [-1, 1], each a plan's sine-mode coefficients over
+    :data:`~optimizers.imitation.MODES_RANGE`."""
 
     def __init__(self, observations, actions, nearest: int | None = None) -> None:
         import gymnasium as gym
 
-        from aubo_env.envs.trajectory_env import observation_size
-
         obs = np.asarray(observations, dtype=np.float32)
         actions = np.asarray(actions, dtype=np.float32)
-        width = observation_size(3)
-        if obs.ndim != 2 or obs.shape[1] != width or len(obs) == 0:
-            raise ValueError(f"observations must have shape (N >= 1, {width}), got {obs.shape}")
+        if obs.ndim != 2 or obs.shape[1] not in LAYOUTS or len(obs) == 0:
+            raise ValueError(f"observations must have shape (N >= 1, 27) (random tasks, 3 sphere slots) or "
+                             f"(N >= 1, 108) (random cells, 6 slots of any kind), got {obs.shape}")
+        width = obs.shape[1]
+        #: The observation's slots and their layout ("spheres" or "all").
+        self.slots, self.kinds = LAYOUTS[width]
         if actions.shape != (len(obs), 36):
             raise ValueError(f"actions must have shape ({len(obs)}, 36), got {actions.shape}")
         if not (np.all(np.isfinite(actions)) and np.abs(actions).max() <= 1.0):
@@ -91,13 +97,19 @@ class PlanLibrary:
         "stored_index", "duration_s"}`` (s; None when infeasible)."""
         from aubo_env.envs.trajectory_env import observe
 
-        index = self.candidates(observe(scenario, 3))
+        index = self.candidates(observe(scenario, self.slots, self.kinds))
         return fastest_feasible(scenario, self.aubo_env_kwargs, self.actions, index)
 
     def predict(self, observation, deterministic: bool = True, **_) -> tuple[np.ndarray, None]:
         """As an SB3 policy's ``predict``: the proposal for the random-env task that
         ``observation`` describes (its start, goal and spheres, read back from the
-        float32 observation: within about 1e-7 of the task's own numbers)."""
+        float32 observation: within about 1e-7 of the task's own numbers).  A cell
+        library proposes from the task itself only (:meth:`propose`, which
+        ``plan(policy=...)`` and ``rl.evaluate_policy`` call): reading boxes, cylinders
+        and walls back from an observation is not written."""
+        if self.kinds != "spheres":
+            raise ValueError("a cell library proposes from the scenario (propose, plan(policy=...)), "
+                             "not from an observation")
         return self.propose(task_of_observation(observation))[0], None
 
 

@@ -11,11 +11,33 @@
 
 from __future__ import annotations
 
+import sys
 import warnings
 
 import numpy as np
 
 from .base import AskTell
+
+
+def import_cma():
+    """pycma, imported without ``scipy.stats`` when nothing has imported that yet.
+
+    pycma imports ``scipy.stats`` at load time for one function, ``kendalltau``, used only
+    by its surrogate fitness models (lq-CMA-ES), and falls back to its own implementation
+    when the import fails.  That import costs 0.4 s of a fresh process (half of pycma's
+    whole import), more than the paper task's search stage takes.  The project never uses
+    the surrogate, so ``scipy.stats`` is hidden while pycma loads and is importable again
+    right after; a process that already has it loses nothing.  The CMA-ES draws and steps
+    do not touch it (the wrapper's numbers are tested equal to pycma's own)."""
+    if "cma" in sys.modules or "scipy.stats" in sys.modules:
+        import cma
+        return cma
+    sys.modules["scipy.stats"] = None  # an ImportError for `from scipy.stats import ...`
+    try:
+        import cma
+    finally:
+        del sys.modules["scipy.stats"]
+    return cma
 
 
 class CMAES(AskTell):
@@ -29,7 +51,7 @@ class CMAES(AskTell):
         self.popsize, self.sigma0 = popsize, float(sigma0)
 
     def _setup(self) -> None:
-        import cma
+        cma = import_cma()
 
         # The box [0, 1] is pycma's BoundTransform, applied here to the whole population at
         # once (unit_box_transform); pycma, told no bounds, gets the maximal step its bounds
@@ -64,8 +86,7 @@ def unit_box_transform(x: np.ndarray) -> np.ndarray:
     periodic, so every value lands in [0, 1]; the margins are pycma's own
     (``linquad_margin_width`` of each bound: 0.05 in pycma 4).  The same operations, element
     by element, as pycma's per-solution code, so the same numbers bit for bit (tested)."""
-    from cma.transformations import linquad_margin_width
-
+    linquad_margin_width = import_cma().transformations.linquad_margin_width
     lb, ub = 0.0, 1.0
     al, au = min((ub - lb) / 2, linquad_margin_width(lb)), min((ub - lb) / 2, linquad_margin_width(ub))
     y = np.array(x, dtype=float)

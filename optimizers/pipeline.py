@@ -97,7 +97,7 @@ from aubo_env.modes import (  # noqa: F401  (the representation's parts, re-expo
 
 from .base import AskTell
 from .bka import BlackWingedKite
-from .peers import CMAES
+from .peers import CMAES, import_cma
 from .polish import Polisher, polish_tries
 
 #: Fine via points of the default episode.
@@ -182,7 +182,7 @@ class PlanPipeline(AskTell):
         self.num_via = int(num_via_points)
         self.stages = tuple((str(k), float(f), float(w)) for k, f, w in stages)
         if any(kind == "cmaes-sines" for kind, _, _ in self.stages):
-            import cma  # noqa: F401  (a second or so of imports: paid here, not mid-search)
+            import_cma()  # its import is paid here, not mid-search
         self.via_range, self.pop = float(via_range), int(pop)
         #: A warm start ``x0`` scoring at or below this (s) is polished before the runs
         #: (:meth:`_tell_warm`); :func:`~optimizers.planner_setup.make_pipeline` sets it to a

@@ -16,7 +16,9 @@ pairs) and their gradients by forward differences in the joint angles (one batch
 for all seven).  Semi-infinite constraints are handled by constraint generation: after
 each solve the path is sampled densely, and the local minima that break the margin join
 the sampled set for the next solve; a trust region (a box around the last solution, halved
-when a solve fails or jumps) keeps the linearisation honest.
+when a solve fails or jumps) keeps the linearisation honest, and a solve whose line
+searches stall stops after :data:`MAX_TRIALS` trial points (as a failed solve, at its last
+iterate).
 
 It is a local method: it keeps the search's way round the obstacles and finds the least
 time along it.  CMA-ES does the same by sampling, and needs thousands of episodes for it
@@ -29,7 +31,7 @@ when it is feasible and faster (:class:`~optimizers.pipeline.PlanPipeline`).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -47,6 +49,12 @@ TRUST = 0.3
 OUTER = 16
 #: SLSQP iterations per solve at most.
 MAX_ITER = 40
+#: Trial points (constraint evaluations) a solve may spend before it stops at its last
+#: iterate, as a failed solve.  A solve whose line searches keep rejecting steps is
+#: stalled: on the shelf (``examples/shelf.yaml``) five solves each spent 330-390 trial
+#: points on steps shrinking to 1e-13 rad, 11 s in all, where every solve that converged
+#: took at most 53 and every other failed one at most 112.
+MAX_TRIALS = 120
 #: Solves in a row that fail (or jump) before the polish gives up: past that the
 #: linearisation is not working, and further solves spend seconds for nothing (the paper
 #: task's seed 0 third run: six failed solves, 4.1 s, no candidate).
@@ -74,17 +82,21 @@ _EPS = 1e-6  # rad, the forward-difference step
 @dataclass
 class PolishStats:
     """What a polish cost: SLSQP iterations, solves, configurations whose clearances were
-    computed, clean solves the caller's check refused, wall seconds."""
+    computed, clean solves the caller's check refused, wall seconds; each solve's trial
+    points (constraint evaluations) and how many solves :data:`MAX_TRIALS` stopped."""
 
     iterations: int = 0
     solves: int = 0
     configurations: int = 0
     refused: int = 0
     seconds: float = 0.0
+    trials: list = field(default_factory=list)
+    stalled: int = 0
 
     def to_dict(self) -> dict:
         return {"iterations": self.iterations, "solves": self.solves, "configurations": self.configurations,
-                "refused": self.refused, "seconds": round(self.seconds, 4)}
+                "refused": self.refused, "seconds": round(self.seconds, 4), "trials": sum(self.trials),
+                "stalled": self.stalled}
 
 
 class SplineRows:
@@ -333,7 +345,10 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
             jac[:, -1] = np.tile(vmax, at.shape[0])
             return jac
 
-        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own, delta=delta):
+        trials = [0]  # this solve's trial points: each evaluates every constraint once
+
+        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own, delta=delta, trials=trials):
+            trials[0] += 1
             return clearances((c_rows @ full(z)).T, own)[kind, index] - need[kind] - delta
 
         def clearance_jac(z, c_rows=c_rows, kind=kind, index=index, own7=own7):
@@ -352,13 +367,20 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
                        {"type": "ineq", "fun": clearance_fun, "jac": clearance_jac}]
         if lines:
             constraints.append({"type": "ineq", "fun": lines_fun, "jac": lines_jac})
+
+        def stop_stalled(intermediate_result, trials=trials) -> None:  # scipy's way to end a solve early
+            if trials[0] > MAX_TRIALS:
+                raise StopIteration
+
         centre = z[:-1]
         bounds = list(zip(np.maximum(low, centre - trust), np.minimum(high, centre + trust), strict=True))
         result = scipy_minimize(lambda z: (z[-1], np.eye(n_z)[-1]), z, jac=True, method="SLSQP",
                                 bounds=bounds + [(1e-3, None)], constraints=constraints,
-                                options={"maxiter": MAX_ITER, "ftol": 1e-10})
+                                options={"maxiter": MAX_ITER, "ftol": 1e-10}, callback=stop_stalled)
         stats.iterations += int(result.nit)
         stats.solves += 1
+        stats.trials.append(trials[0])
+        stats.stalled += trials[0] > MAX_TRIALS
         new = result.x.copy()
         new[-1] = least_time(full(new))
         path = dense_rows @ full(new)

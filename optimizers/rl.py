@@ -22,7 +22,6 @@ import numpy as np
 
 import aubo_env  # noqa: F401
 from aubo_env.files import read_mapping
-from aubo_env.scenario import random_scenario
 
 HYPERPARAMS = Path(__file__).parent / "hyperparams"
 ALGORITHMS = ("sac", "ppo", "td3")
@@ -238,13 +237,12 @@ def held_out_task(seed: int, model=None) -> tuple:
     ``AuboTrajectoryRandomCell-v0`` (told by its observation size)."""
     from aubo_env.envs.trajectory_env import observation_size
 
+    from .imitation import expert_task
+
     cell = model is not None and int(np.prod(model.observation_space.shape)) == observation_size(
         CELL_SLOTS, "all")
-    rng = np.random.default_rng(seed)
-    if cell:
-        return (random_scenario(rng, CELL_SLOTS, cell=True),
-                {"max_obstacles": CELL_SLOTS, "obstacle_kinds": "all"})
-    return random_scenario(rng), {}
+    observed = {"max_obstacles": CELL_SLOTS, "obstacle_kinds": "all"} if cell else {}
+    return expert_task(seed, cell)[0], observed
 
 
 def evaluate_policy(model, scenario_seeds, env_kwargs: dict | None = None,

@@ -37,7 +37,6 @@ from pathlib import Path
 import numpy as np
 
 from aubo_env.files import atomic_write_bytes
-from aubo_env.scenario import random_scenario
 
 #: Tasks per file of scores.
 CHUNK = 100
@@ -49,25 +48,28 @@ NET_ARCH = (1024, 1024, 1024)
 EPOCHS = 40
 
 
-def task_scores(seed: int, actions: np.ndarray, env_kwargs: dict) -> tuple[np.ndarray, np.ndarray]:
-    """The observation (27,) of ``random_scenario(seed)`` and each stored plan's motion time
+def task_scores(seed: int, actions: np.ndarray, env_kwargs: dict,
+                cell: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The observation of the random task ``seed`` (27 numbers; a random cell's 108 with
+    ``cell``: :func:`~optimizers.imitation.expert_task`) and each stored plan's motion time
     on it (s, (N,) float64; ``inf`` where infeasible by the env's certified check)."""
-    from aubo_env.envs.trajectory_env import observe
-
+    from .imitation import expert_task
     from .library import plan_times
 
-    scenario = random_scenario(np.random.default_rng(int(seed)))
-    return observe(scenario, 3), plan_times(scenario, env_kwargs, actions)
+    scenario, observation = expert_task(int(seed), cell)
+    return observation, plan_times(scenario, env_kwargs, actions)
 
 
-def fingerprint(actions: np.ndarray, env_kwargs: dict) -> str:
-    """What a chunk of scores depends on besides its seeds: the plans (float32) and the
-    episode settings, as one SHA-256 hex digest."""
+def fingerprint(actions: np.ndarray, env_kwargs: dict, cell: bool = False) -> str:
+    """What a chunk of scores depends on besides its seeds: the plans (float32), the
+    episode settings and whether the tasks are cells, as one SHA-256 hex digest."""
     import hashlib
     import json
 
     digest = hashlib.sha256(np.ascontiguousarray(actions, np.float32).tobytes())
     digest.update(json.dumps(env_kwargs, sort_keys=True, default=str).encode())
+    if cell:
+        digest.update(b"random cells")
     return digest.hexdigest()
 
 
@@ -86,24 +88,25 @@ def _kept(folder: Path, chunk: list[int], mark: str) -> bool:
                 and data["seeds"].tolist() == chunk)
 
 
-def _chunk(seeds: list[int], actions: np.ndarray, env_kwargs: dict, folder: Path) -> Path:
+def _chunk(seeds: list[int], actions: np.ndarray, env_kwargs: dict, folder: Path, cell: bool = False) -> Path:
     import io
 
-    rows = [task_scores(s, actions, env_kwargs) for s in seeds]
+    rows = [task_scores(s, actions, env_kwargs, cell) for s in seeds]
     buffer = io.BytesIO()
     np.savez_compressed(buffer, seeds=np.array(seeds, np.int64),
                         obs=np.array([r[0] for r in rows], np.float32),
                         times=np.array([r[1] for r in rows], np.float64),
-                        fingerprint=np.array(fingerprint(actions, env_kwargs)))
+                        fingerprint=np.array(fingerprint(actions, env_kwargs, cell)))
     path = _chunk_path(folder, seeds)
     atomic_write_bytes(path, buffer.getvalue())
     return path
 
 
 def score_tasks(seeds: Iterable[int], actions: np.ndarray, env_kwargs: dict, folder: str | Path,
-                executor: Executor | None = None, progress: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Observations (T, 27) float32 and the stored plans' times (T, N) of the tasks
-    ``seeds`` (see :func:`task_scores`), computed in chunks of :data:`CHUNK` tasks, each
+                executor: Executor | None = None, progress: bool = True,
+                cell: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Observations (T, 27) float32 (random cells: (T, 108)) and the stored plans' times
+    (T, N) of the tasks ``seeds`` (see :func:`task_scores`), computed in chunks of :data:`CHUNK` tasks, each
     written to ``folder`` in one step.  A chunk already there with these tasks, plans and
     settings (:func:`fingerprint`) is read back, not scored again; any other is scored
     anew and replaced."""
@@ -113,11 +116,12 @@ def score_tasks(seeds: Iterable[int], actions: np.ndarray, env_kwargs: dict, fol
     actions = np.asarray(actions, np.float32)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    mark = fingerprint(actions, env_kwargs)
+    mark = fingerprint(actions, env_kwargs, cell)
     chunks = [seeds[i:i + CHUNK] for i in range(0, len(seeds), CHUNK)]
     todo = [c for c in chunks if not _kept(folder, c, mark)]
     mapper = executor.map if executor is not None else map
-    done = mapper(_chunk, todo, [actions] * len(todo), [env_kwargs] * len(todo), [folder] * len(todo))
+    done = mapper(_chunk, todo, [actions] * len(todo), [env_kwargs] * len(todo), [folder] * len(todo),
+                  [cell] * len(todo))
     for _ in tqdm(done, total=len(todo), desc=f"scoring {len(actions)} plans on tasks, chunks of {CHUNK}",
                   disable=None if progress else True):
         pass
@@ -211,9 +215,13 @@ class CheckedPlanSelector(PlanSelector):
         self.checked = int(checked)
 
     def predict(self, observation, deterministic: bool = True, **_) -> tuple[np.ndarray, None]:
-        """As the library's: the proposal for the random-env task ``observation`` describes."""
-        from .library import task_of_observation
+        """As the library's: the proposal for the random-env task ``observation`` describes
+        (a cell selector's from the scenario only, as a cell library's)."""
+        from .library import LAYOUTS, task_of_observation
 
+        if LAYOUTS[self.observation_space.shape[0]][1] != "spheres":
+            raise ValueError("a cell selector checks its plans on the scenario (propose, plan(policy=...)), "
+                             "not on an observation")
         return self.propose(task_of_observation(observation))[0], None
 
     def propose(self, scenario) -> tuple[np.ndarray, dict]:
@@ -221,10 +229,11 @@ class CheckedPlanSelector(PlanSelector):
         "feasible", "stored_index", "duration_s"}`` (s; None when infeasible)."""
         from aubo_env.envs.trajectory_env import observe
 
-        from .library import fastest_feasible
+        from .library import LAYOUTS, fastest_feasible
 
+        slots, kinds = LAYOUTS[self.observation_space.shape[0]]
         return fastest_feasible(scenario, self.aubo_env_kwargs, self.plans,
-                                self.ranked(observe(scenario, 3))[: self.checked])
+                                self.ranked(observe(scenario, slots, kinds))[: self.checked])
 
 
 def fit_selector(model, obs: np.ndarray, targets: np.ndarray, epochs: int = EPOCHS, batch_size: int = 256,
@@ -271,15 +280,17 @@ def raw_logits(policy, obs):
     return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
-def selector_env(plans: np.ndarray, env_kwargs: dict, seed: int | None = None):
-    """The random-task env (``AuboTrajectoryRandom-v0`` with ``env_kwargs``) over the stored
-    ``plans`` (:class:`~aubo_env.envs.wrappers.StoredPlanActions`)."""
+def selector_env(plans: np.ndarray, env_kwargs: dict, seed: int | None = None, cell: bool = False):
+    """The random-task env (``AuboTrajectoryRandom-v0``; ``AuboTrajectoryRandomCell-v0`` with
+    ``cell``; ``env_kwargs``) over the stored ``plans``
+    (:class:`~aubo_env.envs.wrappers.StoredPlanActions`)."""
     import gymnasium as gym
 
     import aubo_env  # noqa: F401  (registers the envs)
     from aubo_env.envs.wrappers import StoredPlanActions
 
-    env = StoredPlanActions(gym.make("AuboTrajectoryRandom-v0", **env_kwargs), plans)
+    env_id = "AuboTrajectoryRandomCell-v0" if cell else "AuboTrajectoryRandom-v0"
+    env = StoredPlanActions(gym.make(env_id, **env_kwargs), plans)
     if seed is not None:
         env.reset(seed=seed)
     return env
@@ -287,9 +298,10 @@ def selector_env(plans: np.ndarray, env_kwargs: dict, seed: int | None = None):
 
 def train_selector(plans: np.ndarray, obs: np.ndarray, times: np.ndarray, env_kwargs: dict,
                    out: str | Path, epochs: int = EPOCHS, net_arch: tuple[int, ...] = NET_ARCH,
-                   seed: int = 0, progress: bool = True) -> Path:
+                   seed: int = 0, progress: bool = True, cell: bool = False) -> Path:
     """Fit a PPO policy over the stored ``plans`` (N, action size) to the tasks' scores
-    (``obs`` (T, 27), ``times`` (T, N) s: :func:`score_tasks`) and save it as
+    (``obs`` (T, 27), random cells' (T, 108) with ``cell``; ``times`` (T, N) s:
+    :func:`score_tasks`) and save it as
     ``out/ppo_selector.zip``, keeping ``plans`` and ``env_kwargs`` in it; the tasks with no
     feasible stored plan are left out."""
     from .rl import _sb3
@@ -297,7 +309,7 @@ def train_selector(plans: np.ndarray, obs: np.ndarray, times: np.ndarray, env_kw
 
     sb3 = _sb3()
     targets, usable = feasible_targets(times)
-    env = selector_env(plans, env_kwargs, seed)
+    env = selector_env(plans, env_kwargs, seed, cell)
     model = sb3.PPO("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
                     policy_kwargs={"net_arch": {"pi": list(net_arch), "vf": [64]},
                                    "features_extractor_class": TaskFeatures})
@@ -327,18 +339,19 @@ def train_from_library(library_path: str | Path, tasks: int, out: str | Path, wo
         raise ValueError(f"tasks must be in 1..100000 (seeds 0..tasks-1, below the held-out ones), "
                          f"got {tasks}")
     library = PlanLibrary.load(library_path)
+    cell = library.kinds == "all"  # a library of random cells: its selector scores cells
     out = Path(out)
     pool = ProcessPoolExecutor(workers) if workers > 1 else None
     start = time.perf_counter()
     try:
         obs, times = score_tasks(range(int(tasks)), library.actions, library.aubo_env_kwargs, out / "scores",
-                                 pool, progress)
+                                 pool, progress, cell)
     finally:
         if pool is not None:
             pool.shutdown()
     scored = time.perf_counter() - start
     path = train_selector(library.actions, obs, times, library.aubo_env_kwargs, out, epochs, seed=seed,
-                          progress=progress)
-    return {"model": path, "plans": len(library), "tasks": int(tasks),
+                          progress=progress, cell=cell)
+    return {"model": path, "plans": len(library), "tasks": int(tasks), "cells": cell,
             "tasks_with_a_feasible_plan": int(np.isfinite(times).any(axis=1).sum()),
             "score_s": scored, "fit_s": time.perf_counter() - start - scored}

@@ -133,7 +133,7 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
     """``compare`` with the policy rows (the plan library as the policy: no torch): the one
     pass takes one episode and the time the env gives the library's proposal in one step;
     the pipeline warm-started from it ends no slower than it; a second run reads both back,
-    and another policy's are run anew."""
+    and another policy's are run anew, as are a policy's retrained at the same path."""
     from optimizers import compare
 
     out = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy", "policy-warm"),
@@ -169,3 +169,45 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
     other.write_text(PLANS.read_text())
     with pytest.raises(AssertionError, match="run again"):
         compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
+    monkeypatch.undo()
+    compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
+    other.write_text("".join(PLANS.read_text().splitlines(keepends=True)[:-1]))  # retrained: other bytes
+    monkeypatch.setattr(compare, "run_one", never)
+    with pytest.raises(AssertionError, match="run again"):
+        compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
+
+
+CELL_PLANS = PLANS.parents[1] / "cell_library" / "expert_plans.jsonl"
+
+
+def test_a_cell_library_proposes_the_fastest_feasible_of_its_plans_on_a_new_cell():
+    """A library of random cells' plans (6 slots of any kind) on a held-out cell: its
+    proposal is the fastest of its stored plans that the env, stepped with each alone,
+    finds feasible; the policy rows and plan(policy=...) take it; it refuses to guess a
+    cell from an observation, and a library of another width is refused by its shape."""
+    from aubo_env.files import read_json_lines
+    from optimizers import compare
+    from optimizers.imitation import expert_task, training_pairs
+
+    rows = [r for r in read_json_lines(CELL_PLANS) if "obs" in r][:40]
+    library = PlanLibrary(*training_pairs(rows))
+    assert (library.slots, library.kinds) == (6, "all")
+    cell, observation = expert_task(100_003, cell=True)
+    assert {o.kind for o in cell.obstacles} - {"sphere"}  # a cell, not spheres only
+    action, tried = library.propose(cell)
+    env = gym.make("AuboTrajectory-v0", scenario=cell, max_obstacles=6, obstacle_kinds="all", **ENV_KWARGS)
+    times = []
+    for stored in library.actions:
+        env.reset(seed=0)
+        info = env.step(stored)[4]
+        times.append(info["duration"] if info["feasible"] else np.inf)
+    env.close()
+    assert tried["tried"] == 40 and tried["feasible"] == np.isfinite(times).sum() >= 1
+    assert tried["duration_s"] == pytest.approx(min(times), abs=1e-12)
+    np.testing.assert_array_equal(action, library.actions[int(np.argmin(times))])
+    row = compare.run_one("policy", "cell", cell, 0, 600, library)
+    assert row["best_s"] == pytest.approx(min(times), abs=1e-12) and row["evaluations"] == 41
+    with pytest.raises(ValueError, match="from the scenario"):
+        library.predict(observation)
+    with pytest.raises(ValueError, match=r"\(2, 50\)"):
+        PlanLibrary(np.zeros((2, 50)), np.zeros((2, 36)))

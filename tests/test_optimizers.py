@@ -261,3 +261,26 @@ def test_cmaes_searches_as_pycma_with_its_own_bounds():
     box = BoxConstraintsLinQuadTransformation([[0.0, 1.0]] * 4)
     x = np.random.default_rng(0).normal(0.5, 20.0, (500, 4))
     np.testing.assert_array_equal(unit_box_transform(x), [box(row.copy()) for row in x])
+
+
+def test_pycma_loads_without_scipy_stats_and_searches_the_same():
+    """``import_cma`` keeps scipy.stats (0.4 s of imports) out of a fresh process, leaves it
+    importable, and the CMA-ES searches bit for bit as in a process where pycma loaded
+    scipy.stats itself."""
+    import subprocess
+    import sys
+
+    run = ("import sys, numpy as np{pre}\n"
+           "from optimizers.peers import CMAES, import_cma\n"
+           "import_cma()\n"
+           "print('scipy.stats' in sys.modules)\n"
+           "es = CMAES().start([[0.0, 1.0]] * 4, seed=2, budget=200)\n"
+           "for _ in range(10):\n"
+           "    x = es.ask(); es.tell(x, ((x - 0.9) ** 2).sum(axis=1))\n"
+           "print(es.es.mean.tobytes().hex())\n"
+           "import scipy.stats; print(scipy.stats.kendalltau([1, 2, 3], [1, 3, 2]).statistic > 0)\n")
+    outputs = [subprocess.run([sys.executable, "-c", run.format(pre=pre)], capture_output=True, text=True,
+                              check=True).stdout.split() for pre in ("", "\nimport scipy.stats")]
+    assert outputs[0][0] == "False" and outputs[1][0] == "True"
+    assert outputs[0][1] == outputs[1][1]
+    assert outputs[0][2] == outputs[1][2] == "True"

@@ -198,3 +198,22 @@ def test_the_polish_reads_exact_clearances_within_its_band():
         tool = [k for k, kind in enumerate(model.kinds) if kind.name == "obstacle: tool"][0]
         assert np.count_nonzero(band[tool]) > 100  # the tool's rows are in the band, and
         assert np.count_nonzero(read[tool] < exact[tool] - 1e-9) > 20  # stand in beyond it
+
+
+def test_a_stalled_solve_stops_after_its_trial_points(monkeypatch):
+    """From the straight line through the paper's obstacle the solves' line searches keep
+    rejecting steps: uncapped, a solve spends more than 31 trial points; with MAX_TRIALS =
+    20 each stops within one iteration's line search (SLSQP tries at most 10 points a
+    search) of 20, and is counted as stalled."""
+    import optimizers.polish as polish_module
+
+    paper = as_scenario(None)
+    share = np.arange(1, 7) / 7
+    line = np.vstack([paper.start, paper.start + share[:, None] * (paper.goal - paper.start), paper.goal])
+    spent = {}
+    for cap in (20, 10**9):
+        monkeypatch.setattr(polish_module, "MAX_TRIALS", cap)
+        _, stats = polish_module.polish(paper, line, np.array([0.001, 0.001, 0.0]))
+        spent[cap] = stats
+    assert max(spent[20].trials) <= 20 + 11 and spent[20].stalled >= 1
+    assert max(spent[10**9].trials) > 31 and spent[10**9].stalled == 0

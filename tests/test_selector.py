@@ -86,7 +86,7 @@ def test_the_scores_are_the_envs_verdicts_and_a_rerun_reads_them_back(tmp_path, 
     np.testing.assert_array_equal(times_again, times)
     # Other plans of the same count, or a chunk that was partial, are scored anew.
     rescored = []
-    monkeypatch.setattr(selector, "task_scores", lambda seed, actions, kwargs: rescored.append(seed) or (
+    monkeypatch.setattr(selector, "task_scores", lambda seed, actions, kwargs, *_: rescored.append(seed) or (
         np.zeros(27, np.float32), np.full(len(actions), 9.0)))
     _, other = selector.score_tasks(seeds, plans[::-1], ENV_KWARGS, tmp_path, progress=False)
     assert rescored == seeds and (other == 9.0).all()
@@ -176,6 +176,20 @@ def test_a_checked_selector_proposes_the_fastest_feasible_of_its_most_likely_pla
         policy.checking(4)
 
 
+def _train_on_plans(tmp_path, source: Path, count: int, eval_tasks: int) -> tuple[Path, Path]:
+    """``aubo-kite train --select-from`` the first ``count`` plans of ``source``, scored on 3
+    tasks: the plans' file and the output folder."""
+    from optimizers.cli import main
+
+    plans = tmp_path / "plans.jsonl"
+    rows = [line for line in source.read_text().splitlines() if '"obs"' in line][:count]
+    plans.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "selector"
+    assert main(["train", "--select-from", str(plans), "--score-tasks", "3", "--out", str(out),
+                 "--eval-tasks", str(eval_tasks), "--quiet"]) == 0
+    return plans, out
+
+
 def test_the_command_line_trains_a_selector_and_records_how(tmp_path):
     """``aubo-kite train --select-from``: the stored plans scored on the tasks, a selector over
     them saved and loadable as one, its command and settings recorded."""
@@ -184,14 +198,8 @@ def test_the_command_line_trains_a_selector_and_records_how(tmp_path):
     import yaml
 
     from optimizers import rl
-    from optimizers.cli import main
 
-    plans = tmp_path / "plans.jsonl"
-    rows = [line for line in PLANS.read_text().splitlines() if '"obs"' in line][:20]
-    plans.write_text("\n".join(rows) + "\n")
-    out = tmp_path / "selector"
-    assert main(["train", "--select-from", str(plans), "--score-tasks", "3", "--out", str(out),
-                 "--eval-tasks", "2", "--quiet"]) == 0
+    plans, out = _train_on_plans(tmp_path, PLANS, 20, eval_tasks=2)
     policy = rl.load_policy(out / "ppo_selector.zip")
     assert isinstance(policy, selector.PlanSelector) and len(policy) == 20
     np.testing.assert_array_equal(policy.plans, PlanLibrary.load(plans).actions)
@@ -202,3 +210,52 @@ def test_the_command_line_trains_a_selector_and_records_how(tmp_path):
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["run"]["command"].startswith("aubo-kite train --select-from")
     assert config["run"]["env_kwargs"] == ENV_KWARGS
+
+
+CELL_PLANS = PLANS.parents[1] / "cell_library" / "expert_plans.jsonl"
+CELL_ENV = {"max_obstacles": 6, "obstacle_kinds": "all", **ENV_KWARGS}
+
+
+def _cell_episode(env, action) -> dict:
+    env.reset(seed=0)
+    return env.step(np.asarray(action, np.float32))[4]
+
+
+def test_a_cell_selector_scores_cells_and_checks_its_plans_on_a_cell(tmp_path):
+    """``--select-from`` a library of random cells: its plans are scored on random cells
+    (each score the env's verdict on that cell), the selector observes as the random-cell
+    env does (108 numbers), and its checked proposal on a held-out cell is the fastest
+    feasible of its most likely plans, each stepped alone; it will not guess a cell from
+    an observation."""
+    import yaml
+
+    from optimizers import rl
+    from optimizers.imitation import expert_task
+
+    _, out = _train_on_plans(tmp_path, CELL_PLANS, 12, eval_tasks=1)
+    assert "AuboTrajectoryRandomCell-v0" in yaml.safe_load((out / "config.yml").read_text())
+    policy = rl.load_policy(out / "ppo_selector.zip")
+    assert policy.observation_space.shape == (108,) and len(policy) == 12
+    with np.load(out / "scores" / "tasks_0000000.npz") as data:
+        obs, times = data["obs"], data["times"]
+    for seed in range(3):
+        cell, observation = expert_task(seed, cell=True)
+        np.testing.assert_array_equal(obs[seed], observation)
+        env = gym.make("AuboTrajectory-v0", scenario=cell, **CELL_ENV)
+        for j, plan in enumerate(policy.plans):
+            info = _cell_episode(env, plan)
+            assert times[seed, j] == (info["duration"] if info["feasible"] else np.inf)
+        env.close()
+    task, observation = expert_task(100_003, cell=True)
+    ranked = policy.ranked(observation)[:3]
+    env = gym.make("AuboTrajectory-v0", scenario=task, **CELL_ENV)
+    infos = [_cell_episode(env, policy.plans[i]) for i in ranked]
+    env.close()
+    tried = [i["duration"] if i["feasible"] else np.inf for i in infos]
+    action, record = policy.checking(3).propose(task)
+    assert record["tried"] == 3 and record["feasible"] == int(np.isfinite(tried).sum())
+    best = ranked[int(np.argmin(tried))] if np.isfinite(tried).any() else ranked[0]
+    assert record["stored_index"] == best
+    np.testing.assert_array_equal(action, policy.plans[record["stored_index"]])
+    with pytest.raises(ValueError, match="on the scenario"):
+        policy.checking(3).predict(observation)

@@ -198,9 +198,9 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
     if any(m in POLICY_METHODS for m in methods):
         from .rl import load_policy
 
-        policy = Path(DEFAULT_POLICY if policy is None else policy)
-        loaded = load_policy(policy)
-        policy = policy_identity(policy)
+        policy_path = Path(DEFAULT_POLICY if policy is None else policy)
+        loaded = load_policy(policy_path)
+        policy = policy_identity(policy_path)
     jobs = []
     for t_index, (task, scenario) in enumerate(scenarios.items()):
         for method in methods:
@@ -216,7 +216,7 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
         if key not in done:
             done[key] = run_one(method, task, scenario, seed, budget, loaded)
             if method in POLICY_METHODS:
-                done[key]["policy"] = policy
+                done[key].update(policy=policy, policy_path=str(policy_path))
             append_line(log_path, json.dumps(done[key]))
     rows = [done[(m, t, s, budget)] for m, t, _, s in jobs]
     summary = summarise(rows, budget)
@@ -228,15 +228,16 @@ def run(out: str | Path = "results/compare", budget: int = 30_000, seeds: int = 
 
 
 def policy_identity(path: Path) -> str:
-    """``path`` and the SHA-256 of its bytes (of every file under it, for a directory): a
-    logged policy row belongs to this policy, not to whatever a later training wrote there."""
+    """The SHA-256 of the policy's bytes (of every file under it, for a directory): a logged
+    policy row belongs to these bytes, wherever the clone lies, and not to whatever a later
+    training wrote at the same path."""
     import hashlib
 
     path = Path(path)
     digest = hashlib.sha256()
     for file in sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]:
         digest.update(file.read_bytes())
-    return f"{path} sha256:{digest.hexdigest()[:16]}"
+    return f"sha256:{digest.hexdigest()[:16]}"
 
 
 def references(rows: list[dict], records: dict | None = None) -> dict[str, tuple[float | None, str]]:

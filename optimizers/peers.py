@@ -28,15 +28,21 @@ def import_cma():
     whole import), more than the paper task's search stage takes.  The project never uses
     the surrogate, so ``scipy.stats`` is hidden while pycma loads and is importable again
     right after; a process that already has it loses nothing.  The CMA-ES draws and steps
-    do not touch it (the wrapper's numbers are tested equal to pycma's own)."""
-    if "cma" in sys.modules or "scipy.stats" in sys.modules:
+    do not touch it (the wrapper's numbers are tested equal to pycma's own); pycma's
+    surrogate models, if a user asks for them in this process, use its own ``kendalltau``.
+    Hiding a module is process-wide, so it is done only while this is the only thread: with
+    others running (a threaded executor, a Dask worker's threads) pycma loads as usual."""
+    import threading
+
+    if "cma" in sys.modules or "scipy.stats" in sys.modules or threading.active_count() > 1:
         import cma
         return cma
     sys.modules["scipy.stats"] = None  # an ImportError for `from scipy.stats import ...`
     try:
         import cma
     finally:
-        del sys.modules["scipy.stats"]
+        if sys.modules.get("scipy.stats", 0) is None:
+            del sys.modules["scipy.stats"]
     return cma
 
 

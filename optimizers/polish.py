@@ -18,7 +18,7 @@ each solve the path is sampled densely, and the local minima that break the marg
 the sampled set for the next solve; a trust region (a box around the last solution, halved
 when a solve fails or jumps) keeps the linearisation honest, and a solve whose line
 searches stall stops after :data:`MAX_TRIALS` trial points (as a failed solve, at its last
-iterate).
+accepted iterate).
 
 It is a local method: it keeps the search's way round the obstacles and finds the least
 time along it.  CMA-ES does the same by sampling, and needs thousands of episodes for it
@@ -50,7 +50,7 @@ OUTER = 16
 #: SLSQP iterations per solve at most.
 MAX_ITER = 40
 #: Trial points (constraint evaluations) a solve may spend before it stops at its last
-#: iterate, as a failed solve.  A solve whose line searches keep rejecting steps is
+#: accepted iterate, as a failed solve.  A solve whose line searches keep rejecting steps is
 #: stalled: on the shelf (``examples/shelf.yaml``) five solves each spent 330-390 trial
 #: points on steps shrinking to 1e-13 rad, 11 s in all, where every solve that converged
 #: took at most 53 and every other failed one at most 112.
@@ -306,6 +306,14 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     u_set = rows.grid(CLEARANCE_SAMPLES)
     z = np.concatenate([np.clip(z0.ravel(), low, high), [least_time(knot_map.knots(z0))]])
     best, failures = None, 0
+    # This solve's trial points (each evaluates every constraint once) and its last accepted
+    # iterate: SLSQP asks for gradients only where a step was accepted (and at the start).
+    trials, accepted = [0], [None]
+
+    def stop_stalled(intermediate_result) -> None:  # scipy's documented way to end a solve
+        if trials[0] > MAX_TRIALS:
+            raise StopIteration
+
     for _ in range(int(outer)):
         q_knots = full(z)
         # This solve's limit rows (velocity, acceleration, position: _joint_rows) and the
@@ -345,13 +353,12 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
             jac[:, -1] = np.tile(vmax, at.shape[0])
             return jac
 
-        trials = [0]  # this solve's trial points: each evaluates every constraint once
-
-        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own, delta=delta, trials=trials):
+        def clearance_fun(z, c_rows=c_rows, kind=kind, index=index, own=own, delta=delta):
             trials[0] += 1
             return clearances((c_rows @ full(z)).T, own)[kind, index] - need[kind] - delta
 
         def clearance_jac(z, c_rows=c_rows, kind=kind, index=index, own7=own7):
+            accepted[0] = z.copy()
             q = (c_rows @ full(z)).T
             n = kind.size
             moved = np.concatenate([q] + [q + _EPS * np.eye(6)[:, [j]] for j in range(6)], axis=1)
@@ -368,10 +375,7 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
         if lines:
             constraints.append({"type": "ineq", "fun": lines_fun, "jac": lines_jac})
 
-        def stop_stalled(intermediate_result, trials=trials) -> None:  # scipy's way to end a solve early
-            if trials[0] > MAX_TRIALS:
-                raise StopIteration
-
+        trials[0], accepted[0] = 0, None
         centre = z[:-1]
         bounds = list(zip(np.maximum(low, centre - trust), np.minimum(high, centre + trust), strict=True))
         result = scipy_minimize(lambda z: (z[-1], np.eye(n_z)[-1]), z, jac=True, method="SLSQP",
@@ -380,8 +384,9 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
         stats.iterations += int(result.nit)
         stats.solves += 1
         stats.trials.append(trials[0])
-        stats.stalled += trials[0] > MAX_TRIALS
-        new = result.x.copy()
+        stalled = result.status == 99  # stopped by stop_stalled: its x is an untried step's
+        stats.stalled += stalled
+        new = (accepted[0] if stalled else result.x).copy()
         new[-1] = least_time(full(new))
         path = dense_rows @ full(new)
         dense = clearances(path.T) - need[:, None]

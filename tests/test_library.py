@@ -133,7 +133,8 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
     """``compare`` with the policy rows (the plan library as the policy: no torch): the one
     pass takes one episode and the time the env gives the library's proposal in one step;
     the pipeline warm-started from it ends no slower than it; a second run reads both back,
-    and another policy's are run anew, as are a policy's retrained at the same path."""
+    the same policy's bytes at another path are read back too, and other bytes (a policy
+    retrained at the same path) are run anew."""
     from optimizers import compare
 
     out = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy", "policy-warm"),
@@ -165,14 +166,12 @@ def test_the_comparison_has_rows_for_a_policy_one_pass_and_warm_started(tmp_path
     with pytest.raises(ValueError, match="need a policy"):
         compare.run_one("policy", "paper", paper_scenario(), 0, 600, None)
     monkeypatch.setattr(compare, "run_one", never)
-    other = tmp_path / "other.jsonl"
+    other = tmp_path / "other.jsonl"  # the same bytes elsewhere (a clone in another folder): read back
     other.write_text(PLANS.read_text())
-    with pytest.raises(AssertionError, match="run again"):
-        compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
-    monkeypatch.undo()
-    compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
+    moved = compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False,
+                        policy=other)
+    assert moved["runs"][0]["best_s"] == rows["policy"]["best_s"]
     other.write_text("".join(PLANS.read_text().splitlines(keepends=True)[:-1]))  # retrained: other bytes
-    monkeypatch.setattr(compare, "run_one", never)
     with pytest.raises(AssertionError, match="run again"):
         compare.run(tmp_path, budget=600, seeds=1, tasks=0, methods=("policy",), progress=False, policy=other)
 

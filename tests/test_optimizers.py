@@ -266,7 +266,7 @@ def test_cmaes_searches_as_pycma_with_its_own_bounds():
 def test_pycma_loads_without_scipy_stats_and_searches_the_same():
     """``import_cma`` keeps scipy.stats (0.4 s of imports) out of a fresh process, leaves it
     importable, and the CMA-ES searches bit for bit as in a process where pycma loaded
-    scipy.stats itself."""
+    scipy.stats itself; with a second thread running it hides nothing."""
     import subprocess
     import sys
 
@@ -284,3 +284,10 @@ def test_pycma_loads_without_scipy_stats_and_searches_the_same():
     assert outputs[0][0] == "False" and outputs[1][0] == "True"
     assert outputs[0][1] == outputs[1][1]
     assert outputs[0][2] == outputs[1][2] == "True"
+    # With another thread running, hiding a module (process-wide) is not safe: pycma loads as usual.
+    threaded = ("import sys, threading, time\n"
+                "threading.Thread(target=time.sleep, args=(3,), daemon=True).start()\n"
+                "from optimizers.peers import import_cma\n"
+                "import_cma(); print('scipy.stats' in sys.modules)\n")
+    assert subprocess.run([sys.executable, "-c", threaded], capture_output=True, text=True,
+                          check=True).stdout.split() == ["True"]

@@ -238,14 +238,16 @@ def test_a_cell_selector_scores_cells_and_checks_its_plans_on_a_cell(tmp_path):
     assert policy.observation_space.shape == (108,) and len(policy) == 12
     with np.load(out / "scores" / "tasks_0000000.npz") as data:
         obs, times = data["obs"], data["times"]
+    random_cells = gym.make("AuboTrajectoryRandomCell-v0", **ENV_KWARGS)
     for seed in range(3):
-        cell, observation = expert_task(seed, cell=True)
-        np.testing.assert_array_equal(obs[seed], observation)
+        cell, _ = expert_task(seed, cell=True)
+        np.testing.assert_array_equal(obs[seed], random_cells.reset(seed=seed)[0])  # the env's own view
         env = gym.make("AuboTrajectory-v0", scenario=cell, **CELL_ENV)
         for j, plan in enumerate(policy.plans):
             info = _cell_episode(env, plan)
             assert times[seed, j] == (info["duration"] if info["feasible"] else np.inf)
         env.close()
+    random_cells.close()
     task, observation = expert_task(100_003, cell=True)
     ranked = policy.ranked(observation)[:3]
     env = gym.make("AuboTrajectory-v0", scenario=task, **CELL_ENV)

@@ -8,7 +8,7 @@
    scores every stored plan on it in one batch of episodes and proposes the fastest
    feasible one.  Stored plans, not a learned policy.
 3. On held-out cells (seeds 100000-100049, never drawn in training; fifty, not the sphere
-   tasks' hundred, because a cold cell plan at 30,030 episodes takes 9-44 s here)
+   tasks' hundred, because a cold cell plan at 30,030 episodes takes tens of seconds here)
    :func:`warm_start.section` measures it as it measures the sphere policies: its proposal
    strict (PyBullet every 1 ms) or not, its time over the cold pipeline's at 30,030
    episodes, and the pipeline warm-started from it on the first 20.

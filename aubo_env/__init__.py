@@ -17,7 +17,7 @@ from .robot import JointLimits, flange_pose, forward_kinematics
 from .scenario import Scenario, paper_scenario, random_scenario
 from .trajectory import CubicTrajectory, bang_bang_time, direct_cubic
 
-__version__ = "0.6.1"
+__version__ = "0.6.2"
 
 register(
     id="AuboTrajectory-v0",

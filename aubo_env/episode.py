@@ -162,26 +162,8 @@ class Episode:
 
     def decode(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Knots (N, K+2, 6) in rad and segment durations (N, K+1) in s, before any scaling."""
-        cfg, sc = self.config, self.scenario
-        actions = self.validate(actions)
-        n, k = actions.shape[0], cfg.num_via_points
-        fractions = np.arange(1, k + 1) / (k + 1)
-        line = sc.start + fractions[:, None] * (sc.goal - sc.start)  # (K, 6)
-        if cfg.action == "modes":  # the base motion deformed by sine modes, equal segment times
-            coefficients = cfg.modes_range * actions.reshape(n, k, 6)
-            via = np.clip(line + offsets_of_modes(sc.start, sc.goal, coefficients),
-                          -sc.limits.position, sc.limits.position)
-            knots = np.concatenate([np.broadcast_to(sc.start, (n, 1, 6)), via,
-                                    np.broadcast_to(sc.goal, (n, 1, 6))], axis=1)
-            lo, hi = cfg.segment_time_range
-            return knots, np.full((n, k + 1), np.sqrt(lo * hi))
-        via = line + cfg.via_range * actions[:, : 6 * k].reshape(n, k, 6)
-        via = np.clip(via, -sc.limits.position, sc.limits.position)
-        knots = np.concatenate([np.broadcast_to(sc.start, (n, 1, 6)), via,
-                                np.broadcast_to(sc.goal, (n, 1, 6))], axis=1)
-        lo, hi = cfg.segment_time_range
-        durations = lo * (hi / lo) ** ((actions[:, 6 * k :] + 1.0) / 2.0)
-        return knots, durations
+        sc = self.scenario
+        return decode_actions(self.validate(actions), sc.start, sc.goal, sc.limits.position, self.config)
 
     def evaluate(self, actions: np.ndarray) -> dict[str, np.ndarray]:
         """Score a batch.  Keys: reward, duration, collision, min_clearance (obstacles),
@@ -194,13 +176,7 @@ class Episode:
         (N, M+1) s, rest at both ends, under this episode's limits, check and timing (see
         :meth:`evaluate` for the keys).  ``time_limit`` (s): T_max, by default the config's."""
         cfg, sc = self.config, self.scenario
-        coeffs = spline_coefficients(knots, durations)
-        if cfg.timing == "min_feasible":
-            scale = min_feasible_scale(coeffs, durations, sc.limits.velocity, sc.limits.acceleration)
-            # An action whose path does not move (start == goal) needs no time at all.
-            scale = np.where(scale > 0, scale, 1.0)
-            durations = durations * scale[:, None]
-            coeffs = spline_coefficients(knots, durations)
+        coeffs, durations = timed(knots, durations, sc.limits, cfg.timing)
         peak_vel, peak_acc = peak_rates(coeffs, durations)
         limit_ratio = np.maximum((peak_vel / sc.limits.velocity).max(axis=(1, 2)),
                                  (peak_acc / sc.limits.acceleration).max(axis=(1, 2)))
@@ -238,3 +214,50 @@ class Episode:
     def trajectory(self, result: dict[str, np.ndarray], index: int = 0) -> CubicTrajectory:
         """The spline of one evaluated action (after any time scaling)."""
         return CubicTrajectory(result["knots"][index], result["durations"][index])
+
+
+def decode_actions(actions: np.ndarray, start: np.ndarray, goal: np.ndarray, position_limit: np.ndarray,
+                   config: EpisodeConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Validated actions (N, D) of ``config``'s kind -> knots (N, K+2, 6) in rad from
+    ``start`` to ``goal`` (rad), via points clipped to +-``position_limit`` (rad), and
+    segment durations (N, K+1) in s, before any scaling (see the module docstring)."""
+    cfg = config
+    n, k = actions.shape[0], cfg.num_via_points
+    fractions = np.arange(1, k + 1) / (k + 1)
+    line = start + fractions[:, None] * (goal - start)  # (K, 6)
+    lo, hi = cfg.segment_time_range
+    if cfg.action == "modes":  # the base motion deformed by sine modes, equal segment times
+        coefficients = cfg.modes_range * actions.reshape(n, k, 6)
+        via = np.clip(line + offsets_of_modes(start, goal, coefficients), -position_limit, position_limit)
+        durations = np.full((n, k + 1), np.sqrt(lo * hi))
+    else:
+        via = np.clip(line + cfg.via_range * actions[:, : 6 * k].reshape(n, k, 6),
+                      -position_limit, position_limit)
+        durations = lo * (hi / lo) ** ((actions[:, 6 * k :] + 1.0) / 2.0)
+    knots = np.concatenate([np.broadcast_to(start, (n, 1, 6)), via, np.broadcast_to(goal, (n, 1, 6))], axis=1)
+    return knots, durations
+
+
+def timed(knots: np.ndarray, durations: np.ndarray, limits, timing: str) -> tuple[np.ndarray, np.ndarray]:
+    """The spline coefficients and segment durations (s) of splines through ``knots``
+    (N, M+2, 6) rad at ``durations`` (N, M+1) s: with ``timing="min_feasible"`` scaled to
+    the least time within ``limits``' velocities and accelerations, else as given."""
+    coeffs = spline_coefficients(knots, durations)
+    if timing == "min_feasible":
+        scale = min_feasible_scale(coeffs, durations, limits.velocity, limits.acceleration)
+        # An action whose path does not move (start == goal) needs no time at all.
+        scale = np.where(scale > 0, scale, 1.0)
+        durations = durations * scale[:, None]
+        coeffs = spline_coefficients(knots, durations)
+    return coeffs, durations
+
+
+def motion_times(actions: np.ndarray, start: np.ndarray, goal: np.ndarray, limits,
+                 config: EpisodeConfig = EpisodeConfig()) -> np.ndarray:
+    """Motion times (s, (N,)) of ``actions`` (N, D) from ``start`` to ``goal`` (rad) under
+    ``limits`` (:class:`~aubo_env.robot.JointLimits`), as :meth:`Episode.evaluate` times
+    them (its ``duration``), without the clearance check: the timing alone."""
+    actions = validate_actions(actions, config.action_size)
+    start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    knots, durations = decode_actions(actions, start, goal, limits.position, config)
+    return timed(knots, durations, limits, config.timing)[1].sum(axis=1)

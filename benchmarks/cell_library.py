@@ -14,7 +14,8 @@
    episodes, and the pipeline warm-started from it on the first 20.
 4. The same for a plan selector over those plans (``models/cell_selector``: ``aubo-kite
    train --select-from models/cell_library/expert_plans.jsonl --score-tasks 8000``), one
-   forward pass, and its 32 most likely plans checked on the task.
+   forward pass (its most likely plan, and the fastest of its plans at least 0.97 likely
+   feasible), and its 32 most likely plans checked on the task.
 
 Resumable: the runs are lines of ``results/cell_library.jsonl``.
 """
@@ -24,7 +25,7 @@ from __future__ import annotations
 from concurrent.futures import ProcessPoolExecutor
 
 import common
-from warm_start import CHECKED, MODELS, section
+from warm_start import CHECKED, LIKELY, MODELS, section
 
 LIBRARY = MODELS / "cell_library" / "expert_plans.jsonl"
 SELECTOR = MODELS / "cell_selector" / "ppo_selector.zip"
@@ -56,13 +57,16 @@ def run(quick: bool = False) -> str:
         sections += [("the cell plan selector: PPO's categorical policy over those stored plans, fitted "
                       "to which are feasible on 8,000 scored random cells (models/cell_selector; one "
                       "forward pass)", SELECTOR, "cell-selector|", None),
+                     (f"the cell plan selector, the fastest of its plans at least {LIKELY:g} likely feasible "
+                      "(one forward pass; the plans' motion times from the limits, no clearance check)",
+                      SELECTOR, "cell-selector-likely|", ("likely", LIKELY)),
                      (f"the cell plan selector's {CHECKED} most likely plans, checked on the task in one "
                       "batch of episodes (the fastest feasible of them)",
-                      SELECTOR, f"cell-selector{CHECKED}|", CHECKED)]
+                      SELECTOR, f"cell-selector{CHECKED}|", ("checked", CHECKED))]
     log = common.RESULTS / "cell_library.jsonl"
     return "\n\n".join(f"### {title}\n\n" + section(path, prefix, quick, seeds=HELD_OUT, warm_seeds=WARM,
-                                                     log=log, cold_prefix="cell", checked=checked)
-                       for title, path, prefix, checked in sections)
+                                                     log=log, cold_prefix="cell", form=form)
+                       for title, path, prefix, form in sections)
 
 
 if __name__ == "__main__":

@@ -332,6 +332,19 @@ MUTATIONS = [
              "        options.update({\"maxstd\": MAXSTD_BOUNDRANGE} if self._batched else {\"bounds\": [0.0, 1.0]})\n",
              "        options.update({} if self._batched else {\"bounds\": [0.0, 1.0]})\n",
              ("tests/test_optimizers.py",)),
+    Mutation("the likely selector takes the most likely plan whatever its threshold", "optimizers/selector.py",
+             "            if likely.size:\n                times = motion_times(",
+             "            if likely.size and False:\n                times = motion_times(",
+             ("tests/test_selector.py::test_a_likely_selector_takes_the_fastest_of_its_likely_plans",)),
+    Mutation("motion times left at the actions' own segment times (never scaled to the limits)",
+             "aubo_env/episode.py",
+             "    return timed(knots, durations, limits, config.timing)[1].sum(axis=1)\n",
+             "    return durations.sum(axis=1)\n",
+             ("tests/test_trajectory.py::test_motion_times_are_the_least_times_within_the_limits",)),
+    Mutation("the polish left to the process's BLAS threads", "optimizers/polish.py",
+             '    with threadpool_limits(limits=1, user_api="blas"):\n',
+             '    with threadpool_limits(limits=None, user_api="blas"):\n',
+             ("tests/test_cycle_polish.py::test_a_polish_called_directly_is_the_same_on_one_and_two_blas_threads",)),
 ]
 
 

@@ -21,6 +21,7 @@ import gap  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
 import plan_quality  # noqa: E402
+import selector_threshold  # noqa: E402
 import throughput  # noqa: E402
 import warm_start  # noqa: E402
 from common import RESULTS  # noqa: E402
@@ -46,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
-                                           "cycle", "cells"),
+                                           "cycle", "cells", "threshold"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -96,6 +97,15 @@ def main(argv: list[str] | None = None) -> int:
             text = ("## The kept random-task policies, one pass and as the pipeline's warm start\n\n"
                     + warm_start.run(args.quick))
             emit("warm_start", text, args.quick)
+    if args.only in (None, "threshold"):
+        import importlib.util
+
+        if importlib.util.find_spec("stable_baselines3") is None:
+            print("threshold: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
+        else:
+            text = ("## The plan selectors' likely form on validation tasks: feasibility against time\n\n"
+                    + selector_threshold.run(args.quick))
+            emit("selector_threshold", text, args.quick)
     if args.only in (None, "cells"):
         text = ("## A plan library for random work cells, one pass and as the pipeline's warm start\n\n"
                 + cell_library.run(args.quick))

@@ -25,23 +25,30 @@ import time
 import numpy as np
 from common import RESULTS, ResultLog, markdown_table
 
+from optimizers.selector import LIKELY
+
 MODELS = RESULTS.parent.parent / "models"
 #: The stored plans the checked plan selector scores on each task.
 CHECKED = 32
-#: (title, model file, log key prefix) of each kept random-task policy.
+#: (title, model file, log key prefix, selector form) of each kept random-task policy: the
+#: form is None, ("checked", k): its k most likely plans checked on the task, or
+#: ("likely", p): the fastest of its plans at least p likely feasible, one forward pass.
 POLICIES = (("the PPO policy trained on the raw actions (models/ppo_random)",
-             MODELS / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip", ""),
+             MODELS / "ppo_random" / "ppo_AuboTrajectoryRandom-v0.zip", "", None),
             ("the PPO policy cloned from pipeline plans, modes actions (models/ppo_cloned)",
-             MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|"),
+             MODELS / "ppo_cloned" / "ppo_AuboTrajectoryRandom-v0.zip", "cloned|", None),
             ("the plan library: the cloned policy's 1,011 training plans, each tried on the task "
              "(optimizers/library.py; stored plans, not a learned policy)",
-             MODELS / "ppo_cloned" / "expert_plans.jsonl", "library|"),
+             MODELS / "ppo_cloned" / "expert_plans.jsonl", "library|", None),
             ("the plan selector: PPO's categorical policy over those 1,011 stored plans, fitted to which "
              "are feasible on 16,000 scored random tasks (models/plan_selector; one forward pass)",
-             MODELS / "plan_selector" / "ppo_selector.zip", "selector|"),
+             MODELS / "plan_selector" / "ppo_selector.zip", "selector|", None),
+            (f"the plan selector, the fastest of its plans at least {LIKELY:g} likely feasible (one forward "
+             "pass; the plans' motion times from the limits, no clearance check)",
+             MODELS / "plan_selector" / "ppo_selector.zip", "selector-likely|", ("likely", LIKELY)),
             (f"the plan selector's {CHECKED} most likely plans, checked on the task in one batch of episodes "
              "(the fastest feasible of them)", MODELS / "plan_selector" / "ppo_selector.zip",
-             f"selector{CHECKED}|"))
+             f"selector{CHECKED}|", ("checked", CHECKED)))
 #: The one-pass tasks (the policy's action and the cold pipeline on each) ...
 SEEDS = range(100_000, 100_100)
 #: ... and the first 30 of them, where the pipeline is also warm-started from the policy.
@@ -82,18 +89,19 @@ def _policy_row(model, seed: int) -> dict:
 
 def run(quick: bool = False) -> str:
     """A section per kept policy whose file is there."""
-    return "\n\n".join(f"### {title}\n\n" + section(path, prefix, quick)
-                        for title, path, prefix in POLICIES if path.is_file())
+    return "\n\n".join(f"### {title}\n\n" + section(path, prefix, quick, form=form)
+                        for title, path, prefix, form in POLICIES if path.is_file())
 
 
 def section(path, prefix: str, quick: bool = False, seeds=SEEDS, warm_seeds=WARM_SEEDS,
-            log=None, cold_prefix: str = "", checked: int | None = None) -> str:
+            log=None, cold_prefix: str = "", form: tuple | None = None) -> str:
     """The table of the policy (or library) at ``path`` on the held-out tasks ``seeds``
     (:func:`~optimizers.rl.held_out_task`: random cells for a cell policy), warm-started on
     ``warm_seeds``; runs logged to ``log`` (default ``results/warm_start.jsonl``) under
     ``prefix`` (the policy's) and ``cold_prefix`` (the cold pipeline's, shared by the
-    policies of one kind of task).  ``checked``: a selector's most likely plans checked on
-    the task (:meth:`~optimizers.selector.PlanSelector.checking`)."""
+    policies of one kind of task).  ``form``: a selector's ("checked", k), its k most likely
+    plans checked on the task (:meth:`~optimizers.selector.PlanSelector.checking`), or
+    ("likely", p) (:meth:`~optimizers.selector.PlanSelector.fastest_likely`)."""
     from tqdm.auto import tqdm
 
     from optimizers import rl
@@ -102,10 +110,9 @@ def section(path, prefix: str, quick: bool = False, seeds=SEEDS, warm_seeds=WARM
     from optimizers.rl import held_out_task
 
     model = rl.load_policy(path)
-    if prefix == f"selector{CHECKED}|":
-        checked = CHECKED
-    if checked is not None:
-        model = model.checking(checked)
+    if form is not None:
+        kind, value = form
+        model = model.checking(value) if kind == "checked" else model.fastest_likely(value)
     log = ResultLog(RESULTS / "warm_start.jsonl" if log is None else log)
     budget = 3_030 if quick else BUDGET
     rows, table = [], []

@@ -303,7 +303,7 @@ def _train_selector(args: argparse.Namespace) -> int:
         print(f"held-out tasks ({len(rows)}): one forward pass feasible {len(feasible) / len(rows):.0%}, "
               f"median {_seconds(rl._median(feasible))}")
     atomic_write_text(args.out / "evaluation.json", json.dumps(record, indent=2, default=float) + "\n")
-    env_id = "AuboTrajectoryRandomCell-v0" if done["cells"] else "AuboTrajectoryRandom-v0"
+    env_id = selector.random_env_id(done["cells"])
     tasks = "random_scenario(seed, 6, cell=True)" if done["cells"] else "random_scenario"
     config = {env_id: {"policy": "MlpPolicy", "policy_kwargs": {
                   "net_arch": {"pi": list(selector.NET_ARCH), "vf": [64]},

@@ -17,7 +17,7 @@ for all seven).  Semi-infinite constraints are handled by constraint generation:
 each solve the path is sampled densely, and the local minima that break the margin join
 the sampled set for the next solve; a trust region (a box around the last solution, halved
 when a solve fails or jumps) keeps the linearisation honest, and a solve whose line
-searches stall stops after :data:`MAX_TRIALS` trial points (as a failed solve, at its last
+searches stall or crawl stops after :data:`MAX_TRIALS` trial points (as a failed solve, at its last
 accepted iterate).
 
 It is a local method: it keeps the search's way round the obstacles and finds the least
@@ -50,10 +50,13 @@ OUTER = 16
 #: SLSQP iterations per solve at most.
 MAX_ITER = 40
 #: Trial points (constraint evaluations) a solve may spend before it stops at its last
-#: accepted iterate, as a failed solve.  A solve whose line searches keep rejecting steps is
-#: stalled: on the shelf (``examples/shelf.yaml``) five solves each spent 330-390 trial
-#: points on steps shrinking to 1e-13 rad, 11 s in all, where every solve that converged
-#: took at most 53 and every other failed one at most 112.
+#: accepted iterate, as a failed solve.  On the shelf (``examples/shelf.yaml``) six solves
+#: each spent 140-390 trial points, 11 s in all, where every solve that converged took at
+#: most 53 and every other failed one at most 112: two of them on steps shrinking to
+#: 1e-13 rad (stalled), the others crawling on steps of 1e-4 to 1e-3 rad.  A crawl can
+#: still lead somewhere: on the held-out random task 100001 (``optimizers.rl.held_out_task``)
+#: one of 401 trial points ended where the next solve found a 1.1807 s plan, and with the
+#: cap the pipeline plans 1.2120 s there.  The cap trades that for the shelf's time.
 MAX_TRIALS = 120
 #: Solves in a row that fail (or jump) before the polish gives up: past that the
 #: linearisation is not working, and further solves spend seconds for nothing (the paper
@@ -244,7 +247,20 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     their own instants).  ``certify``: None, or a function of z (P, 6) saying whether the
     caller's own check accepts it; a solve it refuses keeps :data:`CERTIFY_STEP` more
     clearance from then on (the certified check's bound is looser where points move fast,
-    as a tool's do).  Returns the best clean z (P, 6), or None, and the work."""
+    as a tool's do).  Returns the best clean z (P, 6), or None, and the work.
+
+    BLAS keeps to one thread here, as in :func:`~optimizers.driver.minimize`'s loop, which
+    the pipelines call it from: SLSQP's least-squares steps round differently on two
+    threads, and a solve on the edge of stalling can end elsewhere.  So a polish called
+    directly gives what the planner's own gives, whatever the process's BLAS settings."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines,
+                           certify)
+
+
+def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines, certify):
     from scipy.optimize import minimize as scipy_minimize  # its import is a second: paid when used
 
     began = time.perf_counter()

@@ -19,13 +19,17 @@ experience", 2013.
    (:func:`feasible_targets`; binary cross-entropy, Adam on minibatches; the value network
    untouched), on the observation and the sines and cosines of its joint angles
    (:class:`~optimizers.task_features.TaskFeatures`);
-3. :class:`PlanSelector` acts with it (its most likely plan); :meth:`PlanSelector.checking`
-   gives a selector that scores its k most likely plans on the task in one batch of
-   episodes and proposes the fastest feasible one (a library ordered by the policy).
+3. :class:`PlanSelector` acts with it (its most likely plan); :meth:`PlanSelector.fastest_likely`
+   gives one that takes the fastest of its plans at least :data:`LIKELY` likely feasible
+   (their motion times from the limits alone: still one forward pass, no episode);
+   :meth:`PlanSelector.checking` one that scores its k most likely plans on the task in one
+   batch of episodes and proposes the fastest feasible one (a library ordered by the policy).
 
-It learns feasibility, not speed: among the plans it rates most likely feasible it does
-not prefer the fast ones (a target weighted by motion time traded feasibility for time on
-the validation tasks, seeds 50000-50499).  Needs the ``rl`` extra (torch) for 2.
+It learns feasibility, not speed: the most likely plan is often a slow, safe one (a target
+weighted by motion time traded feasibility for time on the validation tasks, seeds
+50000-50499).  Time is the one thing about a plan that needs no learning: the limits give
+it exactly, so the "likely" form weighs it after the forward pass instead.  Needs the
+``rl`` extra (torch) for 2.
 """
 
 from __future__ import annotations
@@ -46,6 +50,14 @@ CHUNK = 100
 NET_ARCH = (1024, 1024, 1024)
 #: Passes over the scored tasks (chosen on the same validation tasks: more overfit).
 EPOCHS = 40
+#: :class:`FastLikelySelector`'s least likelihood of a feasible plan, chosen on validation
+#: tasks (``benchmarks/results/selector_threshold.md``: 500 random tasks, seeds
+#: 50000-50499; 200 random cells, seeds 60000-60199; the kept selectors).  Against the most
+#: likely plan, at 0.97: feasible on 75.6% of the tasks against 76.8%, at a median 1.15 x
+#: the fastest feasible stored plan's time against 1.45 x; on the cells 75.5% against
+#: 75.0%, at 1.01 x against 1.41 x.  At 0.99: 76.0% at 1.28 x (the cells 75.0% at 1.07 x);
+#: at 0.95: 74.2% at 1.11 x.
+LIKELY = 0.97
 
 
 def task_scores(seed: int, actions: np.ndarray, env_kwargs: dict,
@@ -200,6 +212,50 @@ class PlanSelector:
         """This selector with its ``plans`` most likely plans checked on the task."""
         return CheckedPlanSelector(self.model, plans)
 
+    def fastest_likely(self, threshold: float = LIKELY) -> FastLikelySelector:
+        """This selector choosing the fastest of its plans at least ``threshold`` likely feasible."""
+        return FastLikelySelector(self.model, threshold)
+
+
+class FastLikelySelector(PlanSelector):
+    """A selector that acts on its likelihoods and on time: of the stored plans whose
+    likelihood of being feasible (the sigmoid of their logits) is at least ``threshold``,
+    the one with the least motion time on the task, else the most likely.  The motion
+    times come from the limits alone (:func:`~aubo_env.episode.motion_times`: the
+    observation's start and goal, the random envs' default limits), with no clearance
+    check and no episode: one forward pass and arithmetic.  The most likely plan is often
+    a slow, safe one; among those rated almost as likely there is mostly a faster one
+    (:data:`LIKELY`)."""
+
+    def __init__(self, model, threshold: float = LIKELY) -> None:
+        super().__init__(model)
+        if not (np.isfinite(threshold) and 0.0 <= threshold <= 1.0):
+            raise ValueError(f"threshold must be a likelihood in [0, 1], got {threshold}")
+        self.threshold = float(threshold)
+
+    def index(self, observation) -> np.ndarray | int:
+        """The chosen stored plan's index for ``observation`` (one, or a batch (B, obs))."""
+        from aubo_env.envs.trajectory_env import episode_config
+        from aubo_env.episode import motion_times
+        from aubo_env.robot import JointLimits
+
+        logits = self._logits(observation, batch=True)
+        obs = np.asarray(observation, dtype=float).reshape(len(logits), -1)
+        config, limits = episode_config(**self.aubo_env_kwargs), JointLimits()
+        choice = np.argmax(logits, axis=1)
+        for row, (scores, task) in enumerate(zip(logits, obs, strict=True)):
+            likely = np.flatnonzero(scores >= _log_odds(self.threshold))
+            if likely.size:
+                times = motion_times(self.plans[likely], task[:6] * np.pi, task[6:12] * np.pi, limits, config)
+                choice[row] = likely[np.argmin(times)]
+        return int(choice[0]) if np.ndim(observation) == 1 else choice.astype(int)
+
+
+def _log_odds(p: float) -> float:
+    """The logit whose sigmoid is ``p`` (+-inf at 1 and 0)."""
+    with np.errstate(divide="ignore"):
+        return float(np.log(p) - np.log1p(-p))
+
 
 class CheckedPlanSelector(PlanSelector):
     """A selector whose ``checked`` most likely stored plans are scored on the task in one
@@ -280,6 +336,11 @@ def raw_logits(policy, obs):
     return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
+def random_env_id(cell: bool) -> str:
+    """The id of the env whose random tasks a selector picks for: cells or sphere tasks."""
+    return "AuboTrajectoryRandomCell-v0" if cell else "AuboTrajectoryRandom-v0"
+
+
 def selector_env(plans: np.ndarray, env_kwargs: dict, seed: int | None = None, cell: bool = False):
     """The random-task env (``AuboTrajectoryRandom-v0``; ``AuboTrajectoryRandomCell-v0`` with
     ``cell``; ``env_kwargs``) over the stored ``plans``
@@ -289,8 +350,7 @@ def selector_env(plans: np.ndarray, env_kwargs: dict, seed: int | None = None, c
     import aubo_env  # noqa: F401  (registers the envs)
     from aubo_env.envs.wrappers import StoredPlanActions
 
-    env_id = "AuboTrajectoryRandomCell-v0" if cell else "AuboTrajectoryRandom-v0"
-    env = StoredPlanActions(gym.make(env_id, **env_kwargs), plans)
+    env = StoredPlanActions(gym.make(random_env_id(cell), **env_kwargs), plans)
     if seed is not None:
         env.reset(seed=seed)
     return env

@@ -19,6 +19,7 @@ PRINTS = {
     "league": ["## The optimiser league: CEC-2022"],
     "quality": ["BKA's pull toward the origin", "median / bang-bang bound"],
     "warm": ["## The kept random-task policies"],
+    "threshold": ["## The plan selectors' likely form", "| the fastest at least 0.97 likely |"],
 }
 
 

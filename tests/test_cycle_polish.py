@@ -38,8 +38,20 @@ def _run(budget: int, polish: bool):
 
 @pytest.fixture(scope="module")
 def unpolished():
-    """The cycle pipeline without its polish at 3,000 episodes: a feasible way round."""
+    """The cycle pipeline without its polish at 3,000 episodes (its second leg not yet
+    clear: the polish at half the episodes must do better)."""
     return _run(3_000, polish=False)[0]
+
+
+@pytest.fixture(scope="module")
+def feasible_search(episode):
+    """The cycle pipeline without its polish at 4,500 episodes: every leg a feasible way
+    round, by the episode's own verdict."""
+    result = _run(4_500, polish=False)[0]
+    for i in range(len(episode.layouts)):
+        block = np.asarray(result.x, dtype=float)[episode.slices[i]]
+        assert episode.evaluate_leg(i, block[None])["feasible"][0], f"leg {i} of the search is not feasible"
+    return result
 
 
 def test_the_legs_map_is_its_decoding(episode):
@@ -52,7 +64,7 @@ def test_the_legs_map_is_its_decoding(episode):
         np.testing.assert_allclose(knot_map.knots(z), knots[0], atol=1e-12)
 
 
-def test_a_polished_leg_is_clear_by_pybullet_and_on_its_lines_every_millisecond(episode, unpolished):
+def test_a_polished_leg_is_clear_by_pybullet_and_on_its_lines_every_millisecond(episode, feasible_search):
     """From the search's feasible legs: each polished leg is feasible, faster than its
     start, clear of the margin by PyBullet at 1 ms, within its lines' tolerance at 1 ms,
     its timing values untouched."""
@@ -64,7 +76,7 @@ def test_a_polished_leg_is_clear_by_pybullet_and_on_its_lines_every_millisecond(
     legs = []
     try:
         for i, layout in enumerate(episode.layouts):
-            block = np.asarray(unpolished.x, dtype=float)[episode.slices[i]]
+            block = np.asarray(feasible_search.x, dtype=float)[episode.slices[i]]
             before = episode.evaluate_leg(i, block[None])
             polished, stats = polisher.candidate(i, block)
             assert polished is not None and stats.solves >= 1
@@ -88,3 +100,21 @@ def test_the_polished_cycle_pipeline_beats_the_unpolished_at_twice_the_episodes(
     assert polished.evaluations <= 1_500
     assert {r["leg"] for r in opt.polish_record} == set(range(len(objective.episode.layouts)))
     assert objective.episode.evaluate(np.asarray(polished.x, np.float32)[None])["feasible"][0]
+
+
+def test_a_polish_called_directly_is_the_same_on_one_and_two_blas_threads(episode, unpolished):
+    """The polish keeps BLAS to one thread itself, as the planner's loop does: from the
+    3,000-episode search's second leg (not clear yet, a solve on the edge of stalling) a
+    process on one BLAS thread and one on two get the same candidate and the same work."""
+    from threadpoolctl import threadpool_limits
+
+    block = np.asarray(unpolished.x, dtype=float)[episode.slices[1]]
+    results = []
+    for threads in (1, 2):
+        with threadpool_limits(limits=threads, user_api="blas"):
+            results.append(LegPolisher(episode).candidate(1, block))
+    (one, one_stats), (two, two_stats) = results
+    assert (one is None) == (two is None)
+    if one is not None:
+        np.testing.assert_array_equal(one, two)
+    assert one_stats.trials == two_stats.trials and one_stats.iterations == two_stats.iterations

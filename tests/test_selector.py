@@ -176,6 +176,41 @@ def test_a_checked_selector_proposes_the_fastest_feasible_of_its_most_likely_pla
         policy.checking(4)
 
 
+def test_a_likely_selector_takes_the_fastest_of_its_likely_plans(fitted):
+    """Each plan's likelihood from the policy's own logits, its time from the env's own step
+    on the task: at every threshold the choice is the fastest plan at least that likely (the
+    most likely when none is), with no episode run to choose; a batch chooses row by row."""
+    from aubo_env.envs.trajectory_env import observe
+    from aubo_env.episode import Episode
+    from optimizers import rl
+
+    policy = rl.load_policy(fitted)
+    observations, expected_half = [], []
+    for seed in (5, 6, 7):
+        task = random_scenario(np.random.default_rng(seed))
+        obs = observe(task, 3)
+        likelihood = 1.0 / (1.0 + np.exp(-policy._logits(obs, batch=False)[0].astype(float)))
+        times = np.array([_one_episode(task, plan)["duration"] for plan in _plans(3)])
+        assert np.unique(times).size == 3
+        for threshold in (0.0, *np.maximum(likelihood - 1e-6, 0.0), 1.0):
+            likely = np.flatnonzero(likelihood >= threshold)
+            expected = likely[np.argmin(times[likely])] if likely.size else policy.index(obs)
+            chooser = policy.fastest_likely(threshold)
+            evaluate = Episode.evaluate
+            Episode.evaluate = lambda *a, **k: pytest.fail("an episode ran to choose")
+            try:
+                assert chooser.index(obs) == expected, (seed, threshold)
+            finally:
+                Episode.evaluate = evaluate
+            np.testing.assert_array_equal(chooser.predict(obs)[0], _plans(3)[expected])
+        observations.append(obs)
+        half = np.flatnonzero(likelihood >= 0.5)
+        expected_half.append(half[np.argmin(times[half])] if half.size else policy.index(obs))
+    np.testing.assert_array_equal(policy.fastest_likely(0.5).index(np.stack(observations)), expected_half)
+    with pytest.raises(ValueError, match="threshold must be a likelihood in \\[0, 1\\], got 1.5"):
+        policy.fastest_likely(1.5)
+
+
 def _train_on_plans(tmp_path, source: Path, count: int, eval_tasks: int) -> tuple[Path, Path]:
     """``aubo-kite train --select-from`` the first ``count`` plans of ``source``, scored on 3
     tasks: the plans' file and the output folder."""

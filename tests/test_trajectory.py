@@ -154,3 +154,33 @@ def test_bang_bang_bound_by_hand():
 def test_bad_input_is_rejected(knots, durations, message):
     with pytest.raises(ValueError, match=message):
         CubicTrajectory(knots, durations)
+
+
+def test_motion_times_are_the_least_times_within_the_limits():
+    """:func:`~aubo_env.episode.motion_times` of modes actions on a random task, against
+    scipy's clamped spline through the same knots at those times, sampled every 1 ms: each
+    motion reaches a velocity or acceleration limit and breaks none; the env's own step
+    reports the same time."""
+    import gymnasium as gym
+
+    import aubo_env  # noqa: F401
+    from aubo_env.episode import EpisodeConfig, decode_actions, motion_times
+    from aubo_env.scenario import random_scenario
+
+    rng = np.random.default_rng(3)
+    task = random_scenario(rng)
+    kwargs = {"action": "modes", "num_via_points": 6, "modes_range": 2.5}
+    config = EpisodeConfig(**kwargs)
+    actions = rng.uniform(-0.4, 0.4, (4, 36)).astype(np.float32)
+    times = motion_times(actions, task.start, task.goal, task.limits, config)
+    knots, _ = decode_actions(actions.astype(float), task.start, task.goal, task.limits.position, config)
+    env = gym.make("AuboTrajectory-v0", scenario=task, **kwargs)
+    for action, path, total in zip(actions, knots, times, strict=True):
+        spline = CubicSpline(np.linspace(0.0, total, 8), path, bc_type="clamped")
+        t = np.append(np.arange(0.0, total, 1e-3), total)
+        ratio = max((np.abs(spline(t, 1)) / task.limits.velocity).max(),
+                    (np.abs(spline(t, 2)) / task.limits.acceleration).max())
+        assert 0.995 <= ratio <= 1.0 + 1e-9
+        env.reset(seed=0)
+        assert env.step(action)[4]["duration"] == pytest.approx(total, rel=1e-12)
+    env.close()

@@ -50,7 +50,8 @@ def sweep(path, seeds, cell: bool) -> list[list]:
             feasible[name].append(np.isfinite(chosen))
             if np.isfinite(chosen):
                 ratios[name].append(chosen / best)
-    return [[name, f"{np.mean(feasible[name]):.1%}", f"{np.median(ratios[name]):.3f}"] for name, _ in forms]
+    return [[name, f"{np.mean(feasible[name]):.1%}",
+             f"{np.median(ratios[name]):.3f}" if ratios[name] else "-"] for name, _ in forms]
 
 
 def run(quick: bool = False) -> str:

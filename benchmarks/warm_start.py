@@ -112,6 +112,8 @@ def section(path, prefix: str, quick: bool = False, seeds=SEEDS, warm_seeds=WARM
     model = rl.load_policy(path)
     if form is not None:
         kind, value = form
+        if kind not in ("checked", "likely"):
+            raise ValueError(f"a selector's form is ('checked', k) or ('likely', p), got {form}")
         model = model.checking(value) if kind == "checked" else model.fastest_likely(value)
     log = ResultLog(RESULTS / "warm_start.jsonl" if log is None else log)
     budget = 3_030 if quick else BUDGET

@@ -102,17 +102,28 @@ def test_the_polished_cycle_pipeline_beats_the_unpolished_at_twice_the_episodes(
     assert objective.episode.evaluate(np.asarray(polished.x, np.float32)[None])["feasible"][0]
 
 
-def test_a_polish_called_directly_is_the_same_on_one_and_two_blas_threads(episode, unpolished):
-    """The polish keeps BLAS to one thread itself, as the planner's loop does: from the
-    3,000-episode search's second leg (not clear yet, a solve on the edge of stalling) a
-    process on one BLAS thread and one on two get the same candidate and the same work."""
-    from threadpoolctl import threadpool_limits
+def test_a_polish_called_directly_is_the_same_on_one_and_two_blas_threads(episode, unpolished, monkeypatch):
+    """The polish keeps BLAS to one thread itself, as the planner's loop does: inside it
+    threadpoolctl sees one BLAS thread whatever the caller set, and from the 3,000-episode
+    search's second leg (not clear yet, a solve on the edge of stalling) a process on one
+    BLAS thread and one on two get the same candidate and the same work."""
+    from threadpoolctl import threadpool_info, threadpool_limits
 
+    import optimizers.polish as polish
+
+    seen, inner = [], polish._polish_map
+
+    def counting(*args):
+        seen.extend(lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas")
+        return inner(*args)
+
+    monkeypatch.setattr(polish, "_polish_map", counting)
     block = np.asarray(unpolished.x, dtype=float)[episode.slices[1]]
     results = []
     for threads in (1, 2):
         with threadpool_limits(limits=threads, user_api="blas"):
             results.append(LegPolisher(episode).candidate(1, block))
+    assert seen and set(seen) == {1}
     (one, one_stats), (two, two_stats) = results
     assert (one is None) == (two is None)
     if one is not None:

@@ -195,6 +195,8 @@ def test_a_likely_selector_takes_the_fastest_of_its_likely_plans(fitted):
         for threshold in (0.0, *np.maximum(likelihood - 1e-6, 0.0), 1.0):
             likely = np.flatnonzero(likelihood >= threshold)
             expected = likely[np.argmin(times[likely])] if likely.size else policy.index(obs)
+            if threshold == 1.0:  # certainty no plan has (a logit of +inf): the most likely
+                expected = policy.index(obs)
             chooser = policy.fastest_likely(threshold)
             evaluate = Episode.evaluate
             Episode.evaluate = lambda *a, **k: pytest.fail("an episode ran to choose")

@@ -177,10 +177,11 @@ def test_motion_times_are_the_least_times_within_the_limits():
     env = gym.make("AuboTrajectory-v0", scenario=task, **kwargs)
     for action, path, total in zip(actions, knots, times, strict=True):
         spline = CubicSpline(np.linspace(0.0, total, 8), path, bc_type="clamped")
-        t = np.append(np.arange(0.0, total, 1e-3), total)
+        # Every 1 ms and at the knots, where a cubic spline's acceleration peaks.
+        t = np.concatenate([np.arange(0.0, total, 1e-3), np.linspace(0.0, total, 8)])
         ratio = max((np.abs(spline(t, 1)) / task.limits.velocity).max(),
                     (np.abs(spline(t, 2)) / task.limits.acceleration).max())
-        assert 0.995 <= ratio <= 1.0 + 1e-9
+        assert 0.9999 <= ratio <= 1.0 + 1e-9
         env.reset(seed=0)
         assert env.step(action)[4]["duration"] == pytest.approx(total, rel=1e-12)
     env.close()

@@ -21,6 +21,7 @@ import gap  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
 import plan_quality  # noqa: E402
+import polish_cap  # noqa: E402
 import selector_threshold  # noqa: E402
 import throughput  # noqa: E402
 import warm_start  # noqa: E402
@@ -47,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
-                                           "cycle", "cells", "threshold"),
+                                           "cycle", "cells", "threshold", "cap"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -58,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
 
         import common
         common.RESULTS = bka_quality.RESULTS = gap.RESULTS = league.RESULTS = Path(tempfile.mkdtemp())
-        plan_quality.RESULTS = warm_start.RESULTS = common.RESULTS
+        plan_quality.RESULTS = warm_start.RESULTS = polish_cap.RESULTS = common.RESULTS
     if args.only in (None, "throughput"):
         rows = throughput.run(batch=60 if args.quick else 1000, min_time=0.05 if args.quick else 2.0)
         text = ("## Trajectory evaluations per second (one core)\n\n" + throughput.table(rows)
@@ -106,6 +107,10 @@ def main(argv: list[str] | None = None) -> int:
             text = ("## The plan selectors' likely form on validation tasks: feasibility against time\n\n"
                     + selector_threshold.run(args.quick))
             emit("selector_threshold", text, args.quick)
+    if args.only in (None, "cap"):
+        text = ("## The polish's cap on a solve's trial points: held-out random tasks with and without it\n\n"
+                + polish_cap.run(args.quick))
+        emit("polish_cap", text, args.quick)
     if args.only in (None, "cells"):
         text = ("## A plan library for random work cells, one pass and as the pipeline's warm start\n\n"
                 + cell_library.run(args.quick))

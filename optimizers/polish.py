@@ -56,7 +56,9 @@ MAX_ITER = 40
 #: 1e-13 rad (stalled), the others crawling on steps of 1e-4 to 1e-3 rad.  A crawl can
 #: still lead somewhere: on the held-out random task 100001 (``optimizers.rl.held_out_task``)
 #: one of 401 trial points ended where the next solve found a 1.1807 s plan, and with the
-#: cap the pipeline plans 1.2120 s there.  The cap trades that for the shelf's time.
+#: cap the pipeline plans 1.2120 s there.  Of the 100 held-out tasks the cap moves 3 final
+#: times, 2 slower (2.65% and 0.05%) and 1 faster (``benchmarks/results/polish_cap.md``):
+#: it trades that for the shelf's time.
 MAX_TRIALS = 120
 #: Solves in a row that fail (or jump) before the polish gives up: past that the
 #: linearisation is not working, and further solves spend seconds for nothing (the paper

@@ -20,6 +20,7 @@ PRINTS = {
     "quality": ["BKA's pull toward the origin", "median / bang-bang bound"],
     "warm": ["## The kept random-task policies"],
     "threshold": ["## The plan selectors' likely form", "| the fastest at least 0.97 likely |"],
+    "cap": ["## The polish's cap on a solve's trial points", "| final time moved by the cap"],
 }
 
 

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import sys
 from pathlib import Path
@@ -89,24 +90,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.only in (None, "quality"):
         text = bka_quality.run(quick=args.quick)
         emit("quality", text, args.quick)
-    if args.only in (None, "warm"):
-        import importlib.util
-
-        if importlib.util.find_spec("stable_baselines3") is None:  # the RL extra is optional
-            print("warm: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
-        else:
-            text = ("## The kept random-task policies, one pass and as the pipeline's warm start\n\n"
-                    + warm_start.run(args.quick))
-            emit("warm_start", text, args.quick)
-    if args.only in (None, "threshold"):
-        import importlib.util
-
+    # The benchmarks of the kept policies, which need the RL extra (optional).
+    for only, name, title, run in (
+            ("warm", "warm_start",
+             "## The kept random-task policies, one pass and as the pipeline's warm start", warm_start.run),
+            ("threshold", "selector_threshold",
+             "## The plan selectors' likely form on validation tasks: feasibility against time",
+             selector_threshold.run)):
+        if args.only not in (None, only):
+            continue
         if importlib.util.find_spec("stable_baselines3") is None:
-            print("threshold: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
+            print(f"{only}: skipped, needs the RL extra (pip install -e '.[rl]')", flush=True)
         else:
-            text = ("## The plan selectors' likely form on validation tasks: feasibility against time\n\n"
-                    + selector_threshold.run(args.quick))
-            emit("selector_threshold", text, args.quick)
+            emit(name, f"{title}\n\n" + run(args.quick), args.quick)
     if args.only in (None, "cap"):
         text = ("## The polish's cap on a solve's trial points: held-out random tasks with and without it\n\n"
                 + polish_cap.run(args.quick))

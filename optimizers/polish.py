@@ -17,8 +17,8 @@ for all seven).  Semi-infinite constraints are handled by constraint generation:
 each solve the path is sampled densely, and the local minima that break the margin join
 the sampled set for the next solve; a trust region (a box around the last solution, halved
 when a solve fails or jumps) keeps the linearisation honest, and a solve whose line
-searches stall or crawl stops after :data:`MAX_TRIALS` trial points (as a failed solve, at its last
-accepted iterate).
+searches stall or crawl stops after :data:`MAX_TRIALS` trial points (as a failed solve, at
+its last accepted iterate).
 
 It is a local method: it keeps the search's way round the obstacles and finds the least
 time along it.  CMA-ES does the same by sampling, and needs thousands of episodes for it
@@ -55,7 +55,7 @@ MAX_ITER = 40
 #: most 53 and every other failed one at most 112: two of them on steps shrinking to
 #: 1e-13 rad (stalled), the others crawling on steps of 1e-4 to 1e-3 rad.  A crawl can
 #: still lead somewhere: on the held-out random task 100001 (``optimizers.rl.held_out_task``)
-#: one of 401 trial points ended where the next solve found a 1.1807 s plan, and with the
+#: a solve of 401 trial points ended where the next one found a 1.1807 s plan, and with the
 #: cap the pipeline plans 1.2120 s there.  Of the 100 held-out tasks the cap moves 3 final
 #: times, 2 slower (2.65% and 0.05%) and 1 faster (``benchmarks/results/polish_cap.md``):
 #: it trades that for the shelf's time.

@@ -11,32 +11,25 @@ whose final motion time moved, and by how much.
 
 from __future__ import annotations
 
-import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from common import RESULTS, ResultLog, markdown_table
-from warm_start import BUDGET, SEEDS
+from warm_start import BUDGET, SEEDS, _run
 
 WORKERS = 2
 
 
 def _plan(seed: int, capped: bool, budget: int) -> dict:
-    """One cold pipeline plan of held-out task ``seed``: its time (None when not strict) and
-    wall seconds (logged, not compared: the runs share the machine)."""
+    """One cold pipeline plan of held-out task ``seed``, as ``warm_start.py`` logs its cold
+    runs (its time None when not strict; its wall seconds logged, not compared: the runs
+    share the machine), with the cap or with it lifted in this worker process."""
     import optimizers.polish as polish
-    from optimizers.planning import PlanningError, plan
     from optimizers.rl import held_out_task
 
     if not capped:
         polish.MAX_TRIALS = 10**9
-    began = time.perf_counter()
-    try:
-        p = plan(held_out_task(seed)[0], "pipeline", budget, 0, progress=False)
-    except PlanningError:
-        return {"time": None, "wall": time.perf_counter() - began}
-    strict = bool(p.info["feasible"] and (p.exact_clearances >= 0).all())
-    return {"time": float(p.info["duration"]) if strict else None, "wall": time.perf_counter() - began}
+    return _run(held_out_task(seed)[0], budget)
 
 
 def run(quick: bool = False) -> str:

@@ -29,21 +29,18 @@ def sweep(path, seeds, cell: bool) -> list[list]:
     """Rows of the table for one selector on ``seeds``."""
     from tqdm.auto import tqdm
 
-    from aubo_env.envs.trajectory_env import episode_config
-    from aubo_env.episode import Episode
     from optimizers import rl
     from optimizers.imitation import expert_task
+    from optimizers.library import plan_times
 
     policy = rl.load_policy(path)
     forms = [("the most likely plan", policy)]
     forms += [(f"the fastest at least {p:g} likely", policy.fastest_likely(p)) for p in THRESHOLDS]
     feasible = {name: [] for name, _ in forms}
     ratios = {name: [] for name, _ in forms}
-    config = episode_config(**policy.aubo_env_kwargs)
     for seed in tqdm(seeds, desc="validation tasks"):
         scenario, observation = expert_task(int(seed), cell)
-        info = Episode(scenario, config).evaluate(policy.plans)
-        times = np.where(info["feasible"], info["duration"], np.inf)
+        times = plan_times(scenario, policy.aubo_env_kwargs, policy.plans)
         best = times.min()
         for name, form in forms:
             chosen = times[form.index(observation)]

@@ -141,7 +141,7 @@ def task_of_observation(observation):
     """The random-task env's :class:`~aubo_env.scenario.Scenario` an observation (3 sphere
     slots) describes: start and goal (rad), the spheres of its filled slots, the uniform
     5 cm capsules and the default limits of :func:`~aubo_env.scenario.random_scenario`."""
-    from aubo_env.envs.trajectory_env import CENTER_SCALE, RADIUS_SCALE
+    from aubo_env.envs.trajectory_env import CENTER_SCALE, RADIUS_SCALE, observed_ends
     from aubo_env.obstacles import Sphere
     from aubo_env.robot import JointLimits
     from aubo_env.scenario import Scenario
@@ -152,4 +152,4 @@ def task_of_observation(observation):
     slots = obs[12:].reshape(3, 5)
     spheres = tuple(Sphere(tuple(slot[:3] * CENTER_SCALE), float(slot[3] * RADIUS_SCALE))
                     for slot in slots if slot[4] > 0.5)  # the flag of a filled slot
-    return Scenario(obs[:6] * np.pi, obs[6:12] * np.pi, spheres, 0.05, JointLimits(), name="observed task")
+    return Scenario(*observed_ends(obs), spheres, 0.05, JointLimits(), name="observed task")

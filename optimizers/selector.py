@@ -235,7 +235,7 @@ class FastLikelySelector(PlanSelector):
 
     def index(self, observation) -> np.ndarray | int:
         """The chosen stored plan's index for ``observation`` (one, or a batch (B, obs))."""
-        from aubo_env.envs.trajectory_env import episode_config
+        from aubo_env.envs.trajectory_env import episode_config, observed_ends
         from aubo_env.episode import motion_times
         from aubo_env.robot import JointLimits
 
@@ -246,7 +246,7 @@ class FastLikelySelector(PlanSelector):
         for row, (scores, task) in enumerate(zip(logits, obs, strict=True)):
             likely = np.flatnonzero(scores >= _log_odds(self.threshold))
             if likely.size:
-                times = motion_times(self.plans[likely], task[:6] * np.pi, task[6:12] * np.pi, limits, config)
+                times = motion_times(self.plans[likely], *observed_ends(task), limits, config)
                 choice[row] = likely[np.argmin(times)]
         return int(choice[0]) if np.ndim(observation) == 1 else choice.astype(int)
 

@@ -116,6 +116,13 @@ def obstacle_kinds_of(scenario: Scenario) -> str:
     return "spheres" if all(o.kind == "sphere" for o in scenario.obstacles) else "all"
 
 
+def observed_ends(observation) -> tuple[np.ndarray, np.ndarray]:
+    """The start and goal (rad, float64) an observation of either layout holds: its first
+    12 numbers, each joint angle over pi (float32, so within about 1e-7 rad of the task's)."""
+    obs = np.asarray(observation, dtype=float).reshape(-1)
+    return obs[:6] * np.pi, obs[6:12] * np.pi
+
+
 def observation_size(max_obstacles: int, obstacle_kinds: str = "spheres") -> int:
     """Length of the observation vector: 12 joint values and the obstacle slots."""
     if obstacle_kinds not in SLOT_SIZES:

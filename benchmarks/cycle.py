@@ -46,8 +46,9 @@ def _line_motion(cycle, line) -> tuple[float, float]:
     """A line as its own rest-to-rest motion: (its least time s, largest deviation m at 1 ms)."""
     import dataclasses
 
-    from aubo_env.cycle.episode import CycleConfig, LegLayout, sampled_deviation
+    from aubo_env.cycle.episode import CycleConfig, LegLayout
     from aubo_env.cycle.legs import Leg, line_knots
+    from aubo_env.cycle.passages import sampled_deviation
     from aubo_env.geometry.tool import tcp_frame
     from aubo_env.motion.modes import rest_to_rest
     from aubo_env.motion.trajectory import CubicTrajectory

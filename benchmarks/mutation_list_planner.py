@@ -391,4 +391,7 @@ PLANNER_MUTATIONS = [
              "    numeric = [i for i, name in enumerate(names) if name != \"event\"]  # a cycle's events are names\n",
              "    numeric = list(range(len(names)))\n",
              ("tests/export/test_export_events.py::test_the_view_reads_a_csv_with_events",)),
+    Mutation("a cycle written though a zone's passage failed its re-check", "optimizers/planning/cycle_planner.py",
+             "        if not zone[\"within\"]:\n", "        if False:\n",
+             ("tests/cycle/test_zones.py::test_a_cycle_whose_zone_fails_the_1_ms_recheck_is_not_written",)),
 ]

@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bka_quality  # noqa: E402
 import cell_library  # noqa: E402
 import cycle  # noqa: E402
+import cycle_zones  # noqa: E402
 import env_speed  # noqa: E402
 import gap  # noqa: E402
 import jerk_tcp  # noqa: E402
@@ -58,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
                                            "cycle", "cells", "threshold", "cap", "rescore", "replan", "envs",
-                                           "recheck", "many", "jerk"),
+                                           "recheck", "many", "jerk", "zones"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -147,7 +148,9 @@ def main(argv: list[str] | None = None) -> int:
             ("recheck", "recheck_speed", "## The 1 ms re-check: every pose against the poses that can hold "
              "a minimum", recheck_speed.run),
             ("many", "plan_many", "## plan_many: plans a second on 1 and 2 worker processes",
-             plan_many_speed.run)):
+             plan_many_speed.run),
+            ("zones", "cycle_zones", "## Fly-by zones on the example cycle: passing near, not through",
+             cycle_zones.run)):
         if args.only in (None, only):
             emit(name, f"{title}\n\n" + run(args.quick), args.quick)
     return 1 if moved else 0

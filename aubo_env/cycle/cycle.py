@@ -19,6 +19,12 @@ and ``goal`` are replaced by ``cycle:``, a list of points, and ``closed`` (bool)
   axis (the flange's without a tool), within ``tolerance`` (m, default 2 mm) of that
   straight line at every instant; ``retreat: d`` the same, out of it.  The line's far end
   is passed without stopping.
+* ``zone: r`` (a pass point given as a pose; m), with ``zone_deg`` (degrees, default 5):
+  the TCP passes within r of the point's position, its orientation within ``zone_deg``
+  of the point's, at one instant, instead of exactly through it (a fly-by zone, a blend
+  radius); ``zone_joints_deg: z`` (a pass point given by joints; degrees): every joint
+  within z of its value there.  The rules and the refusals (a zone on a stop, zones that
+  overlap) are in `aubo_env.cycle.zones`.
 * ``events: [close_gripper]`` (a stop only; any names, in order): what the cell does there.
   They happen on arrival, and the stop's dwell is the time they are given; the plan's
   files give each with its time (result.json ``events``, the CSV's ``event`` column, the
@@ -68,8 +74,8 @@ import numpy as np
 from aubo_env.check.collision import CollisionModel
 from aubo_env.cycle.bounds import relaxed_leg_bound
 from aubo_env.cycle.legs import (
-    DEFAULT_TOLERANCE,
     CyclePoint,
+    anchor_names,
     build_legs,
     coincident_knots,
     configuration_problem,
@@ -78,8 +84,9 @@ from aubo_env.cycle.legs import (
     near_knots,
     ranked_branches,
 )
+from aubo_env.cycle.point_keys import point_events, point_sizes
+from aubo_env.cycle.zones import ZONE_KEYS, make_zone, overlapping_zones, read_zone
 from aubo_env.files.readers import (
-    check_size,
     is_number,
     read_frame,
     read_mapping,
@@ -88,7 +95,7 @@ from aubo_env.files.readers import (
     warn_if_radians,
 )
 from aubo_env.geometry.tool import tcp_frame, tcp_note
-from aubo_env.kinematics.robot import DH_A, DH_D, JointLimits
+from aubo_env.kinematics.robot import JointLimits
 from aubo_env.motion.trajectory import bang_bang_time
 from aubo_env.scenario.frames import floor_height, frame_offset
 from aubo_env.scenario.pose_goals import candidates
@@ -96,7 +103,7 @@ from aubo_env.scenario.scenario import Scenario, _numbers, read_cell
 
 CYCLE_KEYS = ("name", "frame", "cycle", "closed", "obstacles", "link_radius", "tool", "limits")
 POINT_KEYS = ("joints", "joints_deg", "pose", "kind", "dwell_s", "approach", "retreat", "tolerance",
-              "ik_branch", "name", "events")
+              "ik_branch", "name", "events", *ZONE_KEYS)
 KINDS = ("stop", "pass")
 
 
@@ -183,68 +190,6 @@ def is_cycle(data) -> bool:
     return isinstance(data, dict) and "cycle" in data
 
 
-#: A dwell above this (s) warns: milliseconds typed as seconds, most likely.
-MOST_DWELL_S = 60.0
-#: The AUBO-i5's reach (m): its stated working radius, 886.5 mm, the shoulder-to-wrist
-#: length a2 + a3 + d5.  An approach or retreat longer than this warns (millimetres?).
-ARM_REACH = float(DH_A[2] + DH_A[3] + DH_D[4])
-
-
-def _amount(value, key: str, unit: str, positive: bool = False) -> float:
-    """A length or duration of a point: a finite number, at least 0 (above 0 when
-    ``positive``); ValueError naming ``key``, the rule and the value."""
-    least_ok = (lambda v: v > 0) if positive else (lambda v: v >= 0)
-    if not (is_number(value) and np.isfinite(float(value)) and least_ok(float(value))):
-        rule = "a positive" if positive else "a non-negative"
-        raise ValueError(f"{key} must be {rule} number ({unit}), got {value!r}")
-    return float(value)
-
-
-def _point_sizes(raw: dict, label: str, kind: str) -> dict:
-    """A point's dwell (s), approach, retreat and tolerance (m), checked: the rules, and a
-    warning naming the unit for a size that only a unit slip explains (a dwell over a
-    minute, a line longer than the arm's reach, a tolerance larger than its line)."""
-    out = {key: _amount(raw.get(key, 0.0), f"{label}.{key}", unit)
-           for key, unit in (("dwell_s", "s"), ("approach", "m"), ("retreat", "m"))}
-    out["tolerance"] = _amount(raw.get("tolerance", DEFAULT_TOLERANCE), f"{label}.tolerance", "m", True)
-    if kind == "pass":
-        for key in ("dwell_s", "approach", "retreat", "tolerance"):
-            if key in raw and (key == "tolerance" or out[key] > 0):
-                raise ValueError(f"{label}: {key} = {raw[key]!r} belongs to a stop; a pass point is passed "
-                                 "without stopping")
-    check_size(out["dwell_s"], f"{label}.dwell_s", MOST_DWELL_S, "s", "milliseconds", "over a minute")
-    for key in ("approach", "retreat"):
-        check_size(out[key], f"{label}.{key}", ARM_REACH, "m", "millimetres",
-                   f"longer than the arm's reach ({ARM_REACH:g} m)")
-    lines = [key for key in ("approach", "retreat") if out[key] > 0]
-    if "tolerance" in raw and not lines:
-        warnings.warn(f"{label}.tolerance = {raw['tolerance']!r} m is unused: the point has no approach or "
-                      "retreat line", UserWarning, stacklevel=4)
-    if lines:
-        shortest = min(lines, key=lambda k: out[k])
-        check_size(out["tolerance"], f"{label}.tolerance", out[shortest], "m", "millimetres",
-                   f"larger than its {shortest} line ({out[shortest]:g} m)")
-    return out
-
-
-def _events(raw: dict, label: str, kind: str) -> tuple[str, ...]:
-    """A stop's ``events`` (names, in order: what the cell does there, e.g. close_gripper),
-    checked; a pass point's are refused (the arm does not rest there for them)."""
-    if "events" not in raw:
-        return ()
-    events = raw["events"]
-    if isinstance(events, str):
-        events = [events]
-    if not isinstance(events, list) or not all(isinstance(e, str) and e.strip() for e in events):
-        raise ValueError(f"{label}.events must be a list of names such as [close_gripper], got "
-                         f"{raw['events']!r}")
-    if kind == "pass":
-        raise ValueError(f"{label}: events = {raw['events']!r} belong to a stop: a pass point is passed "
-                         "without stopping, so nothing can be done there; make it a stop with a dwell_s "
-                         "for them")
-    return tuple(e.strip() for e in events)
-
-
 def _parse_point(i: int, raw, limits: JointLimits, model: CollisionModel, tool, offset: np.ndarray) -> dict:
     """Cycle point ``i`` of the file, read and checked; ``offset`` (3,) m takes a pose from
     the file's frame into the base frame."""
@@ -266,8 +211,8 @@ def _parse_point(i: int, raw, limits: JointLimits, model: CollisionModel, tool, 
     kind = raw.get("kind", "stop")  # the default, said in the run's summary (Cycle.defaults)
     if kind not in KINDS:
         raise ValueError(f"{label}.kind must be one of {KINDS}, got {kind!r}")
-    out = {"index": i, "kind": kind, "name": name, "label": label, **_point_sizes(raw, label, kind),
-           "events": _events(raw, label, kind)}
+    out = {"index": i, "kind": kind, "name": name, "label": label, **point_sizes(raw, label, kind),
+           "events": point_events(raw, label, kind), **read_zone(raw, label, kind, given[0] == "pose")}
     if given[0] == "pose":
         pose, form = read_frame(raw["pose"], f"{label}.pose", _numbers)
         pose[:3, 3] += offset
@@ -365,6 +310,11 @@ def resolve_cycle(data: dict) -> Cycle:
     # one place, the least one does too.
     cycle = parts.assemble(choices[0][1], tuple(choices))
     legs, points, tcp = list(cycle.legs), list(cycle.points), tcp_frame(tool)
+    # At the least-bound branches: a pose zone's neighbours are the same TCP positions on
+    # every branch; a joint zone beside a pose point is judged on this one.
+    problem = overlapping_zones(legs, points, lambda leg: anchor_names(leg, points))
+    if problem is not None:
+        raise ValueError(problem)
     for sentence in near_knots(legs, points, tcp) + line_backtracks(legs, points, tcp):
         warnings.warn(sentence, UserWarning, stacklevel=2)
     return cycle
@@ -387,9 +337,12 @@ class _CycleParts:
             branch, q, lines = opts[i]
             points.append(CyclePoint(p["index"], p["kind"], np.asarray(q, float), p["dwell_s"], p["approach"],
                                      p["retreat"], p["tolerance"], p.get("pose"), p.get("form", {}), branch,
-                                     p["name"], p["events"]))
+                                     p["name"], p["events"], p["zone"], p["zone_deg"], p["zone_joints_deg"]))
             lines_of.append(lines)
-        return points, build_legs(points, lines_of, self.closed, self.cell_parts["tool"])
+        tcp = tcp_frame(self.cell_parts["tool"])
+        limits = self.cell_parts["limits"]
+        zones = {p.index: make_zone(p, tcp, limits) for p in points if p.zone > 0 or p.zone_joints_deg > 0}
+        return points, build_legs(points, lines_of, self.closed, self.cell_parts["tool"], zones)
 
     def assemble(self, pick: tuple, choices: tuple) -> Cycle:
         """The cycle at option ``pick[i]`` of each point i; ValueError when it cannot be

@@ -9,11 +9,13 @@ the sine-mode coefficients ``c = modes_range * a`` (K, 6) rad added to its K via
 along the polyline of the leg's fixed knots at the rest-to-rest bang-bang progress of the
 whole leg, so it starts and ends at rest and crosses each pass point at speed.  Then, when
 the leg has more than one section, one timing value per section: its segments' base times
-times ``timing_ratio ** a_j``.  The whole leg is then scaled to the least time within the
-velocity and acceleration limits (its time follows from the limits); the pass points'
-velocities are the spline's, free, not zero.  The all-zero action is every leg's base
-motion; for a leg from stop to stop with nothing between, the leg is exactly the single
-motion's ``action="modes"`` spline.
+times ``timing_ratio ** a_j``.  Last, six values for each pass point with a fly-by zone
+(`aubo_env.cycle.zones`): its knot moves by ``Zone.scale * a`` rad from the point, and
+the base of the free sections beside it with it (in proportion to their progress).  The
+whole leg is then scaled to the least time within the velocity and acceleration limits
+(its time follows from the limits); the pass points' velocities are the spline's, free,
+not zero.  The all-zero action is every leg's base motion; for a leg from stop to stop
+with nothing between, the leg is exactly the single motion's ``action="modes"`` spline.
 
 Score.  A leg is feasible when its spline is (the certified clearance check of every link,
 the tool, the floor and the arm's own pairs, the joint limits;
@@ -41,6 +43,7 @@ import numpy as np
 from aubo_env.check.continuous import ClearanceCheck
 from aubo_env.cycle.cycle import Cycle
 from aubo_env.cycle.legs import Leg, anchor_knots, tcp_positions
+from aubo_env.cycle.zones import ZONE_SLACK
 from aubo_env.geometry.tool import tcp_frame
 from aubo_env.motion.modes import phases, rest_to_rest, sine_basis
 from aubo_env.motion.stops import given_knot_index, stop_fractions, user_segment
@@ -107,7 +110,10 @@ class LegLayout:
         self.free = [j for j, (kind, _, _) in enumerate(leg.sections) if kind == "free"]
         self.num_sections = len(leg.sections)
         self.modes_size = 6 * k * len(self.free)
-        self.size = self.modes_size + (self.num_sections if self.num_sections > 1 else 0)
+        #: Where the timing values end; the zoned knots' values (6 each) follow them.
+        self.timing_end = self.modes_size + (self.num_sections if self.num_sections > 1 else 0)
+        self.zone_anchors = sorted(leg.zones)
+        self.size = self.timing_end + 6 * len(self.zone_anchors)
         self.basis = sine_basis(k)
         self.anchor_knot = anchor_knots(leg, k)
         self.num_knots = int(self.anchor_knot[-1]) + 1
@@ -117,6 +123,8 @@ class LegLayout:
         knot_tau = np.empty(self.num_knots)
         knot_tau[self.anchor_knot] = tau
         self.base_via = {}
+        #: {free section: [(zone slot, (K,) weight of its shift on each via point)]}.
+        self.zone_weights: dict = {}
         for j, (kind, first, last) in enumerate(leg.sections):
             if kind != "free":
                 continue
@@ -125,6 +133,11 @@ class LegLayout:
             knot_tau[k0 + 1:k0 + 1 + k] = steps
             along = (rest_to_rest(steps) - progress[first]) / max(progress[last] - progress[first], 1e-12)
             self.base_via[j] = a[first] + along[:, None] * (a[last] - a[first])
+            # A zoned end moves the section's base with it: (via point, zone slot, weight).
+            for slot, anchor in enumerate(self.zone_anchors):
+                if anchor in (first, last):
+                    self.zone_weights.setdefault(j, []).append(
+                        (slot, along if anchor == last else 1.0 - along))
         total = max(bang_bang_time(a[0], a[-1], limits.velocity, limits.acceleration), 1e-3)
         #: Each segment's base time (s), and which section it belongs to.
         self.base_durations = np.maximum(np.diff(knot_tau), 1e-6) * total
@@ -143,8 +156,9 @@ class LegLayout:
         n, k = block.shape[0], self.k
         a = self.leg.anchors
         knots = np.empty((n, self.num_knots, 6))
+        shifts = self.zone_shifts(block)
         if self.num_sections > 1:
-            scale = config.timing_ratio ** block[:, self.modes_size:]
+            scale = config.timing_ratio ** block[:, self.modes_size:self.timing_end]
             durations = self.base_durations[None] * scale[:, self.segment_section]
         else:
             durations = np.broadcast_to(self.base_durations, (n, self.num_knots - 1)).copy()
@@ -156,11 +170,31 @@ class LegLayout:
                 c = config.modes_range * block[:, free_slot * 6 * k:(free_slot + 1) * 6 * k].reshape(n, k, 6)
                 free_slot += 1
                 via = self.base_via[j][None] + np.einsum("km,nmj->nkj", self.basis, c)
+                for slot, weight in self.zone_weights.get(j, ()):
+                    via = via + weight[None, :, None] * shifts[:, slot, None]
                 knots[:, k0 + 1:k1] = np.clip(via, -limits.position, limits.position)
             else:
                 knots[:, k0:k1] = a[first:last]
         knots[:, -1] = a[-1]
+        for slot, anchor in enumerate(self.zone_anchors):
+            knots[:, self.anchor_knot[anchor]] = np.clip(a[anchor] + shifts[:, slot], -limits.position,
+                                                         limits.position)
         return knots, durations
+
+    def zone_shifts(self, block: np.ndarray) -> np.ndarray:
+        """Each zoned knot's move (N, Z, 6) rad from its point: ``Zone.scale`` times its
+        action values."""
+        values = block[:, self.timing_end:].reshape(len(block), -1, 6)
+        scales = np.array([self.leg.zones[a].scale for a in self.zone_anchors]).reshape(-1, 6)
+        return values * scales[None]
+
+    def zone_ratio(self, knots: np.ndarray) -> np.ndarray:
+        """The largest share (N,) of its zone any zoned knot of ``knots`` (N, M+2, 6) uses
+        (`Zone.ratio`; 0 without zones)."""
+        worst = np.zeros(knots.shape[0])
+        for anchor in self.zone_anchors:
+            worst = np.maximum(worst, self.leg.zones[anchor].ratio(knots[:, self.anchor_knot[anchor]]))
+        return worst
 
     def line_deviation(self, knots: np.ndarray, durations: np.ndarray, tcp: np.ndarray, samples: int
                        ) -> np.ndarray:
@@ -235,6 +269,14 @@ class CycleEpisode:
         penalty = penalty + off_line * (cfg.limit_penalty + cfg.line_weight * (ratio - cfg.line_slack))
         out["feasible"] = out["feasible"] & ~off_line
         out["line_ratio"] = ratio
+        if layout.zone_anchors:
+            zone = layout.zone_ratio(knots)
+            off_zone = zone > ZONE_SLACK
+            penalty = penalty + off_zone * (cfg.limit_penalty + cfg.line_weight * (zone - ZONE_SLACK))
+            out["feasible"] = out["feasible"] & ~off_zone
+            out["zone_ratio"] = zone
+        else:
+            out["zone_ratio"] = np.zeros(len(block))
         out["cost"] = np.where(out["feasible"], out["duration"], self.time_limit + penalty)
         return out
 
@@ -253,7 +295,7 @@ class CycleEpisode:
         cost = sum(leg["cost"] for leg in legs) + self.cycle.dwell_s
         stack = {key: np.stack([leg[key] for leg in legs], axis=1)
                  for key in ("duration", "feasible", "collision", "min_clearance", "floor_clearance",
-                             "self_clearance", "limit_ratio", "position_ratio", "line_ratio")}
+                             "self_clearance", "limit_ratio", "position_ratio", "line_ratio", "zone_ratio")}
         feasible = stack["feasible"].all(axis=1)
         return {
             "reward": -cost,
@@ -261,7 +303,8 @@ class CycleEpisode:
             "feasible": feasible,
             "collision": stack["collision"].any(axis=1),
             **{key: stack[key].min(axis=1) for key in ("min_clearance", "floor_clearance", "self_clearance")},
-            **{key: stack[key].max(axis=1) for key in ("limit_ratio", "position_ratio", "line_ratio")},
+            **{key: stack[key].max(axis=1) for key in ("limit_ratio", "position_ratio", "line_ratio",
+                                                       "zone_ratio")},
             "leg_duration": stack["duration"],
             "leg_feasible": stack["feasible"],
             "legs": [(leg["knots"], leg["durations"]) for leg in legs],
@@ -369,29 +412,3 @@ def leg_knot(leg: Leg, anchor: int, trajectory: CubicTrajectory, smooth_stops: b
     k = (count - len(leg.anchors)) // max(1, free)
     index = int(anchor_knots(leg, k)[anchor])
     return int(given_knot_index(count)[index]) if smooth_stops else index
-
-
-def sampled_deviation(leg: Leg, line, trajectory: CubicTrajectory, tcp: np.ndarray, dt: float = 0.001,
-                      smooth_stops: bool = False) -> tuple[float, int]:
-    """The TCP's largest distance (m) from ``line`` (one of ``leg``'s) every ``dt`` s of
-    that part of the leg's ``trajectory``, and the number of samples (``smooth_stops`` as in
-    `leg_knot`)."""
-    t0 = trajectory.breakpoints[leg_knot(leg, line.first_knot, trajectory, smooth_stops)]
-    t1 = trajectory.breakpoints[leg_knot(leg, line.first_knot + line.segments, trajectory, smooth_stops)]
-    t = np.append(np.arange(t0, t1, dt), t1)
-    q, _, _ = trajectory.sample(t)
-    return float(distance_to_segment(tcp_positions(q, tcp), line.begin, line.end).max()), len(t)
-
-
-def sampled_line_deviations(cycle: Cycle, legs: list[CubicTrajectory], dt: float = 0.001) -> list[dict]:
-    """Every approach and retreat line: the TCP's largest distance from it (m) every ``dt``
-    s of its part of the motion, with its tolerance."""
-    tcp = tcp_frame(cycle.cell.tool)
-    out = []
-    for leg, traj in zip(cycle.legs, legs, strict=True):
-        for line in leg.lines:
-            deviation, samples = sampled_deviation(leg, line, traj, tcp, dt, cycle.cell.limits.smooth_stops)
-            out.append({"point": line.point, "kind": line.kind, "leg": leg.index, "deviation_m": deviation,
-                        "tolerance_m": line.tolerance, "samples": samples,
-                        "within": deviation <= line.tolerance})
-    return out

@@ -47,6 +47,11 @@ class CyclePoint:
     name: str = ""
     #: What the cell does on arrival at a stop (names, in order), given its dwell.
     events: tuple = ()
+    #: A pass point's fly-by zone (`aubo_env.cycle.zones`): TCP radius (m) and orientation
+    #: tolerance (degrees), or the largest joint deviation (degrees); 0: passed exactly.
+    zone: float = 0.0
+    zone_deg: float = 5.0
+    zone_joints_deg: float = 0.0
 
     @property
     def label(self) -> str:
@@ -220,10 +225,12 @@ def ranked_branches(options: list, closed: bool, limits: JointLimits, most: int 
     return ranked + others[:max(int(most) - 1, 0)]
 
 
-def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
+def build_legs(points: list, lines_of: list, closed: bool, tool, zones: dict | None = None) -> list[Leg]:
     """The legs of the points in order (back to the first when ``closed``): each from a stop
     to the next, through the pass points and the lines' knots (``lines_of``: per point,
-    {kind: (knots, far end)} of its approach and retreat)."""
+    {kind: (knots, far end)} of its approach and retreat); ``zones``: {point index: Zone}
+    of the pass points flown by within a zone."""
+    zones = zones or {}
     tcp = tcp_frame(tool)
     order = list(range(len(points))) + ([0] if closed else [])
     legs = []
@@ -232,6 +239,8 @@ def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
         p, lines = points[i], lines_of[i]
         if p.kind == "pass":
             _add_free(current, p.q, moving=True, point=i)
+            if i in zones:
+                current["zones"][len(current["anchors"]) - 1] = zones[i]
             continue
         if "approach" in lines:  # a free way to the line's far end, then the line into the stop
             knots, far = lines["approach"]
@@ -241,7 +250,8 @@ def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
         else:
             _add_free(current, p.q, moving=False, point=i)
         legs.append(Leg(len(legs), np.array(current["anchors"]), tuple(current["sections"]),
-                        np.array(current["moving"]), dict(current["points"]), tuple(current["lines"])))
+                        np.array(current["moving"]), dict(current["points"]), tuple(current["lines"]),
+                        dict(current["zones"])))
         if step < len(order) - 1:  # the next leg starts at this stop
             current = _start_leg(i, points, lines_of, tcp)
     return legs
@@ -249,7 +259,8 @@ def build_legs(points: list, lines_of: list, closed: bool, tool) -> list[Leg]:
 
 def _start_leg(i: int, points: list, lines_of: list, tcp: np.ndarray) -> dict:
     """A leg under construction, at rest at stop ``i`` (and out along its retreat)."""
-    current = {"anchors": [points[i].q], "sections": [], "moving": [False], "points": {0: i}, "lines": []}
+    current = {"anchors": [points[i].q], "sections": [], "moving": [False], "points": {0: i}, "lines": [],
+               "zones": {}}
     if "retreat" in lines_of[i]:
         knots, far = lines_of[i]["retreat"]
         _add_line(current, knots, points[i], "retreat", tcp, far)

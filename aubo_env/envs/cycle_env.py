@@ -19,7 +19,7 @@ __all__ = ["CYCLE_INFO_KEYS", "AuboCycleEnv", "cycle_config"]
 
 #: The per-cycle figures of ``info`` (besides the per-leg lists and the trajectory).
 CYCLE_INFO_KEYS = ("duration", "feasible", "collision", "min_clearance", "floor_clearance", "self_clearance",
-                   "limit_ratio", "position_ratio", "line_ratio")
+                   "limit_ratio", "position_ratio", "line_ratio", "zone_ratio")
 
 
 def cycle_config(num_via_points: int = 4, clearance_margin: float = 0.0, self_margin: float = 0.0,
@@ -52,6 +52,7 @@ class AuboCycleEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
     |------------|--------|--------------------|-------|
     | 6K values a free section | its K via points' sine-mode coefficients | ``modes_range`` rad | [-1, 1] |
     | 1 value a section (2+ in the leg) | its times' factor ``timing_ratio ** a`` | - | [-1, 1] |
+    | 6 values a zoned pass point | its knot's move ``Zone.scale * a`` from the point | rad | [-1, 1] |
 
     A section's via points are ``via_k = base_k + sum_m sin(m pi s_k) / m^2 c[m]`` with ``c =
     modes_range * a`` (K, 6) rad, clipped to the joint limits.
@@ -84,6 +85,8 @@ class AuboCycleEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
     Every feasible cycle beats every infeasible one.  ``line_ratio``: the TCP's largest
     distance from an approach or retreat line over its tolerance, at ``line_samples``
     instants a line segment; a leg keeps its lines when it is at most ``line_slack`` (0.8).
+    A fly-by zone's knot off its zone (``zone_ratio`` above ``ZONE_SLACK``, 0.9, of it)
+    costs the same way, with ``zone_ratio - ZONE_SLACK`` (`aubo_env.cycle.zones`).
 
     ## Starting State
 
@@ -97,7 +100,7 @@ class AuboCycleEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
 
     ``reset``: ``{}``.  ``step``: ``duration`` (the cycle time, s), ``feasible``,
     ``collision``, ``min_clearance``, ``floor_clearance``, ``self_clearance`` (m, the worst
-    leg's), ``limit_ratio``, ``position_ratio``, ``line_ratio`` (the worst leg's),
+    leg's), ``limit_ratio``, ``position_ratio``, ``line_ratio``, ``zone_ratio`` (the worst leg's),
     ``leg_durations`` (s, a list), ``leg_feasible`` (a list), ``trajectory``
     ([`CycleTrajectory`][aubo_env.cycle.episode.CycleTrajectory]).
 

@@ -103,8 +103,9 @@ class CyclePipeline(LegClock, AskTell):
     """Leg by leg: BKA over detours, CMA-ES from the base, CMA-ES from the best (see the
     module docstring).
 
-    ``legs``: per leg, (free sections, via points per free section, timing values), as
-    `for_episode` reads them from a ``CycleEpisode``; ``modes_range`` (rad per unit
+    ``legs``: per leg, (free sections, via points per free section, the values searched as
+    they are: its timing values, then its zones' moves), as `for_episode` reads them from a
+    ``CycleEpisode``; ``modes_range`` (rad per unit
     of action) the episode's.  ``episode`` (a ``CycleEpisode``), when given, tells under a
     `deadline` whether a leg's best is feasible; without it a leg stops at its share."""
 

@@ -6,8 +6,9 @@ the same driver (checkpoints, seeds, executors, ``time_limit``), over the ``Aubo
 episode, by default with the leg-by-leg `CyclePipeline`.
 The best action is replayed, each leg re-checked by PyBullet every
 [`EXACT_DT`][optimizers.planning.planner.EXACT_DT] s and
-each approach and retreat line sampled at the same rate against its tolerance; a miss of
-either raises [`PlanningError`][optimizers.planning.planner.PlanningError] and nothing is written.
+each approach and retreat line sampled at the same rate against its tolerance, and each
+fly-by zone's passage re-checked (`aubo_env.cycle.passages`); a miss of any raises
+[`PlanningError`][optimizers.planning.planner.PlanningError] and nothing is written.
 
 Under a ``time_limit`` the cycle pipeline shares the time among the legs
 (`cycle_pipeline`): every leg is searched, and the best cycle
@@ -31,7 +32,8 @@ import numpy as np
 from aubo_env import __version__
 from aubo_env.check.collision import CLEARANCE_KINDS
 from aubo_env.cycle.cycle import Cycle, as_cycle
-from aubo_env.cycle.episode import CycleTrajectory, sampled_line_deviations
+from aubo_env.cycle.episode import CycleTrajectory
+from aubo_env.cycle.passages import sampled_line_deviations, sampled_zone_passages
 from aubo_env.envs.cycle_env import AuboCycleEnv
 from aubo_env.envs.trajectory_env import AuboTrajectoryEnv
 from aubo_env.geometry.tool import tcp_frame
@@ -74,6 +76,7 @@ class CyclePlan:
     source: str = "optimizer"  # whose action: "optimizer", or "branch probe" when the winner's probe was best
     ik: dict | None = None  # the branch probes' record, when the cycle had a choice
     motion_check: dict | None = None  # the jerk and TCP speed every EXACT_DT s (motion_check.motion_recheck)
+    zones: list = field(default_factory=list)  # each fly-by zone's passage (passages.sampled_zone_passages)
     retimed = None
 
     @property
@@ -257,6 +260,12 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
                                 f"{line['deviation_m'] * 1e3:.2f} mm (tolerance "
                                 f"{line['tolerance_m'] * 1e3:.2f} mm)"
                                 "; the cycle is not written")
+    zones = sampled_zone_passages(cycle, trajectory.legs, dt=EXACT_DT)
+    for zone in zones:
+        if not zone["within"]:
+            raise PlanningError(f"{cycle.points[zone['point']].label} misses its zone: "
+                                f"{max(zone['ratio'], zone['sampled_ratio']):.3f} of it at its passage; the "
+                                "cycle is not written")
     motion = motion_recheck(trajectory, cycle.cell.limits, tcp_frame(cycle.cell.tool), EXACT_DT)
     if not motion["within"]:
         raise PlanningError(f"the re-check every {EXACT_DT * 1e3:g} ms finds {motion['broken']}; the cycle "
@@ -281,4 +290,4 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     if probes is not None:
         timing["branch probes"] = probes  # part of the search's seconds
     return CyclePlan(cycle, result, action, info, trajectory, exact, lines, cycle.bounds(), settings, timing,
-                     source, ik_record, motion)
+                     source, ik_record, motion, zones)

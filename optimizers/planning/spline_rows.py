@@ -150,6 +150,9 @@ class LineRows:
     room: float
     tcp: np.ndarray
     measure: object = None
+    #: How far (in the measure's unit) a polished path may miss ``room`` at these instants
+    #: and still be offered to the episode's own check.
+    give: float = 0.0
 
     def instants(self, rows: SplineRows) -> np.ndarray:
         """The normalised times u of the instants, on the segments between ``rows``' given

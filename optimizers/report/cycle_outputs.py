@@ -86,6 +86,19 @@ def leg_records(plan: CyclePlan) -> list[dict]:
     return out
 
 
+def zone_words(zone: dict, name: str) -> str:
+    """A zone's passage (a record of
+    [`sampled_zone_passages`][aubo_env.cycle.passages.sampled_zone_passages]) in a line of the summary."""
+    if zone["kind"] == "pose":
+        return (f"  zone of {name}: passed {zone['distance_m'] * 1e3:.1f} mm from it, turned "
+                f"{zone['turn_deg']:.2f} deg, at t = {zone['t_s']:.4f} s (zone {zone['zone_m'] * 1e3:g} mm, "
+                f"{zone['zone_deg']:g} deg); the closest 1 ms sample "
+                f"{zone['sampled_distance_m'] * 1e3:.1f} mm")
+    return (f"  zone of {name}: passed within {zone['deviation_deg']:.2f} deg on every joint, at t = "
+            f"{zone['t_s']:.4f} s (zone {zone['zone_joints_deg']:g} deg); the closest 1 ms sample "
+            f"{zone['sampled_deviation_deg']:.2f} deg")
+
+
 def cycle_summary(plan: CyclePlan) -> str:
     """A few lines a person reads: the cycle time, the tool, each default the file left to
     the reader ([`defaults`][aubo_env.cycle.cycle.Cycle.defaults]) and a line per leg."""
@@ -123,6 +136,7 @@ def cycle_summary(plan: CyclePlan) -> str:
             text += (f"; {line['kind']} of {_point_name(plan, line['point'])} within "
                      f"{line['deviation_m'] * 1e3:.2f} of {line['tolerance_m'] * 1e3:.1f} mm")
         lines.append(text)
+    lines += [zone_words(zone, _point_name(plan, zone["point"])) for zone in plan.zones]
     for event in event_records(plan):
         lines.append(f"  event {event['event']!r} at {event['name']}, t = {event['t_s']:.4f} s, given its "
                      f"{event['dwell_s']:g} s dwell")
@@ -267,13 +281,15 @@ def _write_files(plan: CyclePlan, out: Path, paths: list[Path], plots: bool) -> 
         "bound_ratio": traj.duration / plan.relaxed_bound_s,
         "dwell_s": plan.cycle.dwell_s,
         "events": event_records(plan),
+        "zones": [{**zone, "name": _point_name(plan, zone["point"])} for zone in plan.zones],
         **motion_record(plan.motion_check),
         "point_times_s": [{"point": i, "name": _point_name(plan, i), "kind": plan.cycle.points[i].kind,
                            "t_s": t} for t, i in traj.events],
         "legs": leg_records(plan),
         "points": [{"point": p.index, "name": p.name, "kind": p.kind, "joints_rad": p.q.tolist(),
                     "branch": p.branch, "dwell_s": p.dwell_s, "approach_m": p.approach,
-                    "retreat_m": p.retreat}
+                    "retreat_m": p.retreat, "zone_m": p.zone, "zone_deg": p.zone_deg if p.zone else None,
+                    "zone_joints_deg": p.zone_joints_deg}
                    for p in plan.cycle.points],
         "action": plan.action.astype(float).tolist(),
         "history": [[int(e), float(f)] for e, f in plan.result.history],

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aubo_env.cycle.cycle import ARM_REACH, Cycle, resolve_cycle
+from aubo_env.cycle.cycle import Cycle, resolve_cycle
+from aubo_env.cycle.point_keys import ARM_REACH
 from aubo_env.files.readers import read_mapping
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "cycle.yaml"

@@ -13,7 +13,8 @@ from test_cycle import cycle_data
 
 from aubo_env.check.continuous import ClearanceCheck
 from aubo_env.cycle.cycle import resolve_cycle
-from aubo_env.cycle.episode import CycleConfig, CycleEpisode, sampled_line_deviations
+from aubo_env.cycle.episode import CycleConfig, CycleEpisode
+from aubo_env.cycle.passages import sampled_line_deviations
 from aubo_env.motion.trajectory import CubicTrajectory
 from optimizers.planning.cycle_polish import LegPolisher
 

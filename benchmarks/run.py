@@ -17,11 +17,13 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: the figures are per core
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import anytime  # noqa: E402
 import bka_quality  # noqa: E402
 import cell_library  # noqa: E402
 import cycle  # noqa: E402
 import cycle_zones  # noqa: E402
 import env_speed  # noqa: E402
+import fast_path  # noqa: E402
 import gap  # noqa: E402
 import jerk_tcp  # noqa: E402
 import league  # noqa: E402
@@ -59,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
                                            "cycle", "cells", "threshold", "cap", "rescore", "replan", "envs",
-                                           "recheck", "many", "jerk", "zones"),
+                                           "recheck", "many", "jerk", "zones", "anytime", "fast"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -150,7 +152,10 @@ def main(argv: list[str] | None = None) -> int:
             ("many", "plan_many", "## plan_many: plans a second on 1 and 2 worker processes",
              plan_many_speed.run),
             ("zones", "cycle_zones", "## Fly-by zones on the example cycle: passing near, not through",
-             cycle_zones.run)):
+             cycle_zones.run),
+            ("anytime", "anytime", "## Anytime: the best strict plan within a time limit", anytime.run),
+            ("fast", "fast_path", "## The fast path: a stored plan polished, against the full pipeline, on "
+             "fresh tasks", fast_path.run)):
         if args.only in (None, only):
             emit(name, f"{title}\n\n" + run(args.quick), args.quick)
     return 1 if moved else 0

@@ -107,6 +107,9 @@ class PlanPipeline(AskTell):
     """
 
     name = "pipeline"
+    #: Whether the search ends after a taken warm start's polish, when the polish certified
+    #: a faster plan (the fast path, `optimizers.learn.fast`); else the runs follow.
+    stop_after_warm: bool = False
 
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
@@ -419,7 +422,13 @@ class PlanPipeline(AskTell):
             return
         if self._polish_first:  # the warm start's polish: its time is known, now the runs
             self._polish_first, self._polish_done = False, False
+            gained = self._own_best_f < self._warm_cost
             self._warm_cost = min(self._warm_cost, self._own_best_f)
+            if self.stop_after_warm and gained:
+                self.converged = (f"fast path: the warm start polished to {self._own_best_f:.4f} s in "
+                                  f"{self.evaluations} evaluations; no run")
+                self.batch_size = self.budget + 1  # nothing left: minimize stops
+                return
             self._start_run()
             return
         self._end_run()

@@ -60,13 +60,20 @@ def feasible_search(episode):
 
 
 def test_the_legs_map_is_its_decoding(episode):
-    polisher = LegPolisher(episode)
+    """The polish's affine map of a leg gives the knots the episode decodes: with a fly-by
+    zone's knot free (a row of its own) or held (in the offset) too."""
+    data = cycle_data()
+    data["cycle"][1]["zone_joints_deg"] = 4
+    zoned = CycleEpisode(resolve_cycle(data))
     rng = np.random.default_rng(0)
-    for layout in episode.layouts:
-        block = rng.uniform(-0.3, 0.3, layout.size)
-        knots, _ = layout.decode(block[None], episode.config, episode.cycle.cell.limits)
-        knot_map, z = polisher._map(layout, knots[0], block, episode.config.modes_range)
-        np.testing.assert_allclose(knot_map.knots(z), knots[0], atol=1e-12)
+    for ep in (episode, zoned):
+        for layout in ep.layouts:
+            block = rng.uniform(-0.3, 0.3, layout.size)
+            knots, _ = layout.decode(block[None], ep.config, ep.cycle.cell.limits)
+            for free in (True, False):
+                knot_map, z, _ = LegPolisher._map(layout, knots[0], block, ep.config.modes_range, free)
+                np.testing.assert_allclose(knot_map.knots(z), knots[0], atol=1e-12)
+    assert sum(len(layout.zone_anchors) for layout in zoned.layouts) == 1
 
 
 def test_a_polished_leg_is_clear_by_pybullet_and_on_its_lines_every_millisecond(episode, feasible_search):

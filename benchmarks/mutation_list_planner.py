@@ -394,4 +394,7 @@ PLANNER_MUTATIONS = [
     Mutation("a cycle written though a zone's passage failed its re-check", "optimizers/planning/cycle_planner.py",
              "        if not zone[\"within\"]:\n", "        if False:\n",
              ("tests/cycle/test_zones.py::test_a_cycle_whose_zone_fails_the_1_ms_recheck_is_not_written",)),
+    Mutation("the fast path searches anyway", "optimizers/learn/fast.py",
+             "    pipeline.stop_after_warm = True\n", "    pipeline.stop_after_warm = False\n",
+             ("tests/learn/test_fast.py::test_a_covered_task_is_planned_by_one_polish_at_the_full_pipelines_time",)),
 ]

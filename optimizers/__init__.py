@@ -12,6 +12,7 @@ planners), ``learn`` (RL, cloning, stored plans), ``report`` (files and summarie
     300
 """
 
+from optimizers.learn.fast import plan_fast
 from optimizers.learn.policies import load_policy
 from optimizers.planning.cycle_planner import plan_cycle
 from optimizers.planning.many import plan_many
@@ -25,5 +26,5 @@ from optimizers.search.peers import CMAES, DifferentialEvolution, ParticleSwarm,
 __all__ = [
     "CMAES", "OPTIMIZERS", "AskTell", "BlackWingedKite", "DifferentialEvolution", "EpisodeObjective",
     "OptimizeResult", "ParticleSwarm", "PlanningError", "RandomSearch", "load_policy", "make_optimizer",
-    "minimize", "plan", "plan_cycle", "plan_many",
+    "minimize", "plan", "plan_cycle", "plan_fast", "plan_many",
 ]

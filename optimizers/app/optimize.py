@@ -97,12 +97,24 @@ def optimize_command(args: argparse.Namespace) -> int:
               "after its 20th batch): the run starts from the beginning", file=sys.stderr)
     if args.scenario is not None and is_cycle(args.scenario):
         return _optimize_cycle(args, checkpoint)
+    fast = getattr(args, "fast", False)
+    if fast and (args.optimizer != "pipeline" or args.policy is not None):
+        raise ValueError("--fast plans with the default pipeline and a stored plan: drop "
+                         + ("--optimizer" if args.optimizer != "pipeline" else "--policy"))
     _out_folder(args.out)
     try:
-        result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
-                      args.timing, args.margin, progress=not args.quiet, retime=args.retime,
-                      checkpoint=checkpoint, resume=args.resume, policy=_loaded_policy(args.policy),
-                      self_margin=args.self_margin, time_limit=args.time_limit)
+        if fast:
+            from optimizers.learn.fast import plan_fast
+
+            result = plan_fast(args.scenario, args.budget, args.seed, num_via_points=args.via_points,
+                               timing=args.timing, clearance_margin=args.margin, progress=not args.quiet,
+                               retime=args.retime, checkpoint=checkpoint, resume=args.resume,
+                               self_margin=args.self_margin, time_limit=args.time_limit)
+        else:
+            result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
+                          args.timing, args.margin, progress=not args.quiet, retime=args.retime,
+                          checkpoint=checkpoint, resume=args.resume, policy=_loaded_policy(args.policy),
+                          self_margin=args.self_margin, time_limit=args.time_limit)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
         _remove_checkpoints(checkpoint)
         command = "aubo-kite " + " ".join(getattr(args, "argv", ["optimize"]))
@@ -128,6 +140,9 @@ def _optimize_cycle(args: argparse.Namespace, checkpoint: Path) -> int:
     for given, name in ((args.retime, "--retime"), (args.timing != "min_feasible", "--timing optimize")):
         if given:
             raise ValueError(f"{name} plans single motions; a cycle's legs are timed by the limits")
+    if getattr(args, "fast", False):
+        raise ValueError("--fast plans single motions from stored plans; a cycle's legs have none: plan the "
+                         "cycle without it")
     if args.policy is not None:
         raise ValueError("--policy warm-starts single motions: its policy or plan library proposes one "
                          "motion's action, not a cycle's legs; plan the cycle without it")

@@ -160,6 +160,10 @@ def build_parser() -> argparse.ArgumentParser:
                      "warm-starts the pipeline (polished first when within 1.5x the bang-bang bound) or "
                      "BKA, or is evaluated beside the other optimisers; the faster feasible trajectory is "
                      "the plan")
+    opt.add_argument("--fast", action="store_true",
+                     help="the fast path: the nearest stored plans of models/ (sphere tasks, cells) scored "
+                     "on the task, the fastest polished; when that certifies a faster plan it is the plan "
+                     "(result.json source 'fast path'), else the full pipeline runs (optimizers.learn.fast)")
     opt.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     start = opt.add_mutually_exclusive_group()
     start.add_argument("--resume", action="store_true",

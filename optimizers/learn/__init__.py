@@ -1,5 +1,6 @@
 """Learning: the Stable-Baselines3 baseline (PPO, SAC, TD3), behaviour cloning from the
-pipeline's plans, a library of stored plans, and plan selectors that pick one in a forward
+pipeline's plans, a library of stored plans, the fast path that polishes one
+([`plan_fast`][optimizers.learn.fast.plan_fast]), and plan selectors that pick one in a forward
 pass.  Everything but the plan library needs the ``rl`` extra (torch, Stable-Baselines3),
 imported on first use.
 
@@ -9,10 +10,12 @@ imported on first use.
     'PlanLibrary'
 """
 
+from optimizers.learn.fast import library_for, plan_fast
 from optimizers.learn.library import PlanLibrary
 from optimizers.learn.policies import algorithm_of, episode_kwargs, load, load_policy
 from optimizers.learn.rl import evaluate_policy, load_hyperparams, train
 from optimizers.learn.tasks import CELL_SLOTS, ENV_KWARGS, expert_task, held_out_task
 
 __all__ = ["CELL_SLOTS", "ENV_KWARGS", "PlanLibrary", "algorithm_of", "episode_kwargs", "evaluate_policy",
-           "expert_task", "held_out_task", "load", "load_hyperparams", "load_policy", "train"]
+           "expert_task", "held_out_task", "library_for", "load", "load_hyperparams", "load_policy",
+           "plan_fast", "train"]

@@ -93,6 +93,7 @@ def plan_fast(scenario: Scenario | str | dict | None = None, budget: int | None 
         result.settings["fast_path"] = {"library": None, "taken": False, "why": f"not covered: {what}"}
         return result
     pipeline, _ = planner_setup("pipeline", scenario, plan_kwargs.get("num_via_points"),
+                                plan_kwargs.get("timing", "min_feasible"),
                                 clearance_margin=plan_kwargs.get("clearance_margin"),
                                 self_margin=plan_kwargs.get("self_margin"))
     pipeline.stop_after_warm = True
@@ -101,4 +102,7 @@ def plan_fast(scenario: Scenario | str | dict | None = None, budget: int | None 
     taken = converged.startswith("fast path") and result.source == "optimizer"
     why = converged if taken else ((result.policy or {}).get("used_as") or "the pipeline ran")
     result.settings["fast_path"] = {"library": what, "taken": taken, "why": why}
-    return dataclasses.replace(result, source="fast path") if taken else result
+    if not taken:
+        return result
+    result.settings["source"] = "fast path"
+    return dataclasses.replace(result, source="fast path")

@@ -78,6 +78,10 @@ def summary(p: Plan) -> str:
         + (f" ({p.ik['probe_episodes']} of them branch probes)" if (p.ik or {}).get("probe_episodes") else "")
         + f", seed {p.settings['seed']}",
     ]
+    if p.settings.get("fast_path"):
+        fast = p.settings["fast_path"]
+        lines.append(f"fast path           {'taken' if fast['taken'] else 'not taken'}: "
+                     f"{fast['library'] or 'no library'}; {fast['why']}")
     if p.settings.get("converged"):
         lines.append(f"converged           {p.settings['converged']}")
     if p.settings.get("stopped"):
@@ -92,7 +96,8 @@ def summary(p: Plan) -> str:
         other = "nothing feasible" if best is None else f"{best:.4f} s"
         chosen = {"policy": "the policy's trajectory is the plan",
                   "optimizer": "the optimiser's trajectory is the plan",
-                  "direct cubic": "the direct cubic is the plan"}[p.source]
+                  "fast path": "the polished stored plan is the plan (the fast path)",
+                  "direct cubic": "the direct cubic is the plan"}.get(p.source, f"the {p.source}'s plan")
         lines.append(f"policy              {pol['path'] or 'given model'}: {verdict}; {pol['used_as']}; "
                      f"optimiser {other}: {chosen}")
     lines += [

@@ -397,4 +397,11 @@ PLANNER_MUTATIONS = [
     Mutation("the fast path searches anyway", "optimizers/learn/fast.py",
              "    pipeline.stop_after_warm = True\n", "    pipeline.stop_after_warm = False\n",
              ("tests/learn/test_fast.py::test_a_covered_task_is_planned_by_one_polish_at_the_full_pipelines_time",)),
+    Mutation("a polish past the time limit solves on", "optimizers/planning/polish.py",
+             "        if trials[0] > MAX_TRIALS or late():\n", "        if trials[0] > MAX_TRIALS:\n",
+             ("tests/planning/test_budget_and_time.py::test_a_polish_past_its_deadline_ends_at_its_first_step",)),
+    Mutation("the driver keeps its deadline from the polish", "optimizers/search/driver.py",
+             "        opt.polish_deadline = deadline  # its polish ends its solves then, too (a resumed copy: this clock's)\n",
+             "        pass\n",
+             ("tests/planning/test_budget_and_time.py::test_the_driver_hands_its_deadline_to_the_pipelines_polish",)),
 ]

@@ -37,6 +37,8 @@ object pickles.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from aubo_env.motion.modes import base_offsets, bump_basis, sine_basis
@@ -110,6 +112,9 @@ class PlanPipeline(AskTell):
     #: Whether the search ends after a taken warm start's polish, when the polish certified
     #: a faster plan (the fast path, `optimizers.learn.fast`); else the runs follow.
     stop_after_warm: bool = False
+    #: A ``time.monotonic()`` instant after which a polish ends its solves (set by the
+    #: driver's ``deadline``; None: none).
+    polish_deadline: float | None = None
 
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
                  stages: tuple = (("bka-bumps", 0.3, 0.5), ("cmaes-sines", 0.7, 1.0)),
@@ -353,7 +358,8 @@ class PlanPipeline(AskTell):
             return (self.actions(self._warm[None]) + 1.0) / 2.0
         if self._polish_offsets is not None:  # the polish's candidate, alone
             tag = {"run": self._run, **({"of": "warm start"} if self._polish_first else {})}
-            candidate = polish_tries(self.polish.candidate, self._polish_offsets, self._polish_delta,
+            candidate = polish_tries(partial(self.polish.candidate, deadline=self.polish_deadline),
+                                     self._polish_offsets, self._polish_delta,
                                      self._run_tries(), POLISH_TRIES, POLISH_DELTA_STEP, self.polish_record,
                                      tag)
             # No candidate: the best is asked again (one episode), and the polish ends.

@@ -114,14 +114,14 @@ def reading_cull(need: float) -> float:
 
 
 def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None = None, delta: float = DELTA,
-           trust: float = TRUST, outer: int = OUTER, certify=None, stop_shares=None
+           trust: float = TRUST, outer: int = OUTER, certify=None, stop_shares=None, deadline=None
            ) -> tuple[np.ndarray | None, PolishStats]:
     """The least-time spline near ``knots`` (K+2, 6) rad, equal segment times, that keeps
     ``margins`` (obstacle, floor, self; m) plus ``delta`` at every sampled instant and at a
     dense check: its knots (K+2, 6), or None when no solve passed the dense check.  ``box``:
     (low, high) (K, 6) rad the via points must stay in (the episode's action box; default
     the joint limits); ``certify``: None or a function of the knots, as in
-    `polish_map`.  Deterministic."""
+    `polish_map`.  Deterministic (but for a ``deadline``, as in `polish_map`)."""
     knots = np.asarray(knots, dtype=float)
     lim = scenario.limits.position
     low, high = np.broadcast_to(-lim, knots[1:-1].shape), np.broadcast_to(lim, knots[1:-1].shape)
@@ -130,14 +130,14 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
     knot_map = KnotMap.inner(knots)
     check = None if certify is None else (lambda z: certify(knot_map.knots(z)))
     z, stats = polish_map(scenario, knot_map, knots[1:-1], (low, high), margins, delta=delta, trust=trust,
-                          outer=outer, certify=check, stop_shares=stop_shares)
+                          outer=outer, certify=check, stop_shares=stop_shares, deadline=deadline)
     return (None if z is None else knot_map.knots(z)), stats
 
 
 def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins: np.ndarray,
                delta: float = DELTA, trust: float = TRUST, outer: int = OUTER,
                fractions: np.ndarray | None = None, lines: tuple = (), certify=None, timing=None,
-               stop_shares=None) -> tuple:
+               stop_shares=None, deadline: float | None = None) -> tuple:
     """`polish` over the free rows z (P, 6) of ``knot_map``, from ``z0``, within
     ``box`` (low, high) (P, 6); ``fractions`` (N-1,): each segment's share of the motion
     time (held; default equal); ``lines``: `LineRows` kept as constraints (checked at
@@ -152,6 +152,10 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     join the solve (the segments' shares are ``timing.fractions(w)``, ``fractions`` unused):
     the result is then (z, w) or None, and ``certify`` takes (z, w).
 
+    ``deadline`` (a ``time.monotonic()`` instant, s, or None): a solve still running then
+    stops at its last accepted step, which is checked as any solve's end, and no solve
+    starts after it (the planner's time limit).
+
     BLAS keeps to one thread here, as in [`minimize`][optimizers.search.driver.minimize]'s loop, which
     the pipelines call it from: SLSQP's least-squares steps round differently on two
     threads, and a solve on the edge of stalling can end elsewhere.  So a polish called
@@ -160,11 +164,11 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
 
     with threadpool_limits(limits=1, user_api="blas"):
         return _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines,
-                           certify, timing, stop_shares)
+                           certify, timing, stop_shares, deadline)
 
 
 def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines, certify,
-                timing=None, stop_shares=None):
+                timing=None, stop_shares=None, deadline=None):
     from scipy.optimize import minimize as scipy_minimize  # its import is a second: paid when used
 
     began = time.perf_counter()
@@ -265,11 +269,16 @@ def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fract
     # iterate: SLSQP asks for gradients only where a step was accepted (and at the start).
     trials, accepted = [0], [None]
 
+    def late() -> bool:
+        return deadline is not None and time.monotonic() >= deadline
+
     def stop_stalled(intermediate_result) -> None:  # scipy's documented way to end a solve
-        if trials[0] > MAX_TRIALS:
+        if trials[0] > MAX_TRIALS or late():
             raise StopIteration
 
-    for _ in range(int(outer)):
+    for solve_index in range(int(outer)):
+        if solve_index and late():
+            break
         q_knots, r0 = full(z), at(z)
         # This solve's limit rows (velocity, acceleration, position: _joint_rows) and the
         # sampled instants whose clearance is near its margin.

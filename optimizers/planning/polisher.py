@@ -46,8 +46,10 @@ class Polisher:
         durations = np.full((1, self.num_via + 1), 1.0 / (self.num_via + 1))
         return bool(self.episode.score(np.asarray(knots)[None], durations)["feasible"][0])
 
-    def candidate(self, offsets: np.ndarray, delta: float) -> tuple[np.ndarray | None, PolishStats]:
-        """The polished via-point offsets (K, 6) rad from the line, or None, and the work."""
+    def candidate(self, offsets: np.ndarray, delta: float, deadline: float | None = None
+                  ) -> tuple[np.ndarray | None, PolishStats]:
+        """The polished via-point offsets (K, 6) rad from the line, or None, and the work;
+        ``deadline`` (``time.monotonic()``, s): its solves end then."""
         sc = self.scenario
         knots = np.vstack([sc.start, self.line + offsets, sc.goal])
         # Just inside the action box, so that the action's clipping leaves the path alone.
@@ -55,5 +57,5 @@ class Polisher:
         box = (self.line - room, self.line + room)
         shares = self.episode.stop_shares if sc.limits.jerk is not None else None
         polished, stats = polish(sc, knots, self.margins, box=box, delta=delta, certify=self.certified,
-                                 stop_shares=shares)
+                                 stop_shares=shares, deadline=deadline)
         return (None if polished is None else polished[1:-1] - self.line), stats

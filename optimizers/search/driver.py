@@ -162,7 +162,9 @@ def minimize(fn: Callable[[np.ndarray], ArrayLike], bounds: ArrayLike, optimizer
     value is ignored.
 
     ``deadline`` (a ``time.monotonic()`` instant, s): no batch but the first starts after
-    it; the result then says ``stopped="time limit"``.  ``bar``: a progress bar (tqdm) to advance instead
+    it; the result then says ``stopped="time limit"``.  An optimiser with a
+    ``polish_deadline`` attribute (the pipeline) gets the instant, so a polish running
+    then ends its solves too.  ``bar``: a progress bar (tqdm) to advance instead
     of one of the run's own (a caller running several searches on one budget).  BLAS is
     held to one thread while the loop runs: on these small matrices its threads only add
     CPU time.
@@ -176,6 +178,8 @@ def minimize(fn: Callable[[np.ndarray], ArrayLike], bounds: ArrayLike, optimizer
     run_key = _normal_key(run_key)
     if resume and checkpoint.exists():
         opt = _load_checkpoint(checkpoint, opt, run_key)
+    if deadline is not None and hasattr(opt, "polish_deadline"):
+        opt.polish_deadline = deadline  # its polish ends its solves then, too (a resumed copy: this clock's)
     workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
     own_bar = bar is None and progress
     if own_bar:

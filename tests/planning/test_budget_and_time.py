@@ -121,3 +121,36 @@ def test_blas_keeps_to_one_thread_in_the_search_loop():
 
     minimize(objective, np.tile([-1.0, 1.0], (3, 1)), "random", 60, 0, progress=False)
     assert seen and set(seen) == {1}
+
+
+def test_a_polish_past_its_deadline_ends_at_its_first_step():
+    """The time limit reaches the polish: with its deadline already past, a solve stops at
+    its first callback and no second solve starts; without one, the same polish solves on."""
+    import time
+
+    from aubo_env.scenario.scenario import as_scenario
+    from optimizers.planning.polisher import Polisher
+
+    scenario = as_scenario(None)
+    polisher = Polisher(scenario, 6, 0.001)
+    detour = np.zeros((6, 6))
+    detour[:, 1] = -0.6 * np.sin(np.pi * np.arange(1, 7) / 7)  # the shoulder back, round the sphere
+    _, free = polisher.candidate(detour, 0.002)
+    _, late = polisher.candidate(detour, 0.002, deadline=time.monotonic())
+    assert free.solves > 1 and free.iterations > 5
+    assert late.solves == 1 and late.iterations <= 1
+
+
+def test_the_driver_hands_its_deadline_to_the_pipelines_polish():
+    import time
+
+    from optimizers.planning.setup import make_pipeline
+    from optimizers.search.objective import EpisodeObjective
+
+    objective = EpisodeObjective("AuboTrajectory-v0", None, num_via_points=6, timing="min_feasible",
+                                 clearance_margin=0.001)
+    seen = []
+    deadline = time.monotonic() + 3600.0
+    minimize(objective, objective.bounds, make_pipeline(None), 124, 0, progress=False, deadline=deadline,
+             callback=lambda opt: seen.append(opt.polish_deadline))
+    assert seen and set(seen) == {deadline}

@@ -4,6 +4,7 @@
     python benchmarks/run.py --quick    # tiny sizes, a smoke run
     python benchmarks/run.py --only rescore   # the kept models' figures; exit 1 when one moved
     python benchmarks/run.py --only replan    # the committed examples planned again; exit 1 when one moved
+    python benchmarks/run.py --only cycle-suite   # every cycle of examples/cycles/, default settings
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bka_quality  # noqa: E402
 import cell_library  # noqa: E402
 import cycle  # noqa: E402
+import cycle_suite  # noqa: E402
 import env_speed  # noqa: E402
 import gap  # noqa: E402
 import jerk_tcp  # noqa: E402
@@ -57,8 +59,8 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
-                                           "cycle", "cells", "threshold", "cap", "rescore", "replan", "envs",
-                                           "recheck", "many", "jerk"),
+                                           "cycle", "cycle-suite", "cells", "threshold", "cap", "rescore",
+                                           "replan", "envs", "recheck", "many", "jerk"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -90,6 +92,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.only in (None, "cycle"):
         text = ("## Whole cycles: fly-by points against a stop at every point\n\n" + cycle.run(args.quick))
         emit("cycle", text, args.quick)
+    if args.only in (None, "cycle-suite"):
+        text = ("## The cycle suite: each cycle against its relaxed bound and a stop at every point\n\n"
+                + cycle_suite.run(args.quick))
+        emit("cycle_suite", text, args.quick)
     if args.only in (None, "gap"):
         text = "## The gap to the limit\n\n" + gap.run(args.quick)
         emit("gap", text, args.quick)

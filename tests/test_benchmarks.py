@@ -15,6 +15,8 @@ PRINTS = {
     "plans": ["## Plan quality", "### The same tasks with the real arm's envelope"],
     "main": ["## The main job"],
     "cycle": ["## Whole cycles"],
+    "cycle-suite": ["## The cycle suite", "| `examples/cycles/shelf.yaml` |", "| `examples/cycle.yaml` |",
+                    "Median ratio to the relaxed bound"],
     "gap": ["## The gap to the limit"],
     "league": ["## The optimiser league: CEC-2022"],
     "quality": ["BKA's pull toward the origin", "median / bang-bang bound"],

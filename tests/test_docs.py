@@ -201,7 +201,7 @@ def test_every_command_in_the_docs_names_real_options_and_files():
         checked += 1
     assert checked >= 20
     source = (ROOT / "benchmarks" / "run.py").read_text()
-    choices = set(re.findall(r'"(\w+)"', source.split('"--only", choices=(')[1].split(")")[0]))
+    choices = set(re.findall(r'"([\w-]+)"', source.split('"--only", choices=(')[1].split(")")[0]))
     assert benchmarks and benchmarks <= choices, benchmarks - choices
 
 

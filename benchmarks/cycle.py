@@ -83,7 +83,7 @@ def stop_everywhere(cycle, budget: int, seed: int) -> dict:
     lines = [_line_motion(cycle, line) for leg in cycle.legs for line in leg.lines]
     total = sum(times) + sum(t for t, _ in lines) + cycle.dwell_s
     return {"cycle_s": total, "free_s": times, "line_s": [t for t, _ in lines],
-            "line_deviation_m": max(d for _, d in lines), "bounds_s": bounds,
+            "line_deviation_m": max((d for _, d in lines), default=0.0), "bounds_s": bounds,
             "motions": len(free) + len(lines)}
 
 

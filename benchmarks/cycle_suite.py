@@ -121,6 +121,13 @@ def _key(path: Path, quick: bool, version: str) -> str:
     return f"{label(path)}|{digest}|{'quick' if quick else 'default'}|{version}"
 
 
+def _size(path: Path) -> int:
+    """A cycle's size to plan: its fixed knots over all legs (more knots, more work)."""
+    from aubo_env.cycle.cycle import Cycle
+
+    return sum(len(leg.anchors) for leg in Cycle.load(path).legs)
+
+
 def _row(name: str, r: dict) -> list:
     shape = [f"`{name}`", r["legs"], r["pass_points"], r["lines"]]
     if "error" in r:
@@ -144,6 +151,7 @@ def run(quick: bool = False, workers: int = 2) -> str:
     log = ResultLog(RESULTS / "cycle_suite.jsonl")
     keys = {path: _key(path, quick, __version__) for path in files}
     todo = [path for path in files if log.get(keys[path]) is None]
+    todo.sort(key=_size, reverse=True)  # the longest first: the last to finish is then a short one
     with ProcessPoolExecutor(workers) as pool:
         running = {pool.submit(one_cycle, str(path), quick): path for path in todo}
         for done in as_completed(running):

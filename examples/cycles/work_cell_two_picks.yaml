@@ -4,9 +4,12 @@
 # the first pick, as a cell in production does.  Each pick goes straight down 20 cm
 # into the bin (from 2 cm above its 25 cm walls, as the gripper must clear them) and
 # straight back up; each place 8 cm down and up.  Poses are the gripper's TCP, tool
-# pointing down; metres, degrees, seconds.  Why it exists: four legs and eight lines in
-# a cluttered cell, long lines inside walls (a line is the whole clearance problem
-# there), and the column between bin and belt on every leg.
+# pointing down; metres, degrees, seconds.  Every pose names its branch (`ik_branch: 1`,
+# the same elbow and wrist at every point), as a cell's programmer fixes them; left to
+# the planner, its branch probes over four near ties cost twenty times the search.  Why
+# it exists: four legs and eight lines in a cluttered cell, long lines inside walls (a
+# line is the whole clearance problem there), and the column between bin and belt on
+# every leg.
 name: work cell, two picks
 tool:
   name: parallel gripper
@@ -17,13 +20,13 @@ tool:
     - {type: box, center: [-0.03, 0, 0.155], size: [0.012, 0.02, 0.05]}
 cycle:
   - {name: pick A, pose: {xyz: [-0.40, 0.50, 0.06], rpy_deg: [180, 0, 30]}, kind: stop, dwell_s: 0.3,
-     approach: 0.22, retreat: 0.22, events: [close_gripper]}
+     ik_branch: 1, approach: 0.22, retreat: 0.22, events: [close_gripper]}
   - {name: place A, pose: {xyz: [0.55, -0.25, 0.16], rpy_deg: [180, 0, 90]}, kind: stop, dwell_s: 0.3,
-     approach: 0.08, retreat: 0.08, events: [open_gripper]}
+     ik_branch: 1, approach: 0.08, retreat: 0.08, events: [open_gripper]}
   - {name: pick B, pose: {xyz: [-0.31, 0.59, 0.06], rpy_deg: [180, 0, 30]}, kind: stop, dwell_s: 0.3,
-     approach: 0.22, retreat: 0.22, events: [close_gripper]}
+     ik_branch: 1, approach: 0.22, retreat: 0.22, events: [close_gripper]}
   - {name: place B, pose: {xyz: [0.55, 0.10, 0.16], rpy_deg: [180, 0, 90]}, kind: stop, dwell_s: 0.3,
-     approach: 0.08, retreat: 0.08, events: [open_gripper]}
+     ik_branch: 1, approach: 0.08, retreat: 0.08, events: [open_gripper]}
 closed: true
 obstacles:
   # The conveyor in front: a belt 1.2 m long, 30 cm wide, its top 12 cm up.

@@ -152,6 +152,7 @@ def test_the_work_cell_cycle_picks_twice_from_the_bin_and_places_twice_on_the_be
     for place in (xyz[1], xyz[3]):  # over the belt (x 0.40-0.70 m), above its top (0.12 m)
         assert 0.40 < place[0] < 0.70 and place[2] > 0.12
     assert not np.allclose(xyz[0], xyz[2]) and not np.allclose(xyz[1], xyz[3])
+    assert [p.branch for p in stops] == [1] * 4 and len(cycle.choices) == 1  # named: nothing to probe
 
 
 def test_the_shelf_cycle_reaches_into_both_compartments_horizontally():

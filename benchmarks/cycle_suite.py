@@ -21,12 +21,14 @@ its own:
   at least the margin, every line's worst deviation at 1 ms within its tolerance.
 
 Each cycle's row is logged to ``cycle_suite.jsonl`` as it completes, keyed by the file's
-bytes, the budget and the package version: a rerun plans only what changed.
+content (comments aside), the budget and the package version: a rerun plans only what
+changed.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -116,8 +118,12 @@ def one_cycle(path: str, quick: bool = False) -> dict:
 
 
 def _key(path: Path, quick: bool, version: str) -> str:
-    """What a logged row stands for: the file's bytes, the size of the run, the version."""
-    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    """What a logged row stands for: the file's content (its mapping: a comment edited plans
+    nothing again), the size of the run, the version."""
+    from aubo_env.files.readers import read_mapping
+
+    content = json.dumps(read_mapping(path), sort_keys=True)
+    digest = hashlib.sha256(content.encode()).hexdigest()[:16]
     return f"{label(path)}|{digest}|{'quick' if quick else 'default'}|{version}"
 
 

@@ -6,9 +6,9 @@
 # straight back up; each place 8 cm down and up.  Poses are the gripper's TCP, tool
 # pointing down; metres, degrees, seconds.  Every pose names its branch (`ik_branch: 1`,
 # the same elbow and wrist at every point), as a cell's programmer fixes them; left to
-# the planner, its branch probes over four near ties cost twenty times the search.  Why
-# it exists: four legs and eight lines in a cluttered cell, long lines inside walls (a
-# line is the whole clearance problem there), and the column between bin and belt on
+# the planner, its branch probes over four near ties cost twenty times the search.
+# Why it exists: four legs and eight lines in a cluttered cell, long lines inside walls
+# (a line is the whole clearance problem there), and the column between bin and belt on
 # every leg.
 name: work cell, two picks
 tool:

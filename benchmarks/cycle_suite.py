@@ -46,7 +46,10 @@ EXAMPLE = ROOT / "examples" / "cycle.yaml"
 SEED = 0
 #: The issue's goal for the median ratio of cycle time to relaxed bound.
 GOAL_RATIO = 1.05
-#: --quick: every cycle at this many episodes a leg (a smoke run, not a figure).
+#: --quick: these cycles at this many episodes a leg (a smoke run, not a figure): joint
+#: and pose points, an obstacle, lines, each code path of the table.  The others' polish
+#: costs a minute or more whatever the budget.
+QUICK_FILES = ("free_joints.yaml", "paper_scene.yaml", "pick_place.yaml")
 QUICK_PER_LEG = 500
 HEADER = ["cycle", "legs", "pass points", "lines", "cycle (s)", "relaxed bound (s)", "ratio",
           "stop-to-stop bound (s)", "stop at every point (s)", "fly-by gain", "CPU (s)", "episodes used",
@@ -153,7 +156,7 @@ def run(quick: bool = False, workers: int = 2) -> str:
 
     from aubo_env import __version__
 
-    files = suite_files()
+    files = [p for p in suite_files() if p.name in QUICK_FILES] if quick else suite_files()
     log = ResultLog(RESULTS / "cycle_suite.jsonl")
     keys = {path: _key(path, quick, __version__) for path in files}
     todo = [path for path in files if log.get(keys[path]) is None]
@@ -170,7 +173,9 @@ def run(quick: bool = False, workers: int = 2) -> str:
     median = float(np.median(ratios)) if ratios else float("nan")
     size = (f"{QUICK_PER_LEG:,} episodes a leg (--quick: a smoke run)" if quick
             else "the default budget (10,010 episodes a leg)")
-    text = [f"{len(files)} cycles: the files of `examples/cycles/` and the example cycle, each planned at "
+    which = ("the quick ones of `examples/cycles/`" if quick
+             else "the files of `examples/cycles/` and the example cycle")
+    text = [f"{len(files)} cycles: {which}, each planned at "
             f"{size}, seed {SEED}, in a process of its own after a warm-up plan. 'stop at every point': "
             "the same points, the arm resting at each pass point and line end, each free motion planned "
             "alone by the single-motion pipeline and each line its own rest-to-rest motion, with the same "

@@ -15,7 +15,7 @@ PRINTS = {
     "plans": ["## Plan quality", "### The same tasks with the real arm's envelope"],
     "main": ["## The main job"],
     "cycle": ["## Whole cycles"],
-    "cycle-suite": ["## The cycle suite", "| `examples/cycles/shelf.yaml` |", "| `examples/cycle.yaml` |",
+    "cycle-suite": ["## The cycle suite", "| `examples/cycles/pick_place.yaml` |",
                     "Median ratio to the relaxed bound"],
     "gap": ["## The gap to the limit"],
     "league": ["## The optimiser league: CEC-2022"],

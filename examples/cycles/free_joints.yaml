@@ -3,7 +3,8 @@
 # machines, with three taught pass points (radians, under `joints:`) and a dwell of
 # 0.5 s at the far machine.  Why it exists: with nothing in the way the relaxed bound is
 # nearly reachable, so this cycle measures how close the planner gets to it when pass
-# points bend the path (each joint turns back at some of them).
+# points bend the path (joints 2 to 5 turn back at them; the base's swing is
+# the slowest joint, so it sets the bound).
 name: free space, three pass points
 obstacles: []
 cycle:

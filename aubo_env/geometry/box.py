@@ -104,8 +104,13 @@ def clamp(x, low, high) -> np.ndarray:
 def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     """Minimum signed distance of segments p0 + t d, t in [0, 1] ((3, N) each, box frame) to
     the box of half sizes h (3,) centred at the origin, or each to a box of its own (h
-    (3, N)); see [`Box`][aubo_env.geometry.box.Box].  Done in blocks of `BLOCK` segments, whose (6, block)
-    temporaries stay in cache."""
+    (3, N)); see [`Box`][aubo_env.geometry.box.Box].  Done in blocks of `BLOCK` segments, whose
+    temporaries stay in cache.
+
+    The three axes go through each numpy call together, (3, ...) arrays: the same products
+    and sums, in the same order, as an axis a call (sums begin at 0 and add axis 0, 1, 2),
+    so the values are bit for bit those of version 0.9's loop at a third of the calls
+    (a polish's calls are a few hundred segments: the calls' fixed cost was most of it)."""
     n = p0.shape[1]
     h = np.asarray(h, dtype=float)
     if h.ndim == 1:
@@ -116,29 +121,26 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
             block = slice(k, k + BLOCK)
             out[block] = box_segment(p0[:, block], d[:, block], h if h.shape[1] == 1 else h[:, block])
         return out
-    t = np.empty((6, n))
+    t = np.empty((3, 2, n))  # row (i, 0): the face +h_i, (i, 1): -h_i; as (6, n), row 2i and 2i + 1
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inv = 1.0 / d  # +-inf on a face-parallel axis: its breakpoints go to the ends or NaN
-        for i in range(3):
-            np.multiply(h[i] - p0[i], inv[i], out=t[2 * i])
-            np.multiply(-h[i] - p0[i], inv[i], out=t[2 * i + 1])
+        np.multiply(h - p0, inv, out=t[:, 0])
+        np.multiply(-h - p0, inv, out=t[:, 1])
+    t = t.reshape(6, n)
     np.fmax(t, 0.0, out=t)  # NaN (0/0) -> 0
     np.fmin(t, 1.0, out=t)
-    # f'(t) / 2 at every breakpoint.
-    slope = np.zeros((6, n))
-    x = np.empty((6, n))
-    clipped = np.empty((6, n))
-    for i in range(3):
-        np.multiply(t, d[i], out=x)
-        x += p0[i]
-        np.minimum(np.maximum(x, -h[i], out=clipped), h[i], out=clipped)
-        x -= clipped
-        x *= d[i]
-        slope += x
+    # f'(t) / 2 at every breakpoint: (3, 6, n), an axis a row, summed over the axes in turn.
+    hh = h[:, None]
+    x = t[None] * d[:, None]
+    x += p0[:, None]
+    x -= np.minimum(np.maximum(x, -hh), hh)
+    x *= d[:, None]
+    slope = _axis_sum(x)
     # t_lo: the largest breakpoint with f' <= 0, else the end 0; t_hi: the smallest with
     # f' >= 0, else the end 1 (by arithmetic on the masks: np.where is slow on irregular
     # ones).  f' is then recomputed at t_lo and t_hi, so the ends need no candidate rows:
     # with f'(0) > 0 the zero below is clipped to 0, with f'(1) < 0 to 1.
+    x = x[0]
     np.subtract(t, slope > 0.0, out=x)
     t_lo = np.maximum(x.max(axis=0), 0.0)
     np.add(t, slope < 0.0, out=x)
@@ -150,12 +152,10 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     np.fmax(w, 0.0, out=w)
     np.fmin(w, 1.0, out=w)
     ts = t_lo + (t_hi - t_lo) * w
-    f = np.zeros(n)
-    for i in range(3):
-        xi = p0[i] + ts * d[i]
-        xi -= clamp(xi, -h[i], h[i])
-        xi *= xi
-        f += xi
+    xi = p0 + ts * d
+    xi -= clamp(xi, -h, h)
+    xi *= xi
+    f = _axis_sum(xi)
     out = np.sqrt(f)
     touching = np.flatnonzero(f <= TOUCH2)
     if touching.size:
@@ -164,15 +164,21 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     return out
 
 
+def _axis_sum(x: np.ndarray) -> np.ndarray:
+    """``0 + x[0] + x[1] + x[2]``, in that order (a reduction may pair them otherwise)."""
+    s = np.zeros(x.shape[1:])
+    s += x[0]
+    s += x[1]
+    s += x[2]
+    return s
+
+
 def _box_slope(p0: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
     """f'(t) / 2 = sum_i d_i phi_i(p0_i + t d_i), (N,); see [`Box`][aubo_env.geometry.box.Box]."""
-    s = np.zeros_like(t)
-    for i in range(3):
-        x = p0[i] + t * d[i]
-        x -= clamp(x, -h[i], h[i])
-        x *= d[i]
-        s += x
-    return s
+    x = p0 + t * d
+    x -= clamp(x, -h, h)
+    x *= d
+    return _axis_sum(x)
 
 
 def _box_depth(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -196,19 +202,13 @@ def _box_depth(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     sp = p0 * np.copysign(1.0, d)  # s_i p0_i
     u = h + sp  # increasing lines u_i + e_i t (h: (3, 1) or (3, m))
     v = h - sp  # decreasing lines v_i - e_i t
-    t = np.empty((9, m))
     with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(3):
-            for j in range(3):
-                np.divide(v[j] - u[i], e[i] + e[j], out=t[3 * i + j])
+        # Row 3i + j: increasing line i against decreasing line j.
+        t = ((v[None] - u[:, None]) / (e[:, None] + e[None])).reshape(9, m)
     np.fmax(t, 0.0, out=t)  # NaN (two flat lines) -> 0
     np.fmin(t, 1.0, out=t)
-    g = np.full((9, m), np.inf)
-    x = np.empty((9, m))
-    for i in range(3):
-        np.multiply(t, d[i], out=x)
-        x += p0[i]
-        np.abs(x, out=x)
-        np.subtract(h[i], x, out=x)
-        np.minimum(g, x, out=g)
-    return g.max(axis=0)
+    x = t[None] * d[:, None]  # (3, 9, m): an axis a row
+    x += p0[:, None]
+    np.abs(x, out=x)
+    np.subtract(h[:, None], x, out=x)
+    return np.minimum(np.minimum(x[0], x[1]), x[2]).max(axis=0)

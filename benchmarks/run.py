@@ -4,6 +4,7 @@
     python benchmarks/run.py --quick    # tiny sizes, a smoke run
     python benchmarks/run.py --only rescore   # the kept models' figures; exit 1 when one moved
     python benchmarks/run.py --only replan    # the committed examples planned again; exit 1 when one moved
+    python benchmarks/run.py --only cpu       # CPU seconds a plan, against main's code and the targets
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import gap  # noqa: E402
 import jerk_tcp  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
+import plan_cpu  # noqa: E402
 import plan_many_speed  # noqa: E402
 import plan_quality  # noqa: E402
 import polish_cap  # noqa: E402
@@ -58,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="tiny sizes (smoke test), nothing written")
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
                                            "cycle", "cells", "threshold", "cap", "rescore", "replan", "envs",
-                                           "recheck", "many", "jerk"),
+                                           "recheck", "many", "jerk", "cpu"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -147,7 +149,9 @@ def main(argv: list[str] | None = None) -> int:
             ("recheck", "recheck_speed", "## The 1 ms re-check: every pose against the poses that can hold "
              "a minimum", recheck_speed.run),
             ("many", "plan_many", "## plan_many: plans a second on 1 and 2 worker processes",
-             plan_many_speed.run)):
+             plan_many_speed.run),
+            ("cpu", "plan_cpu", "## CPU seconds a plan: this tree against main's code, and the targets",
+             plan_cpu.run)):
         if args.only in (None, only):
             emit(name, f"{title}\n\n" + run(args.quick), args.quick)
     return 1 if moved else 0

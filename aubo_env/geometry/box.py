@@ -95,6 +95,12 @@ class Box:
         return np.einsum("ki,kn->in", r, rel), np.einsum("ki,kn->in", r, d), shape
 
 
+#: Up to this many segments, `box_segment` takes the three axes a numpy call together; its
+#: (3, 6, N) float arrays then stay under 128 KiB, below glibc's threshold for giving
+#: memory back to the system (larger ones cost page faults at each call).
+AXES_TOGETHER = 768
+
+
 def clamp(x, low, high) -> np.ndarray:
     """``np.clip(x, low, high)`` for ``low <= high``, bit for bit: np.clip's Python dispatch
     costs a few microseconds a call, most of the work on the hot path's small arrays."""
@@ -109,8 +115,10 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
 
     The three axes go through each numpy call together, (3, ...) arrays: the same products
     and sums, in the same order, as an axis a call (sums begin at 0 and add axis 0, 1, 2),
-    so the values are bit for bit those of version 0.9's loop at a third of the calls
-    (a polish's calls are a few hundred segments: the calls' fixed cost was most of it)."""
+    so the values are bit for bit those of the loop an axis a call (`_box_segment_by_axis`)
+    at half the calls.  Up to `AXES_TOGETHER` segments: a polish's and a cell's batched calls
+    are a few hundred, where the calls' fixed cost is most of the work; above it, the
+    (3, 6, N) arrays cost more in memory traffic than the calls they save."""
     n = p0.shape[1]
     h = np.asarray(h, dtype=float)
     if h.ndim == 1:
@@ -121,6 +129,8 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
             block = slice(k, k + BLOCK)
             out[block] = box_segment(p0[:, block], d[:, block], h if h.shape[1] == 1 else h[:, block])
         return out
+    if n > AXES_TOGETHER:
+        return _box_segment_by_axis(p0, d, h)
     t = np.empty((3, 2, n))  # row (i, 0): the face +h_i, (i, 1): -h_i; as (6, n), row 2i and 2i + 1
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         inv = 1.0 / d  # +-inf on a face-parallel axis: its breakpoints go to the ends or NaN
@@ -155,13 +165,76 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     xi = p0 + ts * d
     xi -= clamp(xi, -h, h)
     xi *= xi
-    f = _axis_sum(xi)
+    return _signed(_axis_sum(xi), p0, d, h)
+
+
+def _signed(f: np.ndarray, p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The distances (N,) of squared distances ``f`` (N,), minus the depth of a segment that
+    enters the box (f = 0 there)."""
     out = np.sqrt(f)
     touching = np.flatnonzero(f <= TOUCH2)
     if touching.size:
         depth = _box_depth(p0[:, touching], d[:, touching], h if h.shape[1] == 1 else h[:, touching])
         out[touching] = np.where(depth > 0.0, -depth, out[touching])
     return out
+
+
+def _box_segment_by_axis(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """`box_segment` an axis a numpy call, on (6, N) arrays: for large batches (h (3, N)
+    or (3, 1)), whose (3, 6, N) arrays would leave the cache."""
+    n = p0.shape[1]
+    t = np.empty((6, n))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv = 1.0 / d  # +-inf on a face-parallel axis: its breakpoints go to the ends or NaN
+        for i in range(3):
+            np.multiply(h[i] - p0[i], inv[i], out=t[2 * i])
+            np.multiply(-h[i] - p0[i], inv[i], out=t[2 * i + 1])
+    np.fmax(t, 0.0, out=t)  # NaN (0/0) -> 0
+    np.fmin(t, 1.0, out=t)
+    # f'(t) / 2 at every breakpoint.
+    slope = np.zeros((6, n))
+    x = np.empty((6, n))
+    clipped = np.empty((6, n))
+    for i in range(3):
+        np.multiply(t, d[i], out=x)
+        x += p0[i]
+        np.minimum(np.maximum(x, -h[i], out=clipped), h[i], out=clipped)
+        x -= clipped
+        x *= d[i]
+        slope += x
+    # t_lo: the largest breakpoint with f' <= 0, else the end 0; t_hi: the smallest with
+    # f' >= 0, else the end 1 (by arithmetic on the masks: np.where is slow on irregular
+    # ones).  f' is then recomputed at t_lo and t_hi, so the ends need no candidate rows:
+    # with f'(0) > 0 the zero below is clipped to 0, with f'(1) < 0 to 1.
+    np.subtract(t, slope > 0.0, out=x)
+    t_lo = np.maximum(x.max(axis=0), 0.0)
+    np.add(t, slope < 0.0, out=x)
+    t_hi = np.minimum(x.min(axis=0), 1.0)
+    s_lo = _box_slope_by_axis(p0, d, h, t_lo)
+    s_hi = _box_slope_by_axis(p0, d, h, t_hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = -s_lo / (s_hi - s_lo)  # f' is linear on [t_lo, t_hi]: its zero; NaN if f' = 0
+    np.fmax(w, 0.0, out=w)
+    np.fmin(w, 1.0, out=w)
+    ts = t_lo + (t_hi - t_lo) * w
+    f = np.zeros(n)
+    for i in range(3):
+        xi = p0[i] + ts * d[i]
+        xi -= clamp(xi, -h[i], h[i])
+        xi *= xi
+        f += xi
+    return _signed(f, p0, d, h)
+
+
+def _box_slope_by_axis(p0: np.ndarray, d: np.ndarray, h: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """`_box_slope` an axis a numpy call (the large batches' form)."""
+    s = np.zeros_like(t)
+    for i in range(3):
+        x = p0[i] + t * d[i]
+        x -= clamp(x, -h[i], h[i])
+        x *= d[i]
+        s += x
+    return s
 
 
 def _axis_sum(x: np.ndarray) -> np.ndarray:

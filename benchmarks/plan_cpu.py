@@ -5,8 +5,10 @@ still the committed one, bit for bit.
     python benchmarks/run.py --only cpu --quick    # the paper task only, one plan each, nothing written
     python benchmarks/plan_cpu.py --baseline main  # the same, against another commit
 
-Each task is planned with default settings, seed 0: the paper task (``plan(None)``), the
-work cell, the shelf (``plan(path)``) and the example cycle (``plan_cycle(path)``).  CPU
+Each task is planned as its committed plan was, seed 0: the paper task (``plan(None)``), the
+work cell (``plan(path, clearance_margin=0.01)``, the ``--margin 0.01`` of its committed
+command; the default margin plans the same motion time with another action), the shelf
+(``plan(path)``) and the example cycle (``plan_cycle(path)``).  CPU
 time is ``time.process_time`` around one plan in a warm process (imports and tables paid
 by a first plan), the median of `REPEATS`.
 
@@ -14,7 +16,7 @@ Two worker processes plan: this tree, and ``--baseline`` (default ``main``) chec
 a temporary git worktree.  They take turns plan by plan, so a change of the machine's load
 falls on both alike; the ratio is baseline / this tree.  "committed" says whether this
 tree's plan has the action and the motion time of ``benchmarks/results/<task>/result.json``
-bit for bit (the work cell's was made with ``--margin 0.01``, its scenario's own margin).
+bit for bit.
 The load average is printed: on a shared machine, CPU seconds rise with it (the cores'
 caches and turbo are shared), so compare ratios, not seconds, across tables.
 """
@@ -34,12 +36,13 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 REPEATS = 3
 
-#: Each task: its committed result folder, how it is planned, and the issue's CPU target (s).
+#: Each task: its committed result folder, its scenario, the issue's CPU target (s), and the
+#: settings its committed plan was made with (`replan.EXAMPLES`: the work cell's --margin).
 TASKS = {
-    "paper task": ("main_job", None, 0.25),
-    "work cell": ("work_cell", "examples/work_cell.yaml", 1.0),
-    "shelf": ("shelf", "examples/shelf.yaml", 3.0),
-    "example cycle": ("cycle", "examples/cycle.yaml", 10.0),
+    "paper task": ("main_job", None, 0.25, {}),
+    "work cell": ("work_cell", "examples/work_cell.yaml", 1.0, {"clearance_margin": 0.01}),
+    "shelf": ("shelf", "examples/shelf.yaml", 3.0, {}),
+    "example cycle": ("cycle", "examples/cycle.yaml", 10.0, {}),
 }
 
 #: The worker: reads a task name a line, plans it, writes one JSON line (CPU s, motion time
@@ -51,12 +54,12 @@ from optimizers.planning.planner import plan
 from optimizers.planning.cycle_planner import plan_cycle
 
 for line in sys.stdin:
-    name, path, cycle = json.loads(line)
+    name, path, cycle, kwargs = json.loads(line)
     began = time.process_time()
     if cycle:
-        p = plan_cycle(path, seed=0, progress=False)
+        p = plan_cycle(path, seed=0, progress=False, **kwargs)
     else:
-        p = plan(path, seed=0, progress=False)
+        p = plan(path, seed=0, progress=False, **kwargs)
     cpu = time.process_time() - began
     print(json.dumps({"cpu": cpu, "motion_s": float(p.trajectory.duration),
                       "action": np.asarray(p.action).astype(float).tolist()}), flush=True)
@@ -73,8 +76,8 @@ class Worker:
                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE)
 
     def plan(self, task: str) -> dict:
-        _, path, _ = TASKS[task]
-        self.process.stdin.write(json.dumps([task, path, task == "example cycle"]) + "\n")
+        _, path, _, kwargs = TASKS[task]
+        self.process.stdin.write(json.dumps([task, path, task == "example cycle", kwargs]) + "\n")
         self.process.stdin.flush()
         line = self.process.stdout.readline()
         if not line:
@@ -151,9 +154,10 @@ def table(rows: list[dict], commit: str | None) -> str:
     load = os.getloadavg()
     against = f"baseline {commit}" if commit else "no baseline"
     return (f"CPU seconds (`time.process_time`) of one plan, median of {len(rows[0]['times']['here'])} "
-            f"after a warm-up plan, seed 0, default settings; {against}, planned in turns with this tree "
-            f"in a second process; load average {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} (1, 5, "
-            f"15 min) on {os.cpu_count()} cores at the end.\n\n" + "\n".join(lines) + "\n")
+            f"after a warm-up plan, seed 0, the committed plans' settings; {against}, planned in turns "
+            f"with this tree in a second process; load average {load[0]:.1f} / {load[1]:.1f} / "
+            f"{load[2]:.1f} (1, 5, 15 min) on {os.cpu_count()} cores at the end.\n\n"
+            + "\n".join(lines) + "\n")
 
 
 def run(quick: bool = False, baseline: str | None = "main") -> str:

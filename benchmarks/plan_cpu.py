@@ -45,11 +45,13 @@ TASKS = {
     "example cycle": ("cycle", "examples/cycle.yaml", 10.0, {}),
 }
 
-#: The worker: reads a task name a line, plans it, writes one JSON line (CPU s, motion time
-#: s, the float32 action as floats).  Run with the tree under test first on sys.path.
+#: The worker: reads a task a line, plans it, writes one JSON line (CPU s, motion time s, the
+#: float32 action as floats, and where its code came from).  Run in the tree under test
+#: (``python -c`` puts the working directory first on sys.path, before PYTHONPATH).
 WORKER = r"""
 import json, sys, time
 import numpy as np
+import optimizers
 from optimizers.planning.planner import plan
 from optimizers.planning.cycle_planner import plan_cycle
 
@@ -61,7 +63,7 @@ for line in sys.stdin:
     else:
         p = plan(path, seed=0, progress=False, **kwargs)
     cpu = time.process_time() - began
-    print(json.dumps({"cpu": cpu, "motion_s": float(p.trajectory.duration),
+    print(json.dumps({"cpu": cpu, "motion_s": float(p.trajectory.duration), "code": optimizers.__file__,
                       "action": np.asarray(p.action).astype(float).tolist()}), flush=True)
 """
 
@@ -71,18 +73,23 @@ class Worker:
     optimizers)."""
 
     def __init__(self, tree: Path) -> None:
-        env = {**os.environ, "PYTHONPATH": str(tree), "OMP_NUM_THREADS": "1"}
-        self.process = subprocess.Popen([sys.executable, "-c", WORKER], cwd=ROOT, env=env, text=True,
+        self.tree = Path(tree).resolve()
+        env = {**os.environ, "PYTHONPATH": str(self.tree), "OMP_NUM_THREADS": "1"}
+        self.process = subprocess.Popen([sys.executable, "-c", WORKER], cwd=self.tree, env=env, text=True,
                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE)
 
     def plan(self, task: str) -> dict:
         _, path, _, kwargs = TASKS[task]
+        path = None if path is None else str(ROOT / path)  # this tree's example, whoever plans it
         self.process.stdin.write(json.dumps([task, path, task == "example cycle", kwargs]) + "\n")
         self.process.stdin.flush()
         line = self.process.stdout.readline()
         if not line:
             raise RuntimeError(f"the worker planning {task} died (exit {self.process.wait()})")
-        return json.loads(line)
+        out = json.loads(line)
+        if not Path(out["code"]).resolve().is_relative_to(self.tree):
+            raise RuntimeError(f"the worker of {self.tree} ran the code of {out['code']}")
+        return out
 
     def close(self) -> None:
         self.process.stdin.close()
@@ -123,8 +130,10 @@ def measure(tasks: list[str], repeats: int, baseline: str | None) -> tuple[list[
                         w.plan(task)
                     times = {k: [] for k in workers}
                     last = {}
-                    for _ in range(repeats):
-                        for k, w in workers.items():  # in turns: the same load on both
+                    for turn in range(repeats):
+                        # In turns, each first every other time: the same load on both.
+                        order = list(workers.items())
+                        for k, w in (order if turn % 2 == 0 else order[::-1]):
                             last[k] = w.plan(task)
                             times[k].append(last[k]["cpu"])
                     rows.append({"task": task, "times": times, "plan": last["here"],

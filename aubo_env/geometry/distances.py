@@ -23,8 +23,13 @@ __all__ = ["ball_clearances", "box_box_distances", "box_cylinder_distances", "bo
 
 
 def dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Dot products along the first axis (3, ...): written out, three times faster than einsum."""
-    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+    """Dot products along the first axis (3, ...): written out, three times faster than einsum.
+    The three products in one call, then ``(p0 + p1) + p2``: the sums of the written-out form,
+    in its order (bit for bit), in three calls instead of five."""
+    p = u * v
+    s = p[0] + p[1]
+    s += p[2]
+    return s
 
 
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, length=None) -> np.ndarray:

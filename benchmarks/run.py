@@ -5,6 +5,7 @@
     python benchmarks/run.py --only rescore   # the kept models' figures; exit 1 when one moved
     python benchmarks/run.py --only replan    # the committed examples planned again; exit 1 when one moved
     python benchmarks/run.py --only cycle-suite   # every cycle of examples/cycles/, default settings
+    python benchmarks/run.py --only cpu       # CPU seconds a plan, against main's code and the targets
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import gap  # noqa: E402
 import jerk_tcp  # noqa: E402
 import league  # noqa: E402
 import main_job  # noqa: E402
+import plan_cpu  # noqa: E402
 import plan_many_speed  # noqa: E402
 import plan_quality  # noqa: E402
 import polish_cap  # noqa: E402
@@ -64,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("throughput", "plans", "quality", "main", "gap", "league", "warm",
                                            "cycle", "cycle-suite", "cells", "threshold", "cap", "rescore",
                                            "replan", "envs", "recheck", "many", "jerk", "zones", "anytime",
-                                           "fast"),
+                                           "fast", "cpu"),
                         help="run one benchmark")
     parser.add_argument("--full", action="store_true",
                         help="the league at the standard CEC budgets and 30 runs (days on two cores)")
@@ -162,7 +164,9 @@ def main(argv: list[str] | None = None) -> int:
              cycle_zones.run),
             ("anytime", "anytime", "## Anytime: the best strict plan within a time limit", anytime.run),
             ("fast", "fast_path", "## The fast path: a stored plan polished, against the full pipeline, on "
-             "fresh tasks", fast_path.run)):
+             "fresh tasks", fast_path.run),
+            ("cpu", "plan_cpu", "## CPU seconds a plan: this tree against main's code, and the targets",
+             plan_cpu.run)):
         if args.only in (None, only):
             emit(name, f"{title}\n\n" + run(args.quick), args.quick)
     return 1 if moved else 0

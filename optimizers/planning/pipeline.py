@@ -37,8 +37,6 @@ object pickles.
 
 from __future__ import annotations
 
-from functools import partial
-
 import numpy as np
 
 from aubo_env.motion.modes import base_offsets, bump_basis, sine_basis
@@ -61,7 +59,6 @@ CLEARANCE_MARGIN = 0.001
 #: (benchmarks/results/warm_start.md).
 REFINE_WITHIN = 1.5
 
-
 #: Independent runs of the default pipeline (`make_pipeline`),
 #: each with an equal share of the budget, polished; the best is kept.  With the polish a
 #: short run plans as well as a long one along its way round, and which way round a run
@@ -81,9 +78,8 @@ RESTARTS = 3
 #: where its third run plans 1.3271 s.
 AGREE = 1e-5
 
-#: Candidates the polish may offer (each one episode): the first keeps POLISH_DELTA (m) above
-#: the margins at the sampled instants; one the certified check refuses is polished again
-#: with POLISH_DELTA_STEP more.  The paper and the hard tasks' first candidates pass.
+#: Candidates the polish may offer (each one episode): the first keeps POLISH_DELTA (m) above the
+#: margins at the samples; one the certified check refuses, again with POLISH_DELTA_STEP more.
 POLISH_TRIES = 3
 POLISH_DELTA, POLISH_DELTA_STEP = 0.001, 0.0005
 
@@ -109,11 +105,9 @@ class PlanPipeline(AskTell):
     """
 
     name = "pipeline"
-    #: Whether the search ends after a taken warm start's polish, when the polish certified
-    #: a faster plan (the fast path, `optimizers.learn.fast`); else the runs follow.
+    #: End after a taken warm start's polish when it gains (the fast path, `optimizers.learn.fast`).
     stop_after_warm: bool = False
-    #: A ``time.monotonic()`` instant after which a polish ends its solves (set by the
-    #: driver's ``deadline``; None: none).
+    #: A ``time.monotonic()`` instant at which a polish ends its solves (the driver's deadline).
     polish_deadline: float | None = None
 
     def __init__(self, start: np.ndarray, goal: np.ndarray, num_via_points: int = NUM_VIA_POINTS,
@@ -358,8 +352,9 @@ class PlanPipeline(AskTell):
             return (self.actions(self._warm[None]) + 1.0) / 2.0
         if self._polish_offsets is not None:  # the polish's candidate, alone
             tag = {"run": self._run, **({"of": "warm start"} if self._polish_first else {})}
-            candidate = polish_tries(partial(self.polish.candidate, deadline=self.polish_deadline),
-                                     self._polish_offsets, self._polish_delta,
+            candidate_of = self.polish.candidate if self.polish_deadline is None else (
+                lambda offsets, delta: self.polish.candidate(offsets, delta, deadline=self.polish_deadline))
+            candidate = polish_tries(candidate_of, self._polish_offsets, self._polish_delta,
                                      self._run_tries(), POLISH_TRIES, POLISH_DELTA_STEP, self.polish_record,
                                      tag)
             # No candidate: the best is asked again (one episode), and the polish ends.
@@ -430,10 +425,10 @@ class PlanPipeline(AskTell):
             self._polish_first, self._polish_done = False, False
             gained = self._own_best_f < self._warm_cost
             self._warm_cost = min(self._warm_cost, self._own_best_f)
-            if self.stop_after_warm and gained:
+            if self.stop_after_warm and gained:  # then nothing is left: minimize stops
                 self.converged = (f"fast path: the warm start polished to {self._own_best_f:.4f} s in "
                                   f"{self.evaluations} evaluations; no run")
-                self.batch_size = self.budget + 1  # nothing left: minimize stops
+                self.batch_size = self.budget + 1
                 return
             self._start_run()
             return

@@ -358,12 +358,13 @@ def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fract
                        {"type": "ineq", "fun": clearance_fun, "jac": clearance_jac}]
         if lines:
             constraints.append({"type": "ineq", "fun": lines_fun, "jac": lines_jac})
-        speed_rows = None if tcp is None else tcp.constraint(q_knots, z[-1], full, n_z)
-        if speed_rows is not None:
-            constraints.append(speed_rows)
-        speed_rows = None if tcp is None else tcp.constraint(q_knots, z[-1], full, n_z)
-        if speed_rows is not None:
-            constraints.append(speed_rows)
+        # The TCP rows enter twice: SLSQP then weighs them twice in its steps.  Entered once,
+        # measured (2026-12-24, benchmarks/jerk_tcp.py): the work cell at 1 m/s planned 2.1044 s
+        # for 1.3793 s, the example cycle at 0.5 m/s 19.0014 s for 17.5984 s; the rest the same.
+        for _ in range(2):
+            speed_rows = None if tcp is None else tcp.constraint(q_knots, z[-1], full, n_z)
+            if speed_rows is not None:
+                constraints.append(speed_rows)
 
         trials[0], accepted[0] = 0, None
         centre = z[:-1]

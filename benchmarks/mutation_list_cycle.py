@@ -1,0 +1,27 @@
+"""Mutations of the cycle layer's files (`aubo_env/cycle/`) added since the list split:
+fly-by zones.  `mutation_list.py` adds them to MUTATIONS."""
+
+from __future__ import annotations
+
+from mutation import Mutation
+
+CYCLE_MUTATIONS = [
+    # Fly-by zones (issue 35): the episode holds a zoned knot within its zone; refusals.
+    Mutation("the episode lets a zoned knot leave its zone", "aubo_env/cycle/episode.py",
+             "            off_zone = zone > ZONE_SLACK\n", "            off_zone = zone > np.inf\n",
+             ("tests/cycle/test_zones.py::test_the_episode_holds_a_zoned_knot_within_its_zone",)),
+    Mutation("zones that reach their neighbour accepted", "aubo_env/cycle/zones.py",
+             "                if gap < room:\n", "                if gap < 0.0:\n",
+             ("tests/cycle/test_zones.py::test_a_zone_that_reaches_the_next_point_or_its_zone_is_refused",
+              "tests/cycle/test_zones.py::test_a_joint_zone_wider_than_the_gap_to_its_neighbour_is_refused")),
+    Mutation("a zone's box passes the joint limits", "aubo_env/cycle/zones.py",
+             "        return Zone(point.index, \"joints\", 0.0, angle, q, tcp, np.minimum(ZONE_SLACK * angle, room))\n",
+             "        return Zone(point.index, \"joints\", 0.0, angle, q, tcp, np.full(6, ZONE_SLACK * angle))\n",
+             ("tests/cycle/test_zones.py::test_each_joint_alone_at_its_box_edge_stays_within_the_zone_and_the_limits",)),
+    Mutation("a zone's passage re-checked at its knot alone", "aubo_env/cycle/passages.py",
+             "            ratios = zone.ratio(q)\n", "            ratios = zone.ratio(q) * 0.0 + zone.ratio(traj.knots[knot])\n",
+             ("tests/cycle/test_zones.py::test_a_planned_pose_zone_is_passed_within_it_at_1_ms",)),
+    Mutation("the relaxed bound keeps a zoned knot", "aubo_env/cycle/legs.py",
+             "        out[list(self.zones)] = False\n", "        pass\n",
+             ("tests/cycle/test_zones.py::test_the_relaxed_bound_leaves_a_zoned_knot_out",)),
+]

@@ -146,26 +146,31 @@ def box_segment(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
     x -= np.minimum(np.maximum(x, -hh), hh)
     x *= d[:, None]
     slope = _axis_sum(x)
-    # t_lo: the largest breakpoint with f' <= 0, else the end 0; t_hi: the smallest with
-    # f' >= 0, else the end 1 (by arithmetic on the masks: np.where is slow on irregular
-    # ones).  f' is then recomputed at t_lo and t_hi, so the ends need no candidate rows:
-    # with f'(0) > 0 the zero below is clipped to 0, with f'(1) < 0 to 1.
-    x = x[0]
-    np.subtract(t, slope > 0.0, out=x)
-    t_lo = np.maximum(x.max(axis=0), 0.0)
-    np.add(t, slope < 0.0, out=x)
-    t_hi = np.minimum(x.min(axis=0), 1.0)
-    s_lo = _box_slope(p0, d, h, t_lo)
-    s_hi = _box_slope(p0, d, h, t_hi)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = -s_lo / (s_hi - s_lo)  # f' is linear on [t_lo, t_hi]: its zero; NaN if f' = 0
-    np.fmax(w, 0.0, out=w)
-    np.fmin(w, 1.0, out=w)
-    ts = t_lo + (t_hi - t_lo) * w
+    ts = _slope_zero(t, slope, x[0], lambda at: _box_slope(p0, d, h, at))
     xi = p0 + ts * d
     xi -= clamp(xi, -h, h)
     xi *= xi
     return _signed(_axis_sum(xi), p0, d, h)
+
+
+def _slope_zero(t: np.ndarray, slope: np.ndarray, scratch: np.ndarray, slope_at) -> np.ndarray:
+    """The segment parameter (N,) of the least squared distance, from the breakpoints ``t``
+    (6, N) and f'/2 there (``slope``; ``scratch`` a (6, N) array to overwrite): t_lo, the
+    largest breakpoint with f' <= 0, else the end 0; t_hi, the smallest with f' >= 0, else
+    the end 1 (by arithmetic on the masks: np.where is slow on irregular ones); then the
+    zero of f', linear between them, from ``slope_at(t)`` (f'/2 at (N,) parameters).  So
+    the ends need no candidate rows: with f'(0) > 0 the zero is clipped to 0, with
+    f'(1) < 0 to 1."""
+    np.subtract(t, slope > 0.0, out=scratch)
+    t_lo = np.maximum(scratch.max(axis=0), 0.0)
+    np.add(t, slope < 0.0, out=scratch)
+    t_hi = np.minimum(scratch.min(axis=0), 1.0)
+    s_lo, s_hi = slope_at(t_lo), slope_at(t_hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = -s_lo / (s_hi - s_lo)  # NaN if f' = 0 throughout
+    np.fmax(w, 0.0, out=w)
+    np.fmin(w, 1.0, out=w)
+    return t_lo + (t_hi - t_lo) * w
 
 
 def _signed(f: np.ndarray, p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -202,21 +207,7 @@ def _box_segment_by_axis(p0: np.ndarray, d: np.ndarray, h: np.ndarray) -> np.nda
         x -= clipped
         x *= d[i]
         slope += x
-    # t_lo: the largest breakpoint with f' <= 0, else the end 0; t_hi: the smallest with
-    # f' >= 0, else the end 1 (by arithmetic on the masks: np.where is slow on irregular
-    # ones).  f' is then recomputed at t_lo and t_hi, so the ends need no candidate rows:
-    # with f'(0) > 0 the zero below is clipped to 0, with f'(1) < 0 to 1.
-    np.subtract(t, slope > 0.0, out=x)
-    t_lo = np.maximum(x.max(axis=0), 0.0)
-    np.add(t, slope < 0.0, out=x)
-    t_hi = np.minimum(x.min(axis=0), 1.0)
-    s_lo = _box_slope_by_axis(p0, d, h, t_lo)
-    s_hi = _box_slope_by_axis(p0, d, h, t_hi)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        w = -s_lo / (s_hi - s_lo)  # f' is linear on [t_lo, t_hi]: its zero; NaN if f' = 0
-    np.fmax(w, 0.0, out=w)
-    np.fmin(w, 1.0, out=w)
-    ts = t_lo + (t_hi - t_lo) * w
+    ts = _slope_zero(t, slope, x, lambda at: _box_slope_by_axis(p0, d, h, at))
     f = np.zeros(n)
     for i in range(3):
         xi = p0[i] + ts * d[i]

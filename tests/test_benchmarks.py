@@ -38,3 +38,13 @@ def test_each_benchmark_runs_at_tiny_size_and_prints_its_table(name):
     assert done.returncode == 0, done.stderr
     for text in PRINTS[name]:
         assert text in done.stdout, f"{name}: {text!r} not printed"
+
+
+def test_every_mutation_finds_its_text_exactly_once():
+    """benchmarks/mutations.py breaks the code at each mutation's exact text: a text the
+    code no longer holds (moved, reworded) would silently test nothing."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from mutation_list import MUTATIONS
+
+    lost = [m.name for m in MUTATIONS if (ROOT / m.path).read_text().count(m.old) != 1]
+    assert lost == []

@@ -24,4 +24,13 @@ CYCLE_MUTATIONS = [
     Mutation("the relaxed bound keeps a zoned knot", "aubo_env/cycle/legs.py",
              "        out[list(self.zones)] = False\n", "        pass\n",
              ("tests/cycle/test_zones.py::test_the_relaxed_bound_leaves_a_zoned_knot_out",)),
+    # The cycle's legs' polish goes on from a cut solve's clean best (issue 35, its speed).
+    Mutation("a resumed polish restarts each failed solve", "optimizers/planning/polish.py",
+             "            if resume and ok and best is not None and best[1] == float(new[-1]) and new[-1] <= z[-1]:\n",
+             "            if False:\n",
+             ("tests/planning/test_polish.py::test_a_resumed_polish_goes_on_from_a_cut_solves_clean_best",)),
+    Mutation("the cycle's legs polished without resuming", "optimizers/planning/cycle_polish.py",
+             "    def __init__(self, episode, timed: bool = True, resume: bool = True) -> None:\n",
+             "    def __init__(self, episode, timed: bool = True, resume: bool = False) -> None:\n",
+             ("tests/planning/test_cycle_polish.py::test_a_legs_polish_goes_on_from_a_cut_solves_clean_best",)),
 ]

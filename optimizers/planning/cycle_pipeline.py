@@ -90,8 +90,9 @@ DETOUR_WIDTH = 0.5
 #: The least batch of each stage kind: BKA's population; CMA-ES's is `CyclePipeline.popsize`.
 BKA_POP = 30
 #: A stage ends once this many batches in a row have not improved its leg's feasible best:
-#: it has converged there (a leg still without a feasible way searches on).
-STALL_BATCHES = 8
+#: it has converged there (a leg still without a feasible way searches on).  With 8 the
+#: suite's cycles planned the same times on twice the episodes.
+STALL_BATCHES = 4
 #: A leg whose polished base motion is within this fraction of its relaxed bound
 #: (`relaxed_bounds`) skips its search stages: little is left.
 BOUND_WITHIN = 0.01

@@ -12,7 +12,9 @@ retreat line as a constraint (the TCP within ``line_slack * tolerance`` of it, l
 instants and more).  A fly-by zone's knot is free too, within its box, its passage held
 by the zone's own smooth measures at the knot's instant (`Zone.measures`, within
 `ZONE_SLACK` of the zone, less `LINE_ROOM`).  The candidate is a leg block like any
-other, scored by the episode.
+other, scored by the episode.  A failed solve's clean best starts the next solve
+(``resume`` of `polish_map`): on the cycle suite that planned the example cycle 5.3712 s
+for 5.3836, its shelf cycle 5.3347 for 5.4121, the others the same or within 0.1%.
 """
 
 from __future__ import annotations
@@ -38,8 +40,11 @@ class LegPolisher:
     cell, margins (the episode's check: obstacle and floor ``margin``, own pairs
     ``self_margin``; m) and lines."""
 
-    def __init__(self, episode, timed: bool = True) -> None:
+    def __init__(self, episode, timed: bool = True, resume: bool = True) -> None:
         self.episode = episode
+        #: Whether a failed solve's clean best starts the next solve (``resume`` of
+        #: `polish_map`; the module docstring gives the gain).
+        self.resume = bool(resume)
         #: Whether the polish searches the leg's timing values too (each section's share of
         #: its time), beside its via points.
         self.timed = bool(timed)
@@ -113,15 +118,13 @@ class LegPolisher:
         def certify(z: np.ndarray, w: np.ndarray | None = None) -> bool:  # the episode's own verdict
             return bool(episode.evaluate_leg(leg, as_block(z, w)[None])["feasible"][0])
 
-        found, stats = polish_map(cell, knot_map, z0, (-inside, inside), self.margins, delta=delta,
-                                  fractions=fractions, lines=tuple(lines), certify=certify, timing=timing,
-                                  stop_shares=layout.stop_shares)
+        same = {"delta": delta, "resume": self.resume, "fractions": fractions, "lines": tuple(lines),
+                "certify": certify, "stop_shares": layout.stop_shares}
+        found, stats = polish_map(cell, knot_map, z0, (-inside, inside), self.margins, timing=timing, **same)
         if found is None and timed:
             # From a start far off its lines SLSQP can stall with the timing free (the test
             # cycle's base with 0.2 rad modes): the via points alone, the timing held.
-            again, more = polish_map(cell, knot_map, z0, (-inside, inside), self.margins, delta=delta,
-                                     fractions=fractions, lines=tuple(lines), certify=certify,
-                                     stop_shares=layout.stop_shares)
+            again, more = polish_map(cell, knot_map, z0, (-inside, inside), self.margins, **same)
             return (None if again is None else as_block(again)), _added(stats, more)
         if found is None:
             return None, stats

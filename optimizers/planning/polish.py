@@ -137,7 +137,7 @@ def polish(scenario, knots: np.ndarray, margins: np.ndarray, box: tuple | None =
 def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins: np.ndarray,
                delta: float = DELTA, trust: float = TRUST, outer: int = OUTER,
                fractions: np.ndarray | None = None, lines: tuple = (), certify=None, timing=None,
-               stop_shares=None, deadline: float | None = None) -> tuple:
+               stop_shares=None, deadline: float | None = None, resume: bool = False) -> tuple:
     """`polish` over the free rows z (P, 6) of ``knot_map``, from ``z0``, within
     ``box`` (low, high) (P, 6); ``fractions`` (N-1,): each segment's share of the motion
     time (held; default equal); ``lines``: `LineRows` kept as constraints (checked at
@@ -156,6 +156,11 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     stops at its last accepted step, which is checked as any solve's end, and no solve
     starts after it (the planner's time limit).
 
+    ``resume``: a failed solve (at its iteration or trial cap) whose end is clean and the
+    best so far starts the next solve, instead of its own start (the cycle's legs: on the
+    suite as fast or faster, `LegPolisher`).  The single motion keeps the restart: its
+    committed plans and tables were measured with it.
+
     BLAS keeps to one thread here, as in [`minimize`][optimizers.search.driver.minimize]'s loop, which
     the pipelines call it from: SLSQP's least-squares steps round differently on two
     threads, and a solve on the edge of stalling can end elsewhere.  So a polish called
@@ -164,11 +169,11 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
 
     with threadpool_limits(limits=1, user_api="blas"):
         return _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines,
-                           certify, timing, stop_shares, deadline)
+                           certify, timing, stop_shares, deadline, resume)
 
 
 def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fractions, lines, certify,
-                timing=None, stop_shares=None, deadline=None):
+                timing=None, stop_shares=None, deadline=None, resume=False):
     from scipy.optimize import minimize as scipy_minimize  # its import is a second: paid when used
 
     began = time.perf_counter()
@@ -408,6 +413,8 @@ def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fract
             if failures >= MAX_FAILURES:
                 break
             trust *= 0.5
+            if resume and ok and best is not None and best[1] == float(new[-1]) and new[-1] <= z[-1]:
+                z = new
             continue
         failures = 0
         settled = ok and abs(new[-1] - z[-1]) < 1e-4 * z[-1]

@@ -91,9 +91,10 @@ def test_the_branch_probes_take_a_quarter_of_the_time_limit(clock, monkeypatch):
     batches of 30; the winner's legs share the 30 s left by their budgets."""
     from test_cycle import _pass_pose_cycle
 
-    from optimizers.planning import branches
+    from optimizers.planning import branches, cycle_pipeline
 
     monkeypatch.setattr(branches, "CYCLE_PROBE_BAND", np.inf)
+    monkeypatch.setattr(cycle_pipeline, "STALL_BATCHES", 10**9)  # the time alone ends each stage
     plan = plan_cycle(_pass_pose_cycle(obstacles=[]), budget=16_000, progress=False, time_limit=40.0)
     assert plan.ik["probe_episodes"] == 1 + 9 * 30
     budgets = plan.settings["leg_budgets"]

@@ -19,10 +19,9 @@ from aubo_env.motion.trajectory import CubicTrajectory
 from optimizers.planning.cycle_polish import LegPolisher
 
 MARGIN = 0.001
-#: Each polished leg's time over its start's from the 4,500-episode search, at most (0.8824
-#: and 0.6462 measured; the second leg's lines hold it: with room for the full tolerance
-#: instead of the search's slack the episode refuses its solves, and it ends at 0.8217).
-LEG_RATIOS = (0.887, 0.650)
+#: Each polished leg's time over its start's from the 4,500-episode search, at most (0.3644
+#: and 0.5539 measured, 4.6886 -> 1.7086 s and 3.2490 -> 1.7997 s).
+LEG_RATIOS = (0.370, 0.560)
 
 
 @pytest.fixture(scope="module")
@@ -78,9 +77,8 @@ def test_the_legs_map_is_its_decoding(episode):
 
 def test_a_polished_leg_is_clear_by_pybullet_and_on_its_lines_every_millisecond(episode, feasible_search):
     """From the search's feasible legs: each polished leg is feasible, faster than its
-    start by what was measured (0.8824 and 0.6462 of its time: 3.6154 -> 3.1904 s, 2.7861
-    -> 1.8003 s), clear of the margin by PyBullet at 1 ms, within its lines' tolerance at
-    1 ms, its timing values (searched too) inside their box."""
+    start by what was measured (`LEG_RATIOS`), clear of the margin by PyBullet at 1 ms,
+    within its lines' tolerance at 1 ms, its timing values (searched too) inside their box."""
     import gymnasium as gym
 
     polisher = LegPolisher(episode)
@@ -203,3 +201,20 @@ def test_the_polish_with_the_timing_values_free_beats_the_via_points_alone():
         assert out["feasible"][0]
         times.append(float(out["duration"][0]))
     assert times[0] < 1.150 and times[1] > 1.200
+
+
+def test_a_legs_polish_goes_on_from_a_cut_solves_clean_best(episode, feasible_search, monkeypatch):
+    """Every solve cut at 10 SLSQP iterations (each ends at its cap, a failed solve): the
+    leg's polish, as the pipeline makes it, starts its next solve at the last one's clean
+    best, and ends faster than one that restarts each solve from the same start
+    (``resume=False``): 1.7867 s against 2.1124 s measured (0.846), by the episode."""
+    import optimizers.planning.polish as polish
+
+    monkeypatch.setattr(polish, "MAX_ITER", 10)
+    block = np.asarray(feasible_search.x, dtype=float)[episode.slices[0]]
+    cost = {}
+    for polisher in (LegPolisher(episode), LegPolisher(episode, resume=False)):
+        found, _ = polisher.candidate(0, block)
+        assert found is not None
+        cost[polisher.resume] = episode.evaluate_leg(0, found[None])["cost"][0]
+    assert cost[True] < 0.9 * cost[False]

@@ -109,12 +109,15 @@ def clock(monkeypatch):
     return now
 
 
-def test_each_leg_and_stage_gets_its_share_of_the_time(clock):
+def test_each_leg_and_stage_gets_its_share_of_the_time(clock, monkeypatch):
     """A deadline of 98.5 s, one second a batch, budgets 24,000, 24,000 and 50,000 (never
     the limit).  Leg 1: 98.5 x 24/98 = 24.12 s; its stages 0.1, then 0.3/0.9 and the rest of
     the time left, each ending at the first batch past its end: ceil(2.412) = 3 batches,
     ceil((24.12 - 3) / 3) = 8, ceil(24.12 - 11) = 14: 25.  Leg 2: (98.5 - 25) x 24/74 =
     23.84 s: 3, 7 and 14 batches, 24.  Leg 3: the 49.5 s left, 50 batches."""
+    from optimizers.planning import cycle_pipeline
+
+    monkeypatch.setattr(cycle_pipeline, "STALL_BATCHES", 10**9)  # the time alone ends each stage
     opt, fn = _run(TIMED_LEGS, 98_000, deadline=98.5, clock=clock)
     per_leg = [sum(legs == {i} for legs in fn.legs) for i in range(3)]
     assert per_leg == [25, 24, 50] and len(fn.legs) == 99

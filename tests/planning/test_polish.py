@@ -284,3 +284,32 @@ def test_a_polish_from_its_own_result_ends_at_its_first_step(acceleration, dist)
     again, stats = polish(scenario, polished, np.zeros(3))
     assert stats.solves == 1 and stats.iterations <= 2
     np.testing.assert_allclose(again, polished, atol=1e-12, rtol=0)
+
+
+def test_a_resumed_polish_goes_on_from_a_cut_solves_clean_best(monkeypatch):
+    """Free space, the start 1.5 rad out of its way, a trust region wider than the joints'
+    range and every solve cut at 2 SLSQP iterations (each ends at its cap: a failed solve,
+    two end the polish): restarted, the second solve starts where the first did and ends
+    where it ended (1.44 s measured); resumed (the cycle's legs), it starts at the first's
+    clean end and gets near the least time (0.73 s; 0.69 s uncut).  Times by the episode's
+    own timing."""
+    import optimizers.planning.polish as polish_module
+    from aubo_env.kinematics.robot import JointLimits
+    from optimizers.planning.spline_rows import KnotMap
+
+    start = np.deg2rad([0.0, 0.0, 90.0, 0.0, 90.0, 0.0])
+    goal = start + np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    scenario = Scenario(start, goal, [], link_radius=0.05)
+    knots = np.vstack([start, start + np.array([[1 / 3], [2 / 3]]) * (goal - start), goal])
+    knots[1:-1, 3] += 1.5
+    knots[1:-1, 5] -= 1.5
+    monkeypatch.setattr(polish_module, "MAX_ITER", 2)
+    knot_map, lim = KnotMap.inner(knots), JointLimits()
+    box = (np.broadcast_to(-lim.position, (2, 6)), np.broadcast_to(lim.position, (2, 6)))
+    took = {}
+    for resume in (False, True):
+        z, stats = polish_module.polish_map(scenario, knot_map, knots[1:-1], box, np.zeros(3), trust=10.0,
+                                            resume=resume)
+        assert z is not None and stats.solves == 2
+        took[resume] = _least_time(knot_map.knots(z), lim)
+    assert took[True] < 0.6 * took[False]

@@ -239,10 +239,11 @@ def run(quick: bool = False, workers: int = 2) -> str:
     seeds3 = (0,) if quick else SEEDS
     with ProcessPoolExecutor(workers) as pool:
         three = list(pool.map(three_points, seeds3))
-    text += ["", "The relaxed bound: each joint alone through its values at the legs' fixed knots (pass "
-             "points, line knots), stopping where it turns back, plus the dwells; 'ratio to it' is the "
-             "cycle time over it. 'joint CPU': time.process_time of one plan after a warm-up plan, same "
-             "process. The three-point cycle (tests/helpers.py::three_point_cycle, default settings):", "",
+    text += ["", "The relaxed bound: the joints through their values at the legs' fixed knots (pass "
+             "points, line knots), each stopping where it turns back, all at a knot at one instant, "
+             "plus the dwells; 'ratio to it' is the cycle time over it. 'joint CPU': time.process_time "
+             "of one plan after a warm-up plan, same process. The three-point cycle "
+             "(tests/helpers.py::three_point_cycle, default settings):", "",
              markdown_table(["seed", "cycle (s)", "relaxed bound (s)", "ratio", "stops' bound (s)", "CPU (s)",
                              "episodes used"],
                             [[r["seed"], f"{r['cycle_s']:.4f}", f"{r['relaxed_s']:.4f}",

@@ -10,8 +10,9 @@ its own:
   budget (``BUDGET_PER_LEG`` episodes a leg), seed 0, after a warm-up plan of the same
   cycle at a small budget (imports, caches); its CPU seconds (``time.process_time``) and
   the episodes it used.
-* **The bounds**: the relaxed bound (``plan.relaxed_bound_s``: each joint alone through the
-  legs' fixed knots, stopping where it turns back, plus the dwells) and its ratio; the
+* **The bounds**: the relaxed bound (``plan.relaxed_bound_s``: the joints through the legs'
+  fixed knots, each stopping where it turns back, all at a knot at one instant, plus the
+  dwells) and its ratio; the
   stop-to-stop bound (``plan.bound_s``).
 * **Stop at every point**: ``benchmarks/cycle.py``'s ``stop_everywhere`` at the same
   budget and seed: each free motion planned alone by the single-motion pipeline, each line
@@ -189,8 +190,9 @@ def run(quick: bool = False, workers: int = 2) -> str:
             f"{np.median(gains) if gains else np.nan:.1%}. Strict plans: {strict} of {len(files)} "
             f"({'every plan strict' if strict == len(files) else 'not every plan strict'}).",
             "",
-            "'relaxed bound': each joint alone through its values at the legs' fixed knots (pass points, "
-            "line knots), stopping where it turns back, plus the dwells; it ignores obstacles. "
+            "'relaxed bound': the joints through their values at the legs' fixed knots (pass points, "
+            "line knots), each stopping where it turns back, all at a knot at one instant, plus the "
+            "dwells; it ignores obstacles. "
             "'stop-to-stop bound': each leg rest to rest from stop to stop, plus the dwells. 'CPU': "
             "time.process_time of the plan. 'PyBullet min clearance': obstacles and floor, every 1 ms. "
             "'strict': PyBullet's clearances at least their margins and every line within its tolerance "

@@ -33,4 +33,12 @@ CYCLE_MUTATIONS = [
              "    def __init__(self, episode, timed: bool = True, resume: bool = True) -> None:\n",
              "    def __init__(self, episode, timed: bool = True, resume: bool = False) -> None:\n",
              ("tests/planning/test_cycle_polish.py::test_a_legs_polish_goes_on_from_a_cut_solves_clean_best",)),
+    # The relaxed bound: the joints pass each knot at one instant (issue 35).
+    Mutation("the relaxed bound with each joint alone", "aubo_env/cycle/bounds.py",
+             "    return float((to_knot + from_knot).max())\n", "    return float(from_knot[0])\n",
+             ("tests/cycle/test_cycle_bounds.py::test_the_joints_pass_a_knot_at_one_instant_as_brute_force_says",)),
+    Mutation("the relaxed bound stops at every knot", "aubo_env/cycle/bounds.py",
+             "    return np.where(d < v**2 / (2.0 * a), np.sqrt(2.0 * d / a), d / v + v / (2.0 * a))\n",
+             "    return np.where(d < v**2 / a, 2.0 * np.sqrt(d / a), d / v + v / a)\n",
+             ("tests/cycle/test_cycle_bounds.py::test_the_joints_pass_a_knot_at_one_instant_as_brute_force_says",)),
 ]

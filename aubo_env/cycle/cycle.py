@@ -157,8 +157,9 @@ class Cycle:
 
     def relaxed_bounds(self) -> list[float]:
         """Each leg's relaxed bound (s): each joint alone, rest to rest, through its values at
-        every fixed knot of the leg in order, stopping where it turns back
-        (`relaxed_leg_bound`).  At least [`bounds`][aubo_env.cycle.cycle.Cycle.bounds]."""
+        every fixed knot of the leg in order, stopping where it turns back, and every joint
+        at a knot at one instant (`relaxed_leg_bound`).  At least
+        [`bounds`][aubo_env.cycle.cycle.Cycle.bounds]."""
         lim = self.cell.limits
         return [relaxed_leg_bound(leg.anchors, lim.velocity, lim.acceleration, leg.fixed)
                 for leg in self.legs]

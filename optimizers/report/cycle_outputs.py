@@ -107,8 +107,8 @@ def cycle_summary(plan: CyclePlan) -> str:
              f"{plan.cycle.dwell_s:.3f} s of dwell), {plan.evaluations} evaluations, "
              f"{plan.settings['optimizer']}",
              f"  {traj.duration / plan.relaxed_bound_s:.3f}x its relaxed bound {plan.relaxed_bound_s:.4f} s "
-             "(each joint alone through the legs' fixed knots, stopping where it turns back, plus the "
-             f"dwells; the stops alone give {plan.bound_s:.4f} s)"]
+             "(the joints through the legs' fixed knots, each stopping where it turns back, all at "
+             f"a knot at one instant, plus the dwells; the stops alone give {plan.bound_s:.4f} s)"]
     if "stopped" in plan.settings:
         lines.append(f"  {plan.settings['stopped']}")
     tool = plan.scenario.tool

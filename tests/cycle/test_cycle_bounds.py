@@ -137,3 +137,76 @@ def test_the_three_point_cycle_bound_by_hand():
     leg2 = np.deg2rad(45) / 2.5964 + 2.5964 / 8.65
     assert cycle.relaxed_bounds() == pytest.approx([leg1, leg2], rel=1e-4)
     assert cycle.bounds() == pytest.approx([leg2, leg2], rel=1e-4)  # rest to rest: joint 1 alone
+
+
+def _moves():
+    """The lattice's steps: (velocity before, after, displacement in units)."""
+    return [(v, v + u, 2 * v + u) for v in range(-V_STEPS, V_STEPS + 1) for u in (-1, 0, 1)
+            if abs(v + u) <= V_STEPS]
+
+
+def _knot_steps(x0: int, knot: int, end: int, lo: int, size: int, steps: int) -> np.ndarray:
+    """One joint on the lattice from rest at ``x0`` to rest at ``end``, at ``knot`` at some
+    instant between: for each step n, the least steps in all of a motion that crosses
+    ``knot``'s value during its step n (a large number where none does)."""
+    far = 10**6
+    width = 2 * V_STEPS + 1
+    p = np.arange(size) + lo
+    to_end = np.full((size, width), far)  # least steps from (position, velocity) to rest at the end
+    frontier = np.zeros((size, width), dtype=bool)
+    frontier[end - lo, V_STEPS] = True
+    to_end[frontier] = 0
+    for m in range(1, steps):
+        back = np.zeros_like(frontier)
+        for v, v2, s in _moves():  # (p, v) -> (p + s, v2)
+            src = frontier[:, V_STEPS + v2]
+            if s >= 0:
+                back[:size - s, V_STEPS + v] |= src[s:]
+            else:
+                back[-s:, V_STEPS + v] |= src[:s]
+        back &= to_end == far
+        to_end[back] = m
+        frontier |= back
+    out = np.full(steps, far)
+    here = np.zeros((size, width), dtype=bool)
+    here[x0 - lo, V_STEPS] = True
+    for n in range(1, steps):
+        new = np.zeros_like(here)
+        for v, v2, s in _moves():
+            src = here[:, V_STEPS + v]
+            moved = np.zeros(size, dtype=bool)
+            if s >= 0:
+                moved[s:] = src[:size - s]
+            else:
+                moved[:s] = src[-s:]
+            new[:, V_STEPS + v2] |= moved
+            crossing = moved & (np.minimum(p - s, p) <= knot) & (knot <= np.maximum(p - s, p))
+            if crossing.any():
+                out[n] = min(out[n], n + int(to_end[crossing, V_STEPS + v2].min()))
+        here = new
+    return out
+
+
+def test_the_joints_pass_a_knot_at_one_instant_as_brute_force_says():
+    """Two joints, one pass point: joint 1 moves 0.2 rad before it and rests after, joint 2
+    rests before it and moves 0.2 rad after.  Each alone needs 2 sqrt(0.2 / 8) = 0.3162 s,
+    rest to rest (the knot is no turn for either).  Together, joint 1 reaches the knot no
+    sooner than 0.2 / 1.6 + 1.6 / 16 = 0.225 s from rest, and joint 2 needs as long from it
+    to rest: 0.45 s.  The lattice's least time of the pair through the knot at one step is
+    at least that (less a step: the two may cross it at two instants of that step)."""
+    values = on_lattice([0.0, 0.2])
+    anchors = np.zeros((3, 6))
+    anchors[:, 0] = [values[0], values[1], values[1]]
+    anchors[:, 1] = [values[0], values[0], values[1]]
+    bound = relaxed_leg_bound(anchors, VEL, ACC)
+    assert bound == pytest.approx(2 * (0.2 / VEL + VEL / (2 * ACC)), rel=1e-12)
+    assert through_knots_time(anchors[:, 0], VEL, ACC) == pytest.approx(2 * np.sqrt(0.2 / ACC))
+    x = np.rint(anchors[:, :2] / UNIT).astype(int)
+    room = V_STEPS * V_STEPS + 2 * V_STEPS
+    lo, hi = int(x.min()) - room, int(x.max()) + room
+    steps = 120
+    per_joint = [_knot_steps(x[0, j], x[1, j], x[2, j], lo, hi - lo + 1, steps) for j in range(2)]
+    brute = int(np.maximum(*per_joint).min()) * DT
+    assert bound <= brute + DT + 1e-9, (bound, brute)
+    # The lattice's 0.50 s is well above each joint alone (0.32 s), well below one after the other.
+    assert through_knots_time(anchors[:, 0], VEL, ACC) + 0.1 < brute < 2 * 2 * np.sqrt(0.2 / ACC)

@@ -243,7 +243,8 @@ def _relaxed_by_hand(points: list[tuple[list[float], str]], closed: bool) -> flo
     """The legs' relaxed bounds (s), added: ``points`` (degrees, kind) in order.  Each leg
     runs from stop to stop through its pass points; each joint alone from rest to rest
     through its values, stopping where it turns back (its monotone runs' bang-bang times,
-    added); the leg takes its slowest joint's time."""
+    added); the leg takes its slowest joint's time.  (That the joints pass a knot at one
+    instant binds in neither cycle tested here: tests/cycle/test_cycle_bounds.py tests it.)"""
     ring = points + [points[0]] if closed else points
     legs, current = [], [np.deg2rad(ring[0][0])]
     for degrees, kind in ring[1:]:

@@ -41,4 +41,13 @@ CYCLE_MUTATIONS = [
              "    return np.where(d < v**2 / (2.0 * a), np.sqrt(2.0 * d / a), d / v + v / (2.0 * a))\n",
              "    return np.where(d < v**2 / a, 2.0 * np.sqrt(d / a), d / v + v / a)\n",
              ("tests/cycle/test_cycle_bounds.py::test_the_joints_pass_a_knot_at_one_instant_as_brute_force_says",)),
+    # Under a TCP speed limit the polish holds the timing: the stages stall later.
+    Mutation("a cycle under a TCP limit stalls as early as any", "optimizers/planning/cycle_pipeline.py",
+             "        kwargs.setdefault(\"held_timing\", episode.cycle.cell.limits.tcp_speed is not None)\n",
+             "        kwargs.setdefault(\"held_timing\", False)\n",
+             ("tests/planning/test_cycle_shares.py::test_a_stage_without_gain_ends_after_its_stall_and_later_under_a_tcp_limit",)),
+    Mutation("the held timing's stall is the plain one", "optimizers/planning/cycle_pipeline.py",
+             "        stall = STALL_BATCHES_HELD_TIMING if self.held_timing else STALL_BATCHES\n",
+             "        stall = STALL_BATCHES\n",
+             ("tests/planning/test_cycle_shares.py::test_a_stage_without_gain_ends_after_its_stall_and_later_under_a_tcp_limit",)),
 ]

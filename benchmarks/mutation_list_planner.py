@@ -351,7 +351,7 @@ PLANNER_MUTATIONS = [
              "BOUND_WITHIN = 0.01\n", "BOUND_WITHIN = -1.0\n",
              ("tests/planning/test_cycle_planner.py::test_a_leg_at_its_bound_stops_and_leaves_its_time_to_the_next",)),
     Mutation("a converged cycle search runs to its budget", "optimizers/planning/cycle_pipeline.py",
-             "        if self._stall >= STALL_BATCHES and self._leg_feasible():  # converged: the next stage\n",
+             "        if self._stall >= stall and self._leg_feasible():  # converged: the next stage\n",
              "        if False:\n",
              ("tests/planning/test_cycle_planner.py::test_a_converged_search_stops_long_before_its_budget",)),
     Mutation("a stalled timed leg polish not retried on the via points alone", "optimizers/planning/cycle_polish.py",

@@ -26,17 +26,11 @@ share of the budget in proportion to its number of action values, and three stag
    `POLISH_TRIES` a polish, two polishes' tries reserved from
    the leg's share; skipped when the search found nothing better than the polished base.
 
-A stage ends once `STALL_BATCHES` batches in a row have not improved its leg's
-feasible best (converged, as the single motion's runs stop once they agree); the budget
-left is not spent.
+A stage ends once `STALL_BATCHES` batches in a row (`STALL_BATCHES_HELD_TIMING` under a
+TCP speed limit) have not improved its leg's feasible best (converged, as the single
+motion's runs stop once they agree); the budget left is not spent.
 
-Why the stages (measured before stage 0 and the early stops, seed 0, 30,030 episodes for
-``examples/cycle.yaml``, 20,020 for the paper cycle): CMA-ES from the base alone does best
-on the example cycle with a small step (its first leg 2.29 s at sigma0 = 0.5, 1.89 at
-0.04) but from a colliding base finds a slow way round (the paper cycle's legs 1.00 and
-1.06 s, where BKA first gives 0.725 and 0.726 s); CMA-ES from BKA's best alone took the
-example cycle 6.52-6.69 s, against 5.65-5.78 from the base.  The three stages: 5.879 s,
-1.451 s; shares of 10/60/30 instead 6.034, 1.485 s.
+Why these stages: the docs' page on cycle legs gives the measurements.
 
 Budget.  A leg is searched when at least one of its stages has the episodes for one
 population (BKA's 30, CMA-ES's `CyclePipeline.popsize`) once its two polishes'
@@ -90,9 +84,12 @@ DETOUR_WIDTH = 0.5
 #: The least batch of each stage kind: BKA's population; CMA-ES's is `CyclePipeline.popsize`.
 BKA_POP = 30
 #: A stage ends once this many batches in a row have not improved its leg's feasible best:
-#: it has converged there (a leg still without a feasible way searches on).  With 8 the
-#: suite's cycles planned the same times on twice the episodes.
+#: it has converged there (a leg still without a feasible way searches on).  With 8, six
+#: of the suite's cycles planned the same times on twice the episodes (2026-12-24).
 STALL_BATCHES = 4
+#: The same under a TCP speed limit, where the polish holds the legs' timing values and the
+#: search alone moves them: with 4 the example cycle at 1 m/s planned 12.4858 s for 11.0476.
+STALL_BATCHES_HELD_TIMING = 8
 #: A leg whose polished base motion is within this fraction of its relaxed bound
 #: (`relaxed_bounds`) skips its search stages: little is left.
 BOUND_WITHIN = 0.01
@@ -106,9 +103,10 @@ class CyclePipeline(LegClock, AskTell):
 
     ``legs``: per leg, (free sections, via points per free section, the values searched as
     they are: its timing values, then its zones' moves), as `for_episode` reads them from a
-    ``CycleEpisode``; ``modes_range`` (rad per unit
-    of action) the episode's.  ``episode`` (a ``CycleEpisode``), when given, tells under a
-    `deadline` whether a leg's best is feasible; without it a leg stops at its share."""
+    ``CycleEpisode``; ``modes_range`` (rad per unit of action) the episode's.  ``episode``
+    (a ``CycleEpisode``), when given, tells under a `deadline` whether a leg's best is
+    feasible; without it a leg stops at its share.  ``held_timing``: the legs' polish holds
+    their timing values (a TCP speed limit), so a stage stalls later."""
 
     name = "cycle-pipeline"
     #: The instant (``time.monotonic()``, s) the search must end by, or None: set it before
@@ -118,7 +116,8 @@ class CyclePipeline(LegClock, AskTell):
 
     def __init__(self, legs, modes_range: float = 1.0, sigma0: float = SIGMA0,
                  stages: tuple = STAGES, polish: LegPolisher | None = None, episode=None,
-                 bounds=None) -> None:
+                 bounds=None, held_timing: bool = False) -> None:
+        self.held_timing = bool(held_timing)
         self.legs = tuple((int(f), int(k), int(t)) for f, k, t in legs)
         if not self.legs:
             raise ValueError("a cycle has at least one leg")
@@ -143,6 +142,7 @@ class CyclePipeline(LegClock, AskTell):
         legs = [(len(layout.free), layout.k, layout.size - layout.modes_size) for layout in episode.layouts]
         polisher = LegPolisher(episode) if polish else None
         kwargs.setdefault("bounds", episode.cycle.relaxed_bounds())
+        kwargs.setdefault("held_timing", episode.cycle.cell.limits.tcp_speed is not None)
         return cls(legs, episode.config.modes_range, polish=polisher, episode=episode, **kwargs)
 
     @property
@@ -416,7 +416,8 @@ class CyclePipeline(LegClock, AskTell):
             self._best[lo:hi] = unit[i, lo:hi] * 2.0 - 1.0
         self._sub.tell(self._z, f)
         sub = self._sub
-        if self._stall >= STALL_BATCHES and self._leg_feasible():  # converged: the next stage
+        stall = STALL_BATCHES_HELD_TIMING if self.held_timing else STALL_BATCHES
+        if self._stall >= stall and self._leg_feasible():  # converged: the next stage
             self.leg_record[-1]["stalled"].append(self.stages[self._stage][0])
             self._next()
             return

@@ -114,8 +114,8 @@ def test_a_dwell_beyond_what_the_cost_can_resolve_is_refused_naming_it():
 
 
 def test_a_converged_search_stops_long_before_its_budget(monkeypatch):
-    """The three-point cycle's legs searched (no skip at the bound): once 8 batches in a row
-    have not improved a leg's feasible best, its stage ends; the default 20,020 episodes are
+    """The three-point cycle's legs searched (no skip at the bound): once `STALL_BATCHES`
+    batches in a row have not improved a leg's feasible best, its stage ends; the default 20,020 episodes are
     far from spent, and the cycle is as near its relaxed bound as the skip's."""
     from optimizers.planning import cycle_pipeline
 

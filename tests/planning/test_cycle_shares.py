@@ -159,3 +159,30 @@ def test_a_checkpoint_holds_no_deadline():
     opt.start(np.tile([-1.0, 1.0], (98, 1)), 0, 2_000)
     copy = pickle.loads(pickle.dumps(opt))
     assert copy.deadline is None and opt.deadline == 123.0 and copy._leg_end is None
+
+
+def test_a_stage_without_gain_ends_after_its_stall_and_later_under_a_tcp_limit():
+    """An objective that never improves after a leg's first batch: each stage ends after
+    `STALL_BATCHES` batches without gain (4), the first of each leg besides; with the legs'
+    timing held by the polish (a TCP speed limit, `for_episode`), after
+    `STALL_BATCHES_HELD_TIMING` (8)."""
+    from test_cycle import cycle_data
+
+    from aubo_env.cycle import CycleEpisode
+    from aubo_env.cycle.cycle import resolve_cycle
+
+    batches = {}
+    for held in (False, True):
+        opt = CyclePipeline(TIMED_LEGS, held_timing=held)
+        seen = []
+        minimize(lambda x, seen=seen: seen.append(len(x)) or np.ones(len(x)),
+                 np.tile([-1.0, 1.0], (sum(opt.block_sizes), 1)), opt, 20_000, 0, progress=False)
+        stages = sum(len(record["stalled"]) for record in opt.leg_record)
+        assert stages >= 6 and len(opt.leg_record) == 3
+        batches[held] = (len(seen) - 3) / stages  # a stage's batches without gain
+    assert batches == {False: 4, True: 8}
+    data = cycle_data()
+    plain = CyclePipeline.for_episode(CycleEpisode(resolve_cycle(data)), polish=False)
+    data["limits"] = {**data.get("limits", {}), "tcp_speed": 1.0}
+    limited = CyclePipeline.for_episode(CycleEpisode(resolve_cycle(data)), polish=False)
+    assert not plain.held_timing and limited.held_timing

@@ -50,4 +50,8 @@ CYCLE_MUTATIONS = [
              "        stall = STALL_BATCHES_HELD_TIMING if self.held_timing else STALL_BATCHES\n",
              "        stall = STALL_BATCHES\n",
              ("tests/planning/test_cycle_shares.py::test_a_stage_without_gain_ends_after_its_stall_and_later_under_a_tcp_limit",)),
+    Mutation("a cycle leg resumes with its timing held", "optimizers/planning/cycle_polish.py",
+             "        same = {\"delta\": delta, \"resume\": self.resume and timed, \"fractions\": fractions,\n",
+             "        same = {\"delta\": delta, \"resume\": self.resume, \"fractions\": fractions,\n",
+             ("tests/planning/test_cycle_polish.py::test_a_legs_polish_goes_on_from_a_cut_solves_clean_best",)),
 ]

@@ -13,8 +13,8 @@ print([round(b, 4) for b in cycle.bounds()])  # -> [1.3226, 1.4661, 0.9326]
 
 # A small budget for the guide; the default is 10,010 episodes a leg.
 p = plan_cycle(cycle, budget=1_500, seed=0, progress=False)
-print(f"{p.output.duration:.4f} s a cycle, {p.evaluations} episodes")  # -> 5.3836 s a cycle, 699 episodes
-print([round(t, 4) for t in p.output.leg_durations])  # -> [1.7568, 1.8819, 1.145]
+print(f"{p.output.duration:.4f} s a cycle, {p.evaluations} episodes")  # -> 5.3712 s a cycle, 407 episodes
+print([round(t, 4) for t in p.output.leg_durations])  # -> [1.7566, 1.8696, 1.145]
 
 files = write_cycle_outputs(p, tempfile.mkdtemp(), plots=False)
 print([f.name for f in files])  # -> ['result.json', 'trajectory.csv', 'trajectory.json']

@@ -13,8 +13,9 @@ instants and more).  A fly-by zone's knot is free too, within its box, its passa
 by the zone's own smooth measures at the knot's instant (`Zone.measures`, within
 `ZONE_SLACK` of the zone, less `LINE_ROOM`).  The candidate is a leg block like any
 other, scored by the episode.  A failed solve's clean best starts the next solve
-(``resume`` of `polish_map`): on the cycle suite that planned the example cycle 5.3712 s
-for 5.3836, its shelf cycle 5.3347 for 5.4121, the others the same or within 0.1%.
+(``resume`` of `polish_map`): with it (and the stages' stall at 4 batches) the cycle suite
+planned the example cycle 5.3712 s for 5.3836, its shelf cycle 5.3347 for 5.4121, the work
+cell's two picks 9.3284 for 9.3418, the others the same (2026-12-24).
 """
 
 from __future__ import annotations
@@ -118,8 +119,10 @@ class LegPolisher:
         def certify(z: np.ndarray, w: np.ndarray | None = None) -> bool:  # the episode's own verdict
             return bool(episode.evaluate_leg(leg, as_block(z, w)[None])["feasible"][0])
 
-        same = {"delta": delta, "resume": self.resume, "fractions": fractions, "lines": tuple(lines),
-                "certify": certify, "stop_shares": layout.stop_shares}
+        # Held timing (a TCP limit) keeps the single motion's restart: resumed, the example
+        # cycle at 0.5 m/s planned 17.9315 s for 17.5984 (2026-12-24).
+        same = {"delta": delta, "resume": self.resume and timed, "fractions": fractions,
+                "lines": tuple(lines), "certify": certify, "stop_shares": layout.stop_shares}
         found, stats = polish_map(cell, knot_map, z0, (-inside, inside), self.margins, timing=timing, **same)
         if found is None and timed:
             # From a start far off its lines SLSQP can stall with the timing free (the test

@@ -207,7 +207,9 @@ def test_a_legs_polish_goes_on_from_a_cut_solves_clean_best(episode, feasible_se
     """Every solve cut at 10 SLSQP iterations (each ends at its cap, a failed solve): the
     leg's polish, as the pipeline makes it, starts its next solve at the last one's clean
     best, and ends faster than one that restarts each solve from the same start
-    (``resume=False``): 1.7867 s against 2.1124 s measured (0.846), by the episode."""
+    (``resume=False``): 1.7867 s against 2.1124 s measured (0.846), by the episode.  Under
+    a TCP speed limit, where the polish holds the timing, it restarts as the single
+    motion's does: the same candidate either way."""
     import optimizers.planning.polish as polish
 
     monkeypatch.setattr(polish, "MAX_ITER", 10)
@@ -218,3 +220,9 @@ def test_a_legs_polish_goes_on_from_a_cut_solves_clean_best(episode, feasible_se
         assert found is not None
         cost[polisher.resume] = episode.evaluate_leg(0, found[None])["cost"][0]
     assert cost[True] < 0.9 * cost[False]
+    data = cycle_data()
+    data["limits"] = {**data.get("limits", {}), "tcp_speed": 1.0}
+    config = CycleConfig(num_via_points=6, check=ClearanceCheck(margin=MARGIN))
+    limited = CycleEpisode(resolve_cycle(data), config)
+    found = [LegPolisher(limited, resume=resume).candidate(0, block) for resume in (True, False)]
+    assert found[0][0] is not None and np.array_equal(found[0][0], found[1][0])

@@ -157,8 +157,8 @@ def polish_map(scenario, knot_map: KnotMap, z0: np.ndarray, box: tuple, margins:
     starts after it (the planner's time limit).
 
     ``resume``: a failed solve (at its iteration or trial cap) whose end is clean and the
-    best so far starts the next solve, instead of its own start (the cycle's legs: on the
-    suite as fast or faster, `LegPolisher`).  The single motion keeps the restart: its
+    best so far starts the next solve, instead of its own start (a cycle leg's polish where
+    it searches the timing: `LegPolisher`).  The single motion keeps the restart: its
     committed plans and tables were measured with it.
 
     BLAS keeps to one thread here, as in [`minimize`][optimizers.search.driver.minimize]'s loop, which

@@ -28,6 +28,8 @@ PRINTS = {
     "recheck": ["## The 1 ms re-check", "| main_job | 702 |"],
     "replan": ["## The committed examples planned again", "| main_job | BLAS Sandybridge |"],
     "envs": ["## The envs' speed", "| AuboTrajectoryRandom-v0 | batched draws |"],
+    "anytime": ["## Anytime: the best strict plan within a time limit", "| paper task | 0.1 |"],
+    "fast": ["## The fast path: a stored plan polished", "| sphere tasks | 2 | 2 | 2 |", "| cells | 2 |"],
 }
 
 

@@ -26,6 +26,7 @@ holding its neighbour (`overlapping_zones`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -55,9 +56,10 @@ class Zone:
     tcp: np.ndarray
     scale: np.ndarray
 
-    @property
+    @cached_property
     def frame(self) -> np.ndarray:
-        """The TCP pose (4, 4) at the zone's centre."""
+        """The TCP pose (4, 4) at the zone's centre (computed once: the episode asks for it
+        at every batch)."""
         return frame_transforms(self.center)[6] @ self.tcp
 
     def tcp_pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,22 +69,28 @@ class Zone:
 
     def distance(self, q: np.ndarray) -> np.ndarray:
         """TCP distance (...) m from the zone's centre at joint angles (..., 6) rad."""
-        return np.linalg.norm(self.tcp_pose(q)[0] - self.frame[:3, 3], axis=-1)
+        return self._distance(self.tcp_pose(q)[0])
 
     def turn(self, q: np.ndarray) -> np.ndarray:
         """The TCP's rotation angle (...) rad from the centre's orientation."""
-        rotation = self.tcp_pose(q)[1]
+        return self._turn(self.tcp_pose(q)[1])
+
+    def _distance(self, position: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(position - self.frame[:3, 3], axis=-1)
+
+    def _turn(self, rotation: np.ndarray) -> np.ndarray:
         cos = (np.einsum("...ij,ij->...", rotation, self.frame[:3, :3]) - 1.0) / 2.0
         return np.arccos(np.clip(cos, -1.0, 1.0))
 
     def ratio(self, q: np.ndarray) -> np.ndarray:
         """How much of the zone (...) joint angles (..., 6) rad use: the largest of distance
         over radius and turn over angle (pose), or of joint deviation over angle (joints).
-        Within the zone at most 1."""
+        Within the zone at most 1.  One forward kinematics of ``q`` for both."""
         q = np.asarray(q, dtype=float)
         if self.kind == "joints":
             return np.abs(q - self.center).max(axis=-1) / self.angle
-        return np.maximum(self.distance(q) / self.radius, self.turn(q) / self.angle)
+        position, rotation = self.tcp_pose(q)
+        return np.maximum(self._distance(position) / self.radius, self._turn(rotation) / self.angle)
 
     def measures(self, share: float) -> list[tuple]:
         """Smooth constraints of the zone for a polish, each (room, measure of joint angles

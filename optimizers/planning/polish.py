@@ -366,10 +366,9 @@ def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fract
         # The TCP rows enter twice: SLSQP then weighs them twice in its steps.  Entered once,
         # measured (2026-12-24, benchmarks/jerk_tcp.py): the work cell at 1 m/s planned 2.1044 s
         # for 1.3793 s, the example cycle at 0.5 m/s 19.0014 s for 17.5984 s; the rest the same.
-        for _ in range(2):
-            speed_rows = None if tcp is None else tcp.constraint(q_knots, z[-1], full, n_z)
-            if speed_rows is not None:
-                constraints.append(speed_rows)
+        speed_rows = None if tcp is None else tcp.constraint(q_knots, z[-1], full, n_z)
+        if speed_rows is not None:
+            constraints.append(_twice(speed_rows))
 
         trials[0], accepted[0] = 0, None
         centre = z[:-1]
@@ -425,6 +424,12 @@ def _polish_map(scenario, knot_map, z0, box, margins, delta, trust, outer, fract
     if best is None:
         return None, stats
     return (best[0][0] if timing is None else best[0]), stats
+
+
+def _twice(constraint: dict) -> dict:
+    """``constraint``'s rows twice over, as if entered twice, each evaluated once."""
+    fun, jac = constraint["fun"], constraint["jac"]
+    return {"type": "ineq", "fun": lambda z: np.tile(fun(z), 2), "jac": lambda z: np.tile(jac(z), (2, 1))}
 
 
 def polish_tries(candidate_of, start, delta: float, tried: int, tries: int, step: float, record: list,

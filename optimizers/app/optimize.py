@@ -103,18 +103,16 @@ def optimize_command(args: argparse.Namespace) -> int:
                          + ("--optimizer" if args.optimizer != "pipeline" else "--policy"))
     _out_folder(args.out)
     try:
+        common = {"num_via_points": args.via_points, "timing": args.timing, "clearance_margin": args.margin,
+                  "progress": not args.quiet, "retime": args.retime, "checkpoint": checkpoint,
+                  "resume": args.resume, "self_margin": args.self_margin, "time_limit": args.time_limit}
         if fast:
             from optimizers.learn.fast import plan_fast
 
-            result = plan_fast(args.scenario, args.budget, args.seed, num_via_points=args.via_points,
-                               timing=args.timing, clearance_margin=args.margin, progress=not args.quiet,
-                               retime=args.retime, checkpoint=checkpoint, resume=args.resume,
-                               self_margin=args.self_margin, time_limit=args.time_limit)
+            result = plan_fast(args.scenario, args.budget, args.seed, **common)
         else:
-            result = plan(args.scenario, args.optimizer, args.budget, args.seed, args.via_points,
-                          args.timing, args.margin, progress=not args.quiet, retime=args.retime,
-                          checkpoint=checkpoint, resume=args.resume, policy=_loaded_policy(args.policy),
-                          self_margin=args.self_margin, time_limit=args.time_limit)
+            result = plan(args.scenario, args.optimizer, args.budget, args.seed,
+                          policy=_loaded_policy(args.policy), **common)
     except PlanningError as error:  # the run finished, without a trajectory: nothing to resume
         _remove_checkpoints(checkpoint)
         command = "aubo-kite " + " ".join(getattr(args, "argv", ["optimize"]))

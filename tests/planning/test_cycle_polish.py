@@ -24,10 +24,15 @@ MARGIN = 0.001
 LEG_RATIOS = (0.370, 0.560)
 
 
+def _episode(data: dict) -> CycleEpisode:
+    """The test cycle's episode as the tests plan it: 6 via points a section, MARGIN."""
+    config = CycleConfig(num_via_points=6, check=ClearanceCheck(margin=MARGIN))
+    return CycleEpisode(resolve_cycle(data), config)
+
+
 @pytest.fixture(scope="module")
 def episode():
-    cycle = resolve_cycle(cycle_data())
-    return CycleEpisode(cycle, CycleConfig(num_via_points=6, check=ClearanceCheck(margin=MARGIN)))
+    return _episode(cycle_data())
 
 
 def _run(budget: int, polish: bool):
@@ -222,7 +227,6 @@ def test_a_legs_polish_goes_on_from_a_cut_solves_clean_best(episode, feasible_se
     assert cost[True] < 0.9 * cost[False]
     data = cycle_data()
     data["limits"] = {**data.get("limits", {}), "tcp_speed": 1.0}
-    config = CycleConfig(num_via_points=6, check=ClearanceCheck(margin=MARGIN))
-    limited = CycleEpisode(resolve_cycle(data), config)
+    limited = _episode(data)
     found = [LegPolisher(limited, resume=resume).candidate(0, block) for resume in (True, False)]
     assert found[0][0] is not None and np.array_equal(found[0][0], found[1][0])

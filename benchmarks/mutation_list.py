@@ -431,6 +431,8 @@ MUTATIONS = [
              "            first = 1 if name in self.tables else 0\n", "            first = 1\n", RECHECK_TESTS),
     Mutation("the re-check's stretches never split (the stride's poses only)", "aubo_env/check/recheck.py",
              "                needs.setdefault(mid, []).append(g)\n", "                continue\n", RECHECK_TESTS),
+    Mutation("the re-check asks every query at its marks, wanted or not", "aubo_env/check/recheck.py",
+             "if keep[g].any()]  # a query of unwanted", "if True]  # a query of unwanted", RECHECK_TESTS),
 ]
 
 MUTATIONS += CYCLE_MUTATIONS

@@ -31,8 +31,12 @@ from aubo_env.kinematics.robot import NUM_JOINTS
 
 __all__ = ["SLACK", "STRIDE", "channel_arms", "lowest_clearances", "step_bounds"]
 
-#: Poses between the first measured ones: the stretches the search starts from.
-STRIDE = 16
+#: Poses between the first measured ones: the stretches the search starts from.  The
+#: minima do not depend on it (every pose left out is above them); the cost does.  Chosen
+#: on six random tasks' plans (seeds 400000-400005, in no reported table), 4 to 256 and
+#: the ends only: 16 asked 26,597 queries in 0.87 s, 128 asked 18,705 in 0.68 s, the least
+#: CPU; more poses between marks cut queries a little further but cost more splitting.
+STRIDE = 128
 #: Kept in hand by a bound before it leaves a stretch out (m): PyBullet's distances are a
 #: convex solver's, exact to about 1e-6 m.
 SLACK = 1e-4
@@ -96,7 +100,8 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
     middle) stays above its kind's lowest value measured so far (or ``reach``, when that is
     lower) by `SLACK`; the others are split at their middle, until none is left.
     ``wanted`` (3,) bool: the kinds whose minimum is searched for (the others' channels
-    never keep a stretch)."""
+    never keep a stretch, and a query with none of them is never made; the others' values
+    are then not minima)."""
     m = np.asarray(bounds[0]).shape[1] + 1 if bounds else 1
     tool = [True] * len(probes) if tool is None else list(tool)
     kinds = [np.asarray(k, dtype=int) for k in kinds]
@@ -116,8 +121,10 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
                 queries += 1
 
     marks = sorted(set(range(0, m, max(int(stride), 1))) | {m - 1})
-    measure({i: list(range(len(probes))) for i in marks})
-    todo = [[(a, b) for a, b in zip(marks[:-1], marks[1:], strict=True) if b > a + 1] for _ in probes]
+    live = [g for g in range(len(probes)) if keep[g].any()]  # a query of unwanted kinds only: never asked
+    measure({i: live for i in marks})
+    todo = [[(a, b) for a, b in zip(marks[:-1], marks[1:], strict=True) if b > a + 1] if g in live else []
+            for g in range(len(probes))]
     while any(todo):
         needs: dict[int, list[int]] = {}
         # A pose farther than reach reads as far, whatever the lowest: reach is enough.

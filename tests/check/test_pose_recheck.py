@@ -93,6 +93,41 @@ def test_the_search_finds_a_dip_narrower_than_its_stride_and_a_flat_minimum():
     assert queries < m / 2  # far from the dip and the wave's trough, stretches are left out
 
 
+def test_the_minima_do_not_depend_on_the_stride():
+    m = 1500
+    t = np.arange(m)
+    values = np.stack([0.03 + 1e-3 * np.abs(t - 1203.0), 0.2 + 0.01 * np.cos(t / 40.0),
+                       0.02 + 0.004 * np.sin(t / 70.0)], axis=1)
+    steps = np.tile([[1e-3], [0.01 / 40.0], [0.004 / 70.0]], (1, m - 1))
+    for stride in (1, 7, 16, 128, 10**6):
+        measured = []
+        low, _ = lowest_clearances(lambda i, tool, seen=measured: seen.append(i),
+                                   [lambda seen=measured: values[seen[-1]]], [steps], [[0, 1, 2]], 0.3,
+                                   stride=stride)
+        assert low.tolist() == values.min(axis=0).tolist(), stride
+
+
+def test_a_query_of_unwanted_kinds_only_is_never_made():
+    m = 400
+    t = np.arange(m)
+    obstacle = (0.05 + 1e-3 * np.abs(t - 77.0))[:, None]
+    asked = {"obstacle": 0, "self": 0}
+    at = [0]
+
+    def probe(name, values):
+        def measure():
+            asked[name] += 1
+            return values[at[0]]
+        return measure
+
+    steps = np.full((1, m - 1), 1e-3)
+    low, _ = lowest_clearances(lambda i, tool: at.__setitem__(0, i),
+                               [probe("obstacle", obstacle), probe("self", obstacle + 0.01)],
+                               [steps, steps], [[0], [2]], 0.3, wanted=(True, False, False))
+    assert low[0] == obstacle.min()
+    assert asked["self"] == 0 and asked["obstacle"] > 0
+
+
 def test_a_bound_slower_than_the_motion_can_miss_the_minimum():
     # The same dip, but the bound claims a tenth of the true slope: the search skips it.
     m = 1001

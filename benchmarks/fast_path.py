@@ -10,7 +10,9 @@ tasks (``random_scenario``, seeds `SPHERE_SEEDS`) and 50 random cells (``cell=Tr
 its defaults, seed 0) and by ``plan_fast``, in one process after a warm-up of each:
 strict (PyBullet every 1 ms: the planner refuses otherwise), the motion time's ratio
 fast / full (median, with a 95% bootstrap interval), CPU seconds of each plan
-(``time.process_time``), and how often the fast path was taken.  Resumable: a line per
+(``time.process_time`` of the call; the random task is drawn before the clock starts, as
+a caller holds its task: drawing one costs a few hundredths of a second, counted in the
+plan's CPU before 2026-12-24's second table), and how often the fast path was taken.  Resumable: a line per
 task in ``results/fast_path.jsonl``.
 """
 
@@ -40,9 +42,10 @@ def one(seed: int, cell: bool) -> dict:
 
     row = {"seed": seed, "cell": cell}
     for name, planner in (("full", plan), ("fast", plan_fast)):
+        scenario = task(seed, cell)  # built before the clock starts: a plan's caller has its task
         cpu = time.process_time()
         try:
-            p = planner(task(seed, cell), seed=0, progress=False)
+            p = planner(scenario, seed=0, progress=False)
             row[name] = {"s": p.trajectory.duration, "source": p.source, "episodes": p.evaluations}
         except PlanningError as error:
             row[name] = {"s": None, "error": str(error)[:200]}
@@ -91,7 +94,8 @@ def run(quick: bool = False) -> str:
         lines += summarise(rows, label)
     return ("Fresh tasks (module docstring: seeds 500000-500099 sphere tasks, 500100-500149 cells, drawn "
             "once for this table), each planned by the full pipeline and by the fast path, seed 0, CPU "
-            "seconds in one process after a warm-up. Every plan of either is strict (PyBullet every 1 ms) "
+            "seconds of the plan call (the task drawn before the clock starts) in one process after a"
+            " warm-up. Every plan of either is strict (PyBullet every 1 ms) "
             "or refused.\n\n"
             "| tasks | count | full: strict | fast: strict | fast path taken | time fast / full, median "
             "[95% interval] | worst ratio | CPU full, median (s) | CPU fast, median (s) | CPU fast where "

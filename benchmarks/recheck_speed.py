@@ -3,8 +3,8 @@ that can hold a minimum (:mod:`aubo_env.check.recheck`), on the committed exampl
 
     python benchmarks/run.py --only recheck
 
-Both give the same minima, bit for bit (the table says so for each plan); the ratio is of
-two CPU times measured in this process.
+Every way gives the same minima, bit for bit (the table says so for each plan); each ratio
+is of two CPU times measured in this process.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from aubo_env.check.recheck import STRIDE
 from aubo_env.envs.trajectory_env import AuboTrajectoryEnv
 from aubo_env.motion.trajectory import CubicTrajectory
 
@@ -22,6 +23,8 @@ RESULTS = Path(__file__).resolve().parent / "results"
 EXAMPLES = ("main_job", "work_cell", "shelf")
 #: PyBullet's sampling step (s) of the planner's re-check.
 DT = 0.001
+#: The branch and bound's first stride before 2026-12-24: the same minima, more queries.
+OLD_STRIDE = 16
 
 
 def _cpu(check, trajectory: CubicTrajectory, repeats: int) -> tuple[float, np.ndarray]:
@@ -41,18 +44,26 @@ def run(quick: bool = False) -> str:
         trajectory = CubicTrajectory(result["knots_rad"], result["segment_durations_s"])
         env = AuboTrajectoryEnv(result["scenario"], clearance_margin=result["clearance_margin"])
         env.exact_clearances(trajectory, dt=DT)  # the scene built before the clock starts
-        times, minima = {}, {}
-        for every in (True, False):
-            env.every_pose = every
-            times[every], minima[every] = _cpu(env.exact_clearances, trajectory, 1 if quick else 3)
+        times, minima, queries = {}, {}, {}
+        for every, stride in ((True, STRIDE), (False, OLD_STRIDE), (False, STRIDE)):
+            env.every_pose, env.recheck_stride = every, stride
+            key = "every" if every else stride
+            times[key], minima[key] = _cpu(env.exact_clearances, trajectory, 1 if quick else 3)
+            queries[key] = env.recheck_queries
         env.close()
         poses = int(np.ceil(trajectory.duration / DT)) + 1
-        same = np.array_equal(minima[True], minima[False])
-        rows.append(f"| {name} | {poses} | {1e3 * times[True]:.1f} | {1e3 * times[False]:.1f} | "
-                    f"{times[True] / times[False]:.1f}x | {'yes' if same else 'NO'} |")
-    return ("CPU ms of one re-check at 1 ms (the least of 3), every pose against the branch and bound.\n\n"
-            "| plan | poses | every pose (ms) | branch and bound (ms) | speed-up | same minima |\n"
-            "|---|---:|---:|---:|---:|---|\n" + "\n".join(rows) + "\n")
+        same = all(np.array_equal(minima["every"], minima[k]) for k in (OLD_STRIDE, STRIDE))
+        rows.append(f"| {name} | {poses} | {1e3 * times['every']:.1f} | {1e3 * times[OLD_STRIDE]:.1f} | "
+                    f"{queries[OLD_STRIDE]:,} | {1e3 * times[STRIDE]:.1f} | {queries[STRIDE]:,} | "
+                    f"{times['every'] / times[STRIDE]:.1f}x | {times[OLD_STRIDE] / times[STRIDE]:.2f}x | "
+                    f"{'yes' if same else 'NO'} |")
+    return ("CPU ms of one re-check at 1 ms (the least of 3): every pose, and the branch and bound from "
+            f"every {OLD_STRIDE}th pose (the default before 2026-12-24) and every {STRIDE}th (today's), "
+            "with its PyBullet queries.\n\n"
+            f"| plan | poses | every pose (ms) | from every {OLD_STRIDE}th (ms) | its queries | "
+            f"from every {STRIDE}th (ms) | its queries | every pose / today's | "
+            f"{OLD_STRIDE}th / {STRIDE}th | same minima |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n" + "\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

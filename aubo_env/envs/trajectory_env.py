@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from aubo_env.check.continuous import ClearanceCheck
-from aubo_env.check.recheck import channel_arms, lowest_clearances, step_bounds
+from aubo_env.check.recheck import STRIDE, channel_arms, lowest_clearances, step_bounds
 from aubo_env.check.sim import UNLIMITED_REACH
 from aubo_env.envs.display import NoDisplayError
 from aubo_env.envs.observation import (  # noqa: F401  (the names users import from here)
@@ -288,7 +288,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         times = np.append(np.arange(0.0, trajectory.duration, dt), trajectory.duration)
         q, qd, qdd = trajectory.sample(times)
-        bounds = None
+        bounds, self.recheck_queries = None, 0
         if not self.every_pose:
             probes = self.scene.probes()
             bounds = []
@@ -306,6 +306,10 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
     #: Measure every pose in `exact_clearances` (True), or only those that can hold a
     #: minimum (False, the default: the same minima, a fraction of PyBullet's calls).
     every_pose: bool = False
+    #: The poses between the branch and bound's first measured ones (the same minima at any;
+    #: `STRIDE`, or the benchmark's baseline) and the PyBullet queries of the last one.
+    recheck_stride: int = STRIDE
+    recheck_queries: int = 0
 
     def _lowest_clearances(self, q: np.ndarray, reach: float, bounds: tuple | None,
                            wanted=(True, True, True)) -> np.ndarray:
@@ -317,8 +321,10 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
             kinds = [[kind for kind, *_ in channels] for _, channels in probes]
             held = {name for name, *_ in scene.tool_bodies}
             tool = [bool(held.intersection(query[:2])) for query, _ in probes]
-            return lowest_clearances(lambda i, held: scene.set_joint_angles(q[i], held), calls, steps, kinds,
-                                     reach, wanted=wanted, tool=tool)[0]
+            lowest, queries = lowest_clearances(lambda i, held: scene.set_joint_angles(q[i], held), calls,
+                                                steps, kinds, reach, self.recheck_stride, wanted, tool)
+            self.recheck_queries += queries
+            return lowest
         lowest = np.full(3, np.inf)
         for pose in q:
             scene.set_joint_angles(pose)

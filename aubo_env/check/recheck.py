@@ -88,7 +88,8 @@ def step_bounds(times: np.ndarray, qd: np.ndarray, qdd: np.ndarray, arms: np.nda
 
 def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[], np.ndarray]], bounds: list,
                       kinds: list, reach: float, stride: int = STRIDE, wanted=(True, True, True),
-                      tool: list | None = None) -> tuple[np.ndarray, int]:
+                      tool: list | None = None, tolerance: float = 0.0, margins=None
+                      ) -> tuple[np.ndarray, int]:
     """The smallest clearance of each kind (3,) m over poses i = 0..M-1, and how many
     queries were made.  ``pose(i)`` puts the arm at pose i; each of ``probes`` measures its
     channels there (C_g,) m, ``bounds[g]`` (C_g, M-1) the most each can change from pose i
@@ -101,7 +102,13 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
     lower) by `SLACK`; the others are split at their middle, until none is left.
     ``wanted`` (3,) bool: the kinds whose minimum is searched for (the others' channels
     never keep a stretch, and a query with none of them is never made; the others' values
-    are then not minima)."""
+    are then not minima).
+
+    ``tolerance`` (m) with ``margins`` (3,) m: a stretch is also left out when its V stays
+    above its kind's lowest less ``tolerance`` and above its kind's margin (each by
+    `SLACK`).  Each minimum is then a measured value at most ``tolerance`` above the true
+    one, and the verdict "at least its margin" is exact: a pose left out is above the
+    margin.  Most of the search's work is spent on a minimum's last millimetre."""
     m = np.asarray(bounds[0]).shape[1] + 1 if bounds else 1
     tool = [True] * len(probes) if tool is None else list(tool)
     kinds = [np.asarray(k, dtype=int) for k in kinds]
@@ -120,6 +127,9 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
                 np.minimum.at(lowest, kinds[g], v)
                 queries += 1
 
+    if tolerance and margins is None:
+        raise ValueError("a tolerance needs the kinds' margins: the verdict must stay exact")
+    margin_floor = None if margins is None else np.asarray(margins, dtype=float) + SLACK
     marks = sorted(set(range(0, m, max(int(stride), 1))) | {m - 1})
     live = [g for g in range(len(probes)) if keep[g].any()]  # a query of unwanted kinds only: never asked
     measure({i: live for i in marks})
@@ -129,6 +139,8 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
         needs: dict[int, list[int]] = {}
         # A pose farther than reach reads as far, whatever the lowest: reach is enough.
         floor_of = np.minimum(lowest, reach) + SLACK
+        if tolerance:
+            floor_of = np.maximum(floor_of - tolerance, margin_floor)
         for g, stretches in enumerate(todo):
             later = []
             for a, b in stretches:

@@ -274,7 +274,8 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
         return (id(env.scenario), env.config)
 
     # -- PyBullet: exact checks ------------------------------------------------------------
-    def exact_clearances(self, trajectory: CubicTrajectory, dt: float = 0.002) -> np.ndarray:
+    def exact_clearances(self, trajectory: CubicTrajectory, dt: float = 0.002, tolerance: float = 0.0,
+                         margins=None) -> np.ndarray:
         """Obstacle, floor and self clearance minima (m) from PyBullet's geometry every ``dt`` s.
 
         PyBullet is asked only for pairs within `RECHECK_REACH` of each other (a
@@ -283,7 +284,10 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
         minimum (`lowest_clearances`: the parts' speed bounds
         how far a clearance falls between two measured poses) are not measured: the minima
         are every pose's ([`every_pose`][aubo_env.envs.trajectory_env.AuboTrajectoryEnv.every_pose] measures
-        them all, the benchmarks' baseline)."""
+        them all, the benchmarks' baseline).  ``tolerance`` (m) with ``margins`` (3,) m, the
+        obstacle, floor and self margins: each minimum may read up to ``tolerance`` above
+        every pose's, and whether it is at least its margin is still exact (the planner's
+        verdict, at a fraction of the queries: `lowest_clearances`)."""
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt}")
         times = np.append(np.arange(0.0, trajectory.duration, dt), trajectory.duration)
@@ -296,11 +300,14 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
                 arms = channel_arms(channels, self.scene.envelope, self.scenario.tool)
                 bounds.append(step_bounds(times, qd, qdd, arms, self.scenario.limits.acceleration))
             bounds = (probes, bounds)
-        lowest = self._lowest_clearances(q, RECHECK_REACH, bounds)
+        if tolerance and margins is None:
+            raise ValueError("a tolerance needs the margins (obstacle, floor, self): the verdict stays exact")
+        within = (float(tolerance), margins)
+        lowest = self._lowest_clearances(q, RECHECK_REACH, bounds, within=within)
         far = lowest >= RECHECK_REACH
         far[0] &= bool(self.scenario.obstacles)  # no obstacle: nothing to measure at any reach
         if far.any():
-            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far)[far]
+            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far, within)[far]
         return lowest
 
     #: Measure every pose in `exact_clearances` (True), or only those that can hold a
@@ -312,7 +319,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
     recheck_queries: int = 0
 
     def _lowest_clearances(self, q: np.ndarray, reach: float, bounds: tuple | None,
-                           wanted=(True, True, True)) -> np.ndarray:
+                           wanted=(True, True, True), within=(0.0, None)) -> np.ndarray:
         scene = self.scene
         if bounds is not None:
             probes, steps = bounds
@@ -322,7 +329,8 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
             held = {name for name, *_ in scene.tool_bodies}
             tool = [bool(held.intersection(query[:2])) for query, _ in probes]
             lowest, queries = lowest_clearances(lambda i, held: scene.set_joint_angles(q[i], held), calls,
-                                                steps, kinds, reach, self.recheck_stride, wanted, tool)
+                                                steps, kinds, reach, self.recheck_stride, wanted, tool,
+                                                *within)
             self.recheck_queries += queries
             return lowest
         lowest = np.full(3, np.inf)

@@ -41,7 +41,7 @@ from optimizers.planning.branches import CYCLE_PROBE_SHARE, choose_cycle_branche
 from optimizers.planning.cycle_pipeline import CyclePipeline
 from optimizers.planning.motion_check import motion_recheck
 from optimizers.planning.pipeline import CLEARANCE_MARGIN
-from optimizers.planning.planner import EXACT_DT, PYBULLET_AGREEMENT, PlanningError
+from optimizers.planning.planner import EXACT_DT, PYBULLET_AGREEMENT, RECHECK_TOLERANCE, PlanningError
 from optimizers.planning.setup import kept_margins
 from optimizers.search.base import AskTell
 from optimizers.search.driver import OptimizeResult, make_optimizer, minimize
@@ -242,12 +242,13 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     trajectory = info.pop("trajectory")
     wall, cpu = time.perf_counter(), time.process_time()
     check = AuboTrajectoryEnv(scenario=cycle.cell)
+    required = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
+    verdict = {"tolerance": RECHECK_TOLERANCE, "margins": required - PYBULLET_AGREEMENT}
     try:
-        exact = np.array([check.exact_clearances(leg, dt=EXACT_DT) for leg in trajectory.legs])
+        exact = np.array([check.exact_clearances(leg, dt=EXACT_DT, **verdict) for leg in trajectory.legs])
     finally:
         check.close()
     lines = sampled_line_deviations(cycle, trajectory.legs, dt=EXACT_DT)
-    required = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
     below = exact < required - PYBULLET_AGREEMENT
     if below.any():
         leg, k = (int(v) for v in np.argwhere(below)[0])

@@ -46,6 +46,12 @@ EXACT_DT = 0.001  # s between PyBullet re-checks
 #: How closely PyBullet's distances agree with the analytic ones (m, tested on 1000 poses):
 #: a re-check below the margin by less than that is rounding, not a miss.
 PYBULLET_AGREEMENT = 1e-4
+#: How far above every pose's a minimum of the planner's re-check may read (m); whether a
+#: plan keeps its margins stays exact (`lowest_clearances`).  Chosen on six random tasks'
+#: fast-path plans (seeds 400000-400005, in no reported table): exact, 0.1, 0.5 and 1 mm
+#: asked 16,193, 15,708, 10,195 and 6,900 queries, every plan the same; 0.5 mm is half the
+#: smallest default margin (1 mm).
+RECHECK_TOLERANCE = 5e-4
 #: Samples for the peak rates of a trajectory without exact peaks (a TOPP-RA re-timing).
 PEAK_SAMPLES = 20_001
 
@@ -349,7 +355,8 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                                 f"the best ({info['duration']:.3f} s) {why}. {hint}")
         trajectory = info.pop("trajectory")
         watch.lap("direct cubic and replay")
-        exact = env.exact_clearances(trajectory, dt=EXACT_DT)
+        verdict = {"tolerance": RECHECK_TOLERANCE, "margins": margins - PYBULLET_AGREEMENT}
+        exact = env.exact_clearances(trajectory, dt=EXACT_DT, **verdict)
         watch.lap("PyBullet re-check")
         retimed = retimed_exact = retiming = None
         if retime == "toppra":
@@ -362,7 +369,7 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                         "saved_s": trajectory.duration - candidate.duration,
                         "kept": "toppra" if faster else "cubic"}
             if faster:  # a slower re-timing is not checked: the files hold the cubic
-                retimed, retimed_exact = candidate, env.exact_clearances(candidate, dt=EXACT_DT)
+                retimed, retimed_exact = candidate, env.exact_clearances(candidate, dt=EXACT_DT, **verdict)
                 if (retimed_exact < margins - PYBULLET_AGREEMENT).any():
                     raise PlanningError(f"the TOPP-RA re-timing leaves the path: clearance "
                                         f"{retimed_exact.min():.5f} m; not written")

@@ -128,6 +128,52 @@ def test_a_query_of_unwanted_kinds_only_is_never_made():
     assert asked["self"] == 0 and asked["obstacle"] > 0
 
 
+def _dip(tolerance, margins, slope=1e-3, centre=517.0, m=1001):
+    """A V dip to 9.9 mm at pose ``centre`` (``slope`` m a pose, as fast as the bound
+    allows), searched with ``tolerance`` and ``margins``: the minimum read and the queries."""
+    values = (0.0099 + slope * np.abs(np.arange(m) - centre))[:, None]
+    at = [0]
+    return lowest_clearances(lambda i, tool: at.__setitem__(0, i), [lambda: values[at[0]]],
+                             [np.full((1, m - 1), slope)], [[0]], 0.3, tolerance=tolerance, margins=margins)
+
+
+@pytest.mark.parametrize("slope, centre", [(1e-3, 517.0), (2e-4, 300.0), (1.5e-4, 517.0)])
+def test_a_tolerance_reads_each_minimum_within_it_for_fewer_queries(slope, centre):
+    exact, exact_queries = _dip(0.0, None, slope, centre)
+    low, queries = _dip(5e-4, [-1.0, -1.0, -1.0], slope, centre)
+    assert exact[0] == 0.0099
+    assert 0.0099 <= low[0] <= 0.0099 + 5e-4
+    assert queries < exact_queries
+
+
+def test_a_tolerance_keeps_the_margin_verdict_exact():
+    # The margin 10 mm lies within the tolerance above the 9.9 mm minimum: a search that
+    # stopped within the tolerance reads 10.2 mm here, and would pass a plan that breaks it.
+    low, _ = _dip(5e-4, [0.01, -1.0, -1.0], slope=1e-4)
+    assert low[0] < 0.01
+    with pytest.raises(ValueError, match="margins"):
+        _dip(5e-4, None)
+
+
+def test_the_tolerant_recheck_of_random_motions_reads_within_the_tolerance():
+    for seed in (3, 11):
+        scenario = random_scenario(np.random.default_rng(seed), 3)
+        trajectory = _wavy(scenario, seed)
+        env = gym.make("AuboTrajectory-v0", scenario=scenario).unwrapped
+        try:
+            exact = env.exact_clearances(trajectory, dt=0.001)
+            asked = env.recheck_queries
+            margins = exact + np.array([2e-4, -1.0, -1.0])  # the obstacle's margin within the tolerance
+            tolerant = env.exact_clearances(trajectory, dt=0.001, tolerance=5e-4, margins=margins - 1.0)
+            fewer = env.recheck_queries
+            verdict = env.exact_clearances(trajectory, dt=0.001, tolerance=5e-4, margins=margins)
+        finally:
+            env.close()
+        assert (exact <= tolerant).all() and (tolerant <= exact + 5e-4).all()
+        assert fewer < asked
+        assert verdict[0] < margins[0]  # below its margin, found, though within the tolerance of it
+
+
 def test_a_bound_slower_than_the_motion_can_miss_the_minimum():
     # The same dip, but the bound claims a tenth of the true slope: the search skips it.
     m = 1001

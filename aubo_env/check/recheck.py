@@ -10,7 +10,8 @@ the ends and every `STRIDE`-th pose, then splits only the stretches where some
 part's V reaches below its kind's lowest value measured so far, until none does.  Every
 pose it leaves out is above the minima, so they are the ones measuring every pose gives,
 bit for bit (tested on the example scenes and random tasks), in a fraction of PyBullet's
-calls.
+calls.  The planner asks for less: each minimum to within a tolerance, each margin exactly
+(`lowest_clearances`' ``tolerance``), for a fraction of those.
 
 The parts are PyBullet's own (`channel_layout`): each
 link and the tool against the obstacles and the floor, each pair of links and the tool
@@ -127,8 +128,11 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
                 np.minimum.at(lowest, kinds[g], v)
                 queries += 1
 
+    if not (np.isfinite(tolerance) and tolerance >= 0.0):
+        raise ValueError(f"tolerance must be a number of metres >= 0, got {tolerance}")
     if tolerance and margins is None:
-        raise ValueError("a tolerance needs the kinds' margins: the verdict must stay exact")
+        raise ValueError("a tolerance needs the kinds' margins (obstacle, floor, self): the verdict must "
+                         "stay exact")
     margin_floor = None if margins is None else np.asarray(margins, dtype=float) + SLACK
     marks = sorted(set(range(0, m, max(int(stride), 1))) | {m - 1})
     live = [g for g in range(len(probes)) if keep[g].any()]  # a query of unwanted kinds only: never asked

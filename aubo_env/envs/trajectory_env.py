@@ -300,9 +300,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
                 arms = channel_arms(channels, self.scene.envelope, self.scenario.tool)
                 bounds.append(step_bounds(times, qd, qdd, arms, self.scenario.limits.acceleration))
             bounds = (probes, bounds)
-        if tolerance and margins is None:
-            raise ValueError("a tolerance needs the margins (obstacle, floor, self): the verdict stays exact")
-        within = (float(tolerance), margins)
+        within = (tolerance, margins)  # `lowest_clearances` refuses a tolerance without margins
         lowest = self._lowest_clearances(q, RECHECK_REACH, bounds, within=within)
         far = lowest >= RECHECK_REACH
         far[0] &= bool(self.scenario.obstacles)  # no obstacle: nothing to measure at any reach

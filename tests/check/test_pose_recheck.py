@@ -153,6 +153,8 @@ def test_a_tolerance_keeps_the_margin_verdict_exact():
     assert low[0] < 0.01
     with pytest.raises(ValueError, match="margins"):
         _dip(5e-4, None)
+    with pytest.raises(ValueError, match="tolerance must be .* got -0.001"):
+        _dip(-1e-3, [0.01, -1.0, -1.0])
 
 
 def test_the_tolerant_recheck_of_random_motions_reads_within_the_tolerance():

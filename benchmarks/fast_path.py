@@ -11,9 +11,9 @@ its defaults, seed 0) and by ``plan_fast``, in one process after a warm-up of ea
 strict (PyBullet every 1 ms: the planner refuses otherwise), the motion time's ratio
 fast / full (median, with a 95% bootstrap interval), CPU seconds of each plan
 (``time.process_time`` of the call; the random task is drawn before the clock starts, as
-a caller holds its task: drawing one costs a few hundredths of a second, counted in the
-plan's CPU before 2026-12-24's second table), and how often the fast path was taken.  Resumable: a line per
-task in ``results/fast_path.jsonl``.
+a caller holds its task: drawing one costs a few hundredths of a second, which the tables
+before 2026-12-24 counted in the plan), and how often the fast path was taken.
+Resumable: a line per task in ``results/fast_path.jsonl``.
 """
 
 from __future__ import annotations

@@ -112,7 +112,7 @@ MUTATIONS = [
              "            half = np.concatenate([np.broadcast_to(frames[0][2][:, None], (3, m)) for _ in frames], axis=1)\n",
              ("tests/geometry/test_cell_shapes.py",)),
     Mutation("the re-check's kinds beyond its reach not measured again", "aubo_env/envs/trajectory_env.py",
-             "            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far, within)[far]\n",
+             "            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far, **within)[far]\n",
              "            lowest[far] = lowest[far]\n", ("tests/geometry/test_cell_shapes.py",)),
     Mutation("the tool's shapes left out of the continuous check between samples (no reach)",
              "aubo_env/check/collision.py",

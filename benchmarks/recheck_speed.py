@@ -20,7 +20,7 @@ import numpy as np
 from aubo_env.check.recheck import STRIDE
 from aubo_env.envs.trajectory_env import AuboTrajectoryEnv
 from aubo_env.motion.trajectory import CubicTrajectory
-from optimizers.planning.planner import PYBULLET_AGREEMENT, RECHECK_TOLERANCE
+from optimizers.planning.planner import RECHECK_TOLERANCE, recheck_settings
 
 RESULTS = Path(__file__).resolve().parent / "results"
 EXAMPLES = ("main_job", "work_cell", "shelf")
@@ -47,8 +47,7 @@ def run(quick: bool = False) -> str:
         trajectory = CubicTrajectory(result["knots_rad"], result["segment_durations_s"])
         env = AuboTrajectoryEnv(result["scenario"], clearance_margin=result["clearance_margin"])
         env.exact_clearances(trajectory, dt=DT)  # the scene built before the clock starts
-        margins = np.array([result["clearance_margin"]] * 2 + [result["self_margin"]]) - PYBULLET_AGREEMENT
-        planner = {"tolerance": RECHECK_TOLERANCE, "margins": margins}
+        planner = recheck_settings([result["clearance_margin"]] * 2 + [result["self_margin"]])
         times, minima, queries = {}, {}, {}
         for key, every, stride, within in (("every", True, STRIDE, {}), (OLD_STRIDE, False, OLD_STRIDE, {}),
                                            (STRIDE, False, STRIDE, {}), ("planner", False, STRIDE, planner)):

@@ -300,12 +300,12 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
                 arms = channel_arms(channels, self.scene.envelope, self.scenario.tool)
                 bounds.append(step_bounds(times, qd, qdd, arms, self.scenario.limits.acceleration))
             bounds = (probes, bounds)
-        within = (tolerance, margins)  # `lowest_clearances` refuses a tolerance without margins
-        lowest = self._lowest_clearances(q, RECHECK_REACH, bounds, within=within)
+        within = {"tolerance": tolerance, "margins": margins}  # refused by `lowest_clearances` when bad
+        lowest = self._lowest_clearances(q, RECHECK_REACH, bounds, **within)
         far = lowest >= RECHECK_REACH
         far[0] &= bool(self.scenario.obstacles)  # no obstacle: nothing to measure at any reach
         if far.any():
-            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far, within)[far]
+            lowest[far] = self._lowest_clearances(q, UNLIMITED_REACH, bounds, far, **within)[far]
         return lowest
 
     #: Measure every pose in `exact_clearances` (True), or only those that can hold a
@@ -317,7 +317,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
     recheck_queries: int = 0
 
     def _lowest_clearances(self, q: np.ndarray, reach: float, bounds: tuple | None,
-                           wanted=(True, True, True), within=(0.0, None)) -> np.ndarray:
+                           wanted=(True, True, True), tolerance: float = 0.0, margins=None) -> np.ndarray:
         scene = self.scene
         if bounds is not None:
             probes, steps = bounds
@@ -328,7 +328,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
             tool = [bool(held.intersection(query[:2])) for query, _ in probes]
             lowest, queries = lowest_clearances(lambda i, held: scene.set_joint_angles(q[i], held), calls,
                                                 steps, kinds, reach, self.recheck_stride, wanted, tool,
-                                                *within)
+                                                tolerance=tolerance, margins=margins)
             self.recheck_queries += queries
             return lowest
         lowest = np.full(3, np.inf)

@@ -41,7 +41,7 @@ from optimizers.planning.branches import CYCLE_PROBE_SHARE, choose_cycle_branche
 from optimizers.planning.cycle_pipeline import CyclePipeline
 from optimizers.planning.motion_check import motion_recheck
 from optimizers.planning.pipeline import CLEARANCE_MARGIN
-from optimizers.planning.planner import EXACT_DT, PYBULLET_AGREEMENT, RECHECK_TOLERANCE, PlanningError
+from optimizers.planning.planner import EXACT_DT, PYBULLET_AGREEMENT, PlanningError, recheck_settings
 from optimizers.planning.setup import kept_margins
 from optimizers.search.base import AskTell
 from optimizers.search.driver import OptimizeResult, make_optimizer, minimize
@@ -243,7 +243,7 @@ def plan_cycle(cycle: Cycle | str | Path | dict | None, optimizer: str | AskTell
     wall, cpu = time.perf_counter(), time.process_time()
     check = AuboTrajectoryEnv(scenario=cycle.cell)
     required = np.array([env_kwargs["clearance_margin"]] * 2 + [env_kwargs["self_margin"]])
-    verdict = {"tolerance": RECHECK_TOLERANCE, "margins": required - PYBULLET_AGREEMENT}
+    verdict = recheck_settings(required)
     try:
         exact = np.array([check.exact_clearances(leg, dt=EXACT_DT, **verdict) for leg in trajectory.legs])
     finally:

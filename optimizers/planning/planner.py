@@ -52,6 +52,13 @@ PYBULLET_AGREEMENT = 1e-4
 #: asked 16,193, 15,708, 10,195 and 6,900 queries, every plan the same; 0.5 mm is half the
 #: smallest default margin (1 mm).
 RECHECK_TOLERANCE = 5e-4
+
+
+def recheck_settings(margins: np.ndarray) -> dict:
+    """The planner's re-check settings (`exact_clearances`' keywords) for the obstacle,
+    floor and self ``margins`` (3,) m: minima to `RECHECK_TOLERANCE`, exact at the very
+    threshold its verdict uses, the margins less `PYBULLET_AGREEMENT`."""
+    return {"tolerance": RECHECK_TOLERANCE, "margins": np.asarray(margins, dtype=float) - PYBULLET_AGREEMENT}
 #: Samples for the peak rates of a trajectory without exact peaks (a TOPP-RA re-timing).
 PEAK_SAMPLES = 20_001
 
@@ -355,7 +362,7 @@ def _plan(scenario, optimizer, budget, seed, num_via_points, timing, clearance_m
                                 f"the best ({info['duration']:.3f} s) {why}. {hint}")
         trajectory = info.pop("trajectory")
         watch.lap("direct cubic and replay")
-        verdict = {"tolerance": RECHECK_TOLERANCE, "margins": margins - PYBULLET_AGREEMENT}
+        verdict = recheck_settings(margins)
         exact = env.exact_clearances(trajectory, dt=EXACT_DT, **verdict)
         watch.lap("PyBullet re-check")
         retimed = retimed_exact = retiming = None

@@ -1,6 +1,7 @@
 """The mutations the tests must kill: each replaces one exact line of the code by a weaker
 one (:mod:`mutations` runs them).  This file holds the environment's (``aubo_env/``);
-the planner's are in ``mutation_list_planner.py``, the documentation's in
+the planner's are in ``mutation_list_planner.py``, the kept scenes' in
+``mutation_list_scenes.py``, the documentation's in
 ``mutation_list_docs.py``.  Adding a mutation is one entry in the list of its layer; its old
 text must occur exactly once in its file."""
 
@@ -10,6 +11,7 @@ from mutation import Mutation
 from mutation_list_cycle import CYCLE_MUTATIONS
 from mutation_list_docs import DOCS_MUTATIONS
 from mutation_list_planner import PLANNER_MUTATIONS
+from mutation_list_scenes import SCENE_MUTATIONS
 
 COLLISION_TESTS = ("tests/check/test_collision.py", "tests/check/test_continuous.py")
 RECHECK_TESTS = ("tests/check/test_pose_recheck.py",)
@@ -443,4 +445,5 @@ MUTATIONS = [
 
 MUTATIONS += CYCLE_MUTATIONS
 MUTATIONS += PLANNER_MUTATIONS
+MUTATIONS += SCENE_MUTATIONS
 MUTATIONS += [Mutation(*fields) for fields in DOCS_MUTATIONS]

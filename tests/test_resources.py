@@ -12,6 +12,7 @@ import pybullet
 import pytest
 
 import aubo_env  # noqa: F401
+from aubo_env.check import scene_pool
 
 ACTION = np.zeros(15, np.float32)
 ACTION[[1, 7]], ACTION[[2, 8]] = 0.6, -0.5
@@ -37,6 +38,10 @@ def test_2000_envs_with_live_pybullet_clients_leak_nothing():
     clients = {cycle() for _ in range(2000)}
     grown = rss_mib() - before
     assert grown < 50, f"memory grew by {grown:.1f} MiB"
+    live = [c for c in clients if pybullet.getConnectionInfo(physicsClientId=c)["isConnected"]]
+    assert len(live) <= scene_pool.MAX_KEPT  # the closed envs' scenes kept for the next env, no more
+    assert len(clients) <= 2050 // scene_pool.MAX_USES + 2  # each client served its MAX_USES envs
+    scene_pool.clear()
     assert not any(pybullet.getConnectionInfo(physicsClientId=c)["isConnected"] for c in clients)
 
 

@@ -105,6 +105,9 @@ class BulletScene:
         with quiet_c_output((1,)):
             self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
         self.bodies: dict[str, int] = {}
+        self.gui = bool(gui)
+        #: The envs this client has served before (`aubo_env.check.scene_pool`).
+        self.uses = 0
         self.envelope = envelope if isinstance(envelope, Envelope) else envelope_for(envelope)
         self.tool = tool
         self.floor_z = float(floor_z)
@@ -387,6 +390,16 @@ class BulletScene:
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
         arm = [self.bodies[ROBOT]] + [self.bodies[name] for name, _, _ in self.tool_bodies]
         return rgb, np.isin(np.asarray(segmentation).reshape(height, width), arm)
+
+    def hand_over(self) -> BulletScene:
+        """A new scene object that owns this one's client and bodies, one more use counted;
+        this one is left without a client, as if closed."""
+        handed = object.__new__(BulletScene)
+        handed.__dict__.update(self.__dict__)
+        handed.bodies, handed.obstacles = dict(self.bodies), list(self.obstacles)
+        handed.uses = self.uses + 1
+        self.client = None
+        return handed
 
     def close(self) -> None:
         """Disconnect the client; safe to call twice."""

@@ -18,6 +18,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
+from aubo_env.check.scene_pool import give_scene, take_scene
 from aubo_env.check.sim import BulletScene
 from aubo_env.envs.display import NoDisplayError, display_problem, render_modes_here
 from aubo_env.scenario.scenario import Scenario
@@ -82,8 +83,11 @@ class MotionRendering:
             if gui and (problem := display_problem()) is not None:  # the display went away since
                 raise NoDisplayError(problem)
             cell = self._cell()
-            self._scene = BulletScene(cell.collision.envelope, cell.tool, gui=gui,
-                                      floor_z=cell.collision.floor_z)
+            if gui:
+                self._scene = BulletScene(cell.collision.envelope, cell.tool, gui=True,
+                                          floor_z=cell.collision.floor_z)
+            else:  # a closed env's headless scene of the same arm, tool and floor, if kept
+                self._scene = take_scene(cell.collision.envelope, cell.tool, cell.collision.floor_z)
             self._scene.set_obstacles(cell.obstacles)
         return self._scene
 
@@ -95,7 +99,7 @@ class MotionRendering:
                 and self._scene.floor_z == cell.collision.floor_z):
             self._scene.set_obstacles(cell.obstacles)
         else:
-            self._scene.close()
+            give_scene(self._scene)
             self._scene = None
 
     def _show_task(self, start: np.ndarray, goal: np.ndarray) -> None:
@@ -134,7 +138,7 @@ class MotionRendering:
 
     def close(self) -> None:
         if self._scene is not None:
-            self._scene.close()
+            give_scene(self._scene)  # kept for the next env of the same arm (or closed)
             self._scene = None
         super().close()
 

@@ -11,7 +11,7 @@ SCENE_MUTATIONS = [
              "            self._scene.set_obstacles(cell.obstacles)\n        return self._scene\n",
              "        return self._scene\n", POOL_TESTS),
     Mutation("a closed env's scene stays live under its old reference", "aubo_env/check/sim.py",
-             "        handed.uses = self.uses + 1\n        self.client = None\n",
+             "        handed.uses = self.uses + 1\n        self.client = self._calls = None\n",
              "        handed.uses = self.uses + 1\n", POOL_TESTS),
     Mutation("a scene with a probe body in it is kept", "aubo_env/check/scene_pool.py",
              "    return set(scene.bodies) == expected\n", "    return True\n", POOL_TESTS),

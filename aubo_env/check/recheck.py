@@ -115,7 +115,8 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
     kinds = [np.asarray(k, dtype=int) for k in kinds]
     keep = [np.asarray(wanted, dtype=bool)[k] for k in kinds]
     cumulative = [np.concatenate([np.zeros((len(b), 1)), np.cumsum(b, axis=1)], axis=1) for b in bounds]
-    values: list[dict[int, np.ndarray]] = [{} for _ in probes]
+    # Each query's channels at each pose (M, C_g), NaN where not measured.
+    values = [np.full((m, len(k)), np.nan) for k in kinds]
     lowest = np.full(3, 1.0e6)  # a kind with no channel: nothing to measure
     queries = 0
 
@@ -137,24 +138,28 @@ def lowest_clearances(pose: Callable[[int, bool], None], probes: list[Callable[[
     marks = sorted(set(range(0, m, max(int(stride), 1))) | {m - 1})
     live = [g for g in range(len(probes)) if keep[g].any()]  # a query of unwanted kinds only: never asked
     measure({i: live for i in marks})
-    todo = [[(a, b) for a, b in zip(marks[:-1], marks[1:], strict=True) if b > a + 1] if g in live else []
-            for g in range(len(probes))]
-    while any(todo):
+    first = np.array([(a, b) for a, b in zip(marks[:-1], marks[1:], strict=True) if b > a + 1],
+                     dtype=int).reshape(-1, 2)
+    # Each query's stretches (S, 2) still to judge, all of a query's at once.
+    todo = [first if g in live else first[:0] for g in range(len(probes))]
+    while any(len(stretches) for stretches in todo):
         needs: dict[int, list[int]] = {}
         # A pose farther than reach reads as far, whatever the lowest: reach is enough.
         floor_of = np.minimum(lowest, reach) + SLACK
         if tolerance:
             floor_of = np.maximum(floor_of - tolerance, margin_floor)
         for g, stretches in enumerate(todo):
-            later = []
-            for a, b in stretches:
-                span = cumulative[g][:, b] - cumulative[g][:, a]
-                low = 0.5 * (np.minimum(values[g][a], reach) + np.minimum(values[g][b], reach) - span)
-                if np.all((low > floor_of[kinds[g]]) | ~keep[g]):
-                    continue
-                mid = (a + b) // 2
-                needs.setdefault(mid, []).append(g)
-                later += [(lo, hi) for lo, hi in ((a, mid), (mid, b)) if hi > lo + 1]
-            todo[g] = later
+            if not len(stretches):
+                continue
+            a, b = stretches[:, 0], stretches[:, 1]
+            span = cumulative[g][:, b] - cumulative[g][:, a]  # (C_g, S)
+            low = 0.5 * (np.minimum(values[g][a], reach).T + np.minimum(values[g][b], reach).T - span)
+            split = ~np.all((low > floor_of[kinds[g]][:, None]) | ~keep[g][:, None], axis=0)
+            a, b = a[split], b[split]
+            mid = (a + b) // 2
+            for i in mid.tolist():
+                needs.setdefault(i, []).append(g)
+            halves = np.stack([np.stack([a, mid], axis=1), np.stack([mid, b], axis=1)], axis=1).reshape(-1, 2)
+            todo[g] = halves[halves[:, 1] > halves[:, 0] + 1]  # (a, mid), (mid, b) in turn, as before
         measure(needs)
     return lowest.copy(), queries

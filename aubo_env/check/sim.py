@@ -8,50 +8,11 @@ on the URDF's capsules) and the renderer; the planner's hot path is the numpy co
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
+from types import SimpleNamespace
 
 import numpy as np
 
-
-@contextlib.contextmanager
-def quiet_c_output(fds: tuple[int, ...] = (1,)):
-    """Send what C code writes to the file descriptors ``fds`` (default: stdout) to
-    /dev/null for the duration of the block.  PyBullet's C module prints its build time to
-    stderr on import and ``argv[0]=`` to stdout on every connection; from a pipe that
-    output is buffered and lands in the middle of whatever the program prints later.
-    C's stdio buffer is flushed inside the block, so nothing written there escapes it.
-    Python's own output is flushed first and is unaffected.  A no-op where the descriptors
-    cannot be duplicated."""
-    for stream in (sys.stdout, sys.stderr):
-        with contextlib.suppress(Exception):
-            stream.flush()
-    try:
-        libc = __import__("ctypes").CDLL(None)
-        flush = libc.fflush
-    except (OSError, AttributeError, TypeError):  # no C library to flush (Windows)
-        flush = None
-    try:
-        saved = [os.dup(fd) for fd in fds]
-    except OSError:  # a closed descriptor: nothing to silence
-        yield
-        return
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        if flush is not None:
-            flush(None)
-        for fd in fds:
-            os.dup2(devnull, fd)
-        yield
-    finally:
-        if flush is not None:
-            flush(None)
-        for fd, copy in zip(fds, saved, strict=True):
-            os.dup2(copy, fd)
-            os.close(copy)
-        os.close(devnull)
-
+from aubo_env.check.quiet import quiet_c_output
 
 with quiet_c_output((1, 2)):  # "pybullet build time: ..." on import
     import pybullet
@@ -104,6 +65,7 @@ class BulletScene:
         # "argv[0]=" on stdout at every connection; a GUI's errors still reach stderr.
         with quiet_c_output((1,)):
             self.client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self._bind()
         self.bodies: dict[str, int] = {}
         self.gui = bool(gui)
         #: The envs this client has served before (`aubo_env.check.scene_pool`).
@@ -138,6 +100,14 @@ class BulletScene:
                 if shape.kind != "sphere":
                     local[:3, :3] = shape.rotation
             self.tool_bodies.append((f"tool{i}", local[:3, 3].tolist(), _quaternion_of(local[:3, :3])))
+
+    def _bind(self) -> None:
+        """The re-check's PyBullet calls bound to this client once: its wrapper makes a new
+        partial function at every attribute read, a tenth of a probe's cost."""
+        c = self.client
+        self._calls = SimpleNamespace(closest=c.getClosestPoints, reset_joints=c.resetJointStatesMultiDof,
+                                      link_state=c.getLinkState, place=c.resetBasePositionAndOrientation,
+                                      multiply=c.multiplyTransforms)
 
     # -- scene content -------------------------------------------------------------------
     def _add_static(self, name: str, shape: int, visual: int, position, orientation=(0.0, 0.0, 0.0, 1.0),
@@ -251,14 +221,13 @@ class BulletScene:
     def set_joint_angles(self, q, tool: bool = True) -> None:
         """Put the arm at joint angles ``q`` (rad, shape (6,)); the tool's bodies on its
         flange unless ``tool`` is False (a query of the arm alone needs no tool)."""
-        robot = self.bodies[ROBOT]
-        self.client.resetJointStatesMultiDof(robot, _JOINTS, [[float(v)] for v in q[:NUM_JOINTS]])
+        robot, calls = self.bodies[ROBOT], self._calls
+        calls.reset_joints(robot, _JOINTS, [[float(v)] for v in q[:NUM_JOINTS]])
         if self.tool_bodies and tool:
             # frame 6 (the flange) is PyBullet's link 5
-            flange = self.client.getLinkState(robot, NUM_LINKS - 2, computeForwardKinematics=True)[4:6]
+            flange = calls.link_state(robot, NUM_LINKS - 2, computeForwardKinematics=True)[4:6]
             for name, position, orientation in self.tool_bodies:
-                self.client.resetBasePositionAndOrientation(
-                    self.bodies[name], *self.client.multiplyTransforms(*flange, position, orientation))
+                calls.place(self.bodies[name], *calls.multiply(*flange, position, orientation))
 
     # -- queries -------------------------------------------------------------------------
     def link_origins(self) -> np.ndarray:
@@ -362,15 +331,26 @@ class BulletScene:
     def probe(self, query: tuple, channels: list, reach: float = UNLIMITED_REACH) -> np.ndarray:
         """One of `probes`' queries at the current pose: its channels' clearances (m;
         1e6 where nothing is within ``reach``)."""
+        return self.prober(query, channels, reach)()
+
+    def prober(self, query: tuple, channels: list, reach: float = UNLIMITED_REACH):
+        """`probe` of this query as a function of no arguments, to call at pose after pose:
+        its bodies, links and channels looked up once."""
         body_a, body_b, link_a, link_b = query
+        a, b, closest = self.bodies[body_a], self.bodies[body_b], self._calls.closest
         kwargs = {} if link_a is None else {"linkIndexA": link_a, "linkIndexB": link_b}
-        values = np.full(len(channels), 1.0e6)
         index = {key: n for n, (_, _, key) in enumerate(channels)}
-        for point in self.client.getClosestPoints(self.bodies[body_a], self.bodies[body_b], reach, **kwargs):
-            n = index.get((point[3], point[4]))
-            if n is not None and point[8] < values[n]:
-                values[n] = point[8]
-        return values
+        size = len(channels)
+
+        def ask() -> np.ndarray:
+            values = np.full(size, 1.0e6)
+            for point in closest(a, b, reach, **kwargs):
+                n = index.get((point[3], point[4]))
+                if n is not None and point[8] < values[n]:
+                    values[n] = point[8]
+            return values
+
+        return ask
 
     # -- rendering -----------------------------------------------------------------------
     def render(self, width: int = 480, height: int = 360, target=(0.2, 0.3, 0.35),
@@ -398,12 +378,12 @@ class BulletScene:
         handed.__dict__.update(self.__dict__)
         handed.bodies, handed.obstacles = dict(self.bodies), list(self.obstacles)
         handed.uses = self.uses + 1
-        self.client = None
+        self.client = self._calls = None
         return handed
 
     def close(self) -> None:
         """Disconnect the client; safe to call twice."""
-        client, self.client = getattr(self, "client", None), None
+        client, self.client, self._calls = getattr(self, "client", None), None, None
         if client is not None:
             try:
                 client.disconnect()

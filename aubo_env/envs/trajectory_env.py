@@ -321,8 +321,7 @@ class AuboTrajectoryEnv(MotionRendering, gym.Env[np.ndarray, np.ndarray]):
         scene = self.scene
         if bounds is not None:
             probes, steps = bounds
-            calls = [lambda query=query, channels=channels: scene.probe(query, channels, reach)
-                     for query, channels in probes]
+            calls = [scene.prober(query, channels, reach) for query, channels in probes]
             kinds = [[kind for kind, *_ in channels] for _, channels in probes]
             held = {name for name, *_ in scene.tool_bodies}
             tool = [bool(held.intersection(query[:2])) for query, _ in probes]

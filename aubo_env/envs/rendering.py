@@ -77,7 +77,9 @@ class MotionRendering:
 
     @property
     def scene(self) -> BulletScene:
-        """The env's own PyBullet client, created on first use (a GUI one in human mode)."""
+        """The env's own PyBullet scene, on first use: a closed env's headless one of the same
+        arm, tool and floor when one is kept (`aubo_env.check.scene_pool`), else a new one
+        (a GUI one in human mode)."""
         if self._scene is None:
             gui = self.render_mode == "human"
             if gui and (problem := display_problem()) is not None:  # the display went away since

@@ -10,6 +10,7 @@ import pytest
 
 from aubo_env.check import scene_pool
 from aubo_env.check.sim import BulletScene
+from aubo_env.motion.trajectory import direct_cubic
 from aubo_env.scenario.random_tasks import random_scenario
 from aubo_env.scenario.scenario import as_scenario
 
@@ -59,8 +60,6 @@ def test_a_kept_scene_reads_what_a_new_scene_of_the_next_cell_reads(cell):
         assert np.array(read).tolist() == _fresh_clearances(second, poses).tolist()
         # and the env's own 1 ms re-check, as a new env's
         motion = after.scenario
-        from aubo_env.motion.trajectory import direct_cubic
-
         direct = direct_cubic(motion.start, motion.goal, motion.limits.velocity, motion.limits.acceleration)
         kept_minima = after.exact_clearances(direct, dt=0.001)
     finally:

@@ -4,7 +4,8 @@ certified continuous-time check of whole motions
 ([`ClearanceCheck`][aubo_env.check.continuous.ClearanceCheck],
 [`trajectory_clearances`][aubo_env.check.continuous.trajectory_clearances]), the certified TCP speed
 ([`tcp_speed_bound`][aubo_env.check.tcp_speed.tcp_speed_bound]), and
-PyBullet's exact re-check (``aubo_env.check.sim``, imported on first use: it loads PyBullet).
+PyBullet's exact re-check (``aubo_env.check.sim``, imported on first use: it loads PyBullet),
+whose scenes a closed env leaves for the next (``aubo_env.check.scene_pool``).
 
 Clearance is distance minus radii, in metres; negative means penetration.
 

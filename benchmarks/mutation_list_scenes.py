@@ -16,8 +16,10 @@ SCENE_MUTATIONS = [
     Mutation("a scene with a probe body in it is kept", "aubo_env/check/scene_pool.py",
              "    return set(scene.bodies) == expected\n", "    return True\n", POOL_TESTS),
     Mutation("any kept scene serves any arm and tool", "aubo_env/check/scene_pool.py",
-             "            if scene.envelope == envelope and scene.tool == tool and scene.floor_z == float(floor_z):\n",
-             "            if True:\n", POOL_TESTS),
+             "            if scene.serves(envelope, tool, floor_z):\n", "            if True:\n", POOL_TESTS),
+    Mutation("a scene serves any tool", "aubo_env/check/sim.py",
+             "        return self.envelope == envelope and self.tool == tool and self.floor_z == float(floor_z)\n",
+             "        return self.envelope == envelope and self.floor_z == float(floor_z)\n", POOL_TESTS),
     Mutation("a forked child uses its parent's kept scenes", "aubo_env/check/scene_pool.py",
              "    if os.getpid() != _pid:\n", "    if False:\n", POOL_TESTS),
 ]

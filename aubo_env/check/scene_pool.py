@@ -42,7 +42,7 @@ def take_scene(envelope, tool, floor_z: float) -> BulletScene:
     with _lock:
         _forget_after_fork()
         for i, scene in enumerate(_kept):
-            if scene.envelope == envelope and scene.tool == tool and scene.floor_z == float(floor_z):
+            if scene.serves(envelope, tool, floor_z):
                 return _kept.pop(i)
     return BulletScene(envelope, tool, floor_z=floor_z)
 

@@ -371,6 +371,10 @@ class BulletScene:
         arm = [self.bodies[ROBOT]] + [self.bodies[name] for name, _, _ in self.tool_bodies]
         return rgb, np.isin(np.asarray(segmentation).reshape(height, width), arm)
 
+    def serves(self, envelope: Envelope, tool, floor_z: float) -> bool:
+        """Whether this scene holds the arm ``envelope``, ``tool`` and floor height ``floor_z`` (m)."""
+        return self.envelope == envelope and self.tool == tool and self.floor_z == float(floor_z)
+
     def hand_over(self) -> BulletScene:
         """A new scene object that owns this one's client and bodies, one more use counted;
         this one is left without a client, as if closed."""

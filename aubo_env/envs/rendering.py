@@ -97,8 +97,7 @@ class MotionRendering:
         """The env's cell changed to ``cell``: the scene follows (a new arm or tool: a new one)."""
         if self._scene is None:
             return
-        if (self._scene.envelope == cell.collision.envelope and self._scene.tool == cell.tool
-                and self._scene.floor_z == cell.collision.floor_z):
+        if self._scene.serves(cell.collision.envelope, cell.tool, cell.collision.floor_z):
             self._scene.set_obstacles(cell.obstacles)
         else:
             give_scene(self._scene)

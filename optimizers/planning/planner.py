@@ -52,6 +52,8 @@ PYBULLET_AGREEMENT = 1e-4
 #: asked 16,193, 15,708, 10,195 and 6,900 queries, every plan the same; 0.5 mm is half the
 #: smallest default margin (1 mm).
 RECHECK_TOLERANCE = 5e-4
+#: Samples for the peak rates of a trajectory without exact peaks (a TOPP-RA re-timing).
+PEAK_SAMPLES = 20_001
 
 
 def recheck_settings(margins: np.ndarray) -> dict:
@@ -59,8 +61,6 @@ def recheck_settings(margins: np.ndarray) -> dict:
     floor and self ``margins`` (3,) m: minima to `RECHECK_TOLERANCE`, exact at the very
     threshold its verdict uses, the margins less `PYBULLET_AGREEMENT`."""
     return {"tolerance": RECHECK_TOLERANCE, "margins": np.asarray(margins, dtype=float) - PYBULLET_AGREEMENT}
-#: Samples for the peak rates of a trajectory without exact peaks (a TOPP-RA re-timing).
-PEAK_SAMPLES = 20_001
 
 
 class PlanningError(RuntimeError):

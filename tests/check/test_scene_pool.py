@@ -94,6 +94,17 @@ def test_another_tool_or_floor_gets_a_new_scene():
     finally:
         other.close()
     assert scene_pool.kept_scenes() == 2
+    scene_pool.clear()
+    # The same arm, another tool or floor only: still a new scene each.
+    bare = BulletScene(0.05)
+    client = bare.client
+    scene_pool.give_scene(bare)
+    for tool, floor_z in ((gripper.tool, 0.0), (None, -0.1)):
+        taken = scene_pool.take_scene(0.05, tool, floor_z)
+        assert taken.client is not client
+        assert (len(taken.tool_bodies), taken.floor_z) == (len(tool.shapes) if tool else 0, floor_z)
+        taken.close()
+    assert scene_pool.take_scene(0.05, None, 0.0).client is client
 
 
 def test_a_scene_with_a_probe_body_or_past_its_uses_is_closed_not_kept(monkeypatch):
